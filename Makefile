@@ -1,0 +1,102 @@
+# granular-lab: GNU Make builds every tool into bin/, the tests, and the
+# chapter pipelines (pipelines/*.mk). `make help` lists the targets.
+#
+#   make            optimised build of all tools (parallel: make -j)
+#   make BUILD=debug | BUILD=asan   debug / AddressSanitizer+UBSan build
+#   make deps       install the Debian packages the build needs (as root)
+#   make test       the test suite; ends with "N passed, M failed"
+#   make demo       gen-sample -> triaxial -> stabilize on ~2,000 spheres
+#   make bench      DEM cost per particle-step (see pipelines/bench.mk)
+
+SHELL := /bin/bash
+.DEFAULT_GOAL := all
+BUILD ?= release
+CXX ?= g++
+
+# Debian 12 packages: compilers/libraries for the build, tools for tests and plots.
+DEB_PACKAGES := g++ make pkg-config libeigen3-dev libcgal-dev libsuitesparse-dev \
+  libhdf5-dev hdf5-tools libcli11-dev libgtest-dev libbenchmark-dev python3-h5py \
+  python3-matplotlib python3-numpy
+
+ifeq ($(BUILD),release)
+  OPT := -O3 -march=native -DNDEBUG
+  BINDIR := bin
+else ifeq ($(BUILD),debug)
+  OPT := -O0 -g
+  BINDIR := build/debug/bin
+else ifeq ($(BUILD),asan)
+  OPT := -O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined
+  BINDIR := build/asan/bin
+else
+  $(error BUILD must be release, debug or asan)
+endif
+
+OBJDIR := build/$(BUILD)
+VERSION := $(shell git describe --always --dirty --tags 2>/dev/null || echo unknown)
+HDF5_CFLAGS := $(shell pkg-config --cflags hdf5 2>/dev/null || echo -I/usr/include/hdf5/serial)
+HDF5_LIBS := $(shell pkg-config --libs hdf5 2>/dev/null || echo -L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5)
+
+CPPFLAGS += -Ilib -I$(OBJDIR)/gen $(HDF5_CFLAGS) -DLAB_VERSION='"$(VERSION)"'
+CXXFLAGS += -std=c++17 -fopenmp -Wall -Wextra -Wno-unused-parameter $(OPT) -MMD -MP
+LDFLAGS += -fopenmp $(filter -fsanitize=%,$(OPT))
+LDLIBS += $(HDF5_LIBS)
+
+LIB_SRC := $(shell find lib -name '*.cpp' | sort)
+LIB_OBJ := $(LIB_SRC:%.cpp=$(OBJDIR)/%.o)
+TOOL_SRC := $(wildcard tools/*.cpp)
+TOOLS := $(patsubst tools/%.cpp,%,$(TOOL_SRC))
+TOOL_BINS := $(foreach t,$(TOOLS),$(BINDIR)/$(subst _,-,$(t)))
+TEST_SRC := $(wildcard tests/*.cpp)
+TEST_OBJ := $(TEST_SRC:%.cpp=$(OBJDIR)/%.o)
+TEST_BIN := $(OBJDIR)/tests/run-tests
+SCHEMAS := $(sort $(wildcard data-schema/*.schema))
+
+.PHONY: all deps test demo bench bench-yade help clean
+all: $(TOOL_BINS)
+
+# The data-schema/*.schema files are compiled in, so validation always follows
+# the documented layout.
+$(OBJDIR)/gen/schemas.inc: $(SCHEMAS) | $(OBJDIR)/gen
+	@{ for f in $(SCHEMAS); do n=$$(basename $$f .schema); \
+	   printf '{"%s", R"LABSCHEMA(' "$$n"; cat $$f; printf ')LABSCHEMA"},\n'; done; } > $@.tmp && mv $@.tmp $@
+$(OBJDIR)/lib/io/schema.o: $(OBJDIR)/gen/schemas.inc
+
+$(OBJDIR)/%.o: %.cpp
+	@mkdir -p $(@D)
+	$(CXX) $(CPPFLAGS) $(CXXFLAGS) -c $< -o $@
+
+$(OBJDIR)/liblab.a: $(LIB_OBJ)
+	@rm -f $@; ar rcs $@ $^
+
+# Tool sources use underscores (gen_sample.cpp), executables dashes (gen-sample).
+$(foreach t,$(TOOLS),$(eval $(BINDIR)/$(subst _,-,$(t)): $(OBJDIR)/tools/$(t).o $(OBJDIR)/liblab.a ; @mkdir -p $$(@D) && $$(CXX) $$(LDFLAGS) $$^ $$(LDLIBS) -o $$@))
+
+$(TEST_BIN): $(TEST_OBJ) $(OBJDIR)/liblab.a
+	@mkdir -p $(@D)
+	$(CXX) $(LDFLAGS) $^ $(LDLIBS) -lgtest -lpthread -o $@
+
+$(OBJDIR)/gen:
+	@mkdir -p $@
+
+# Installs only what is missing; needs root (or sudo) on Debian 12.
+deps:
+	@missing=$$(for p in $(DEB_PACKAGES); do dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'install ok installed' || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+	  echo "installing Debian packages:" $$missing; \
+	  SUDO=$$([ "$$(id -u)" = 0 ] || echo sudo); \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing; \
+	fi
+
+# Tests call the tools, so they are built first; LAB_BIN tells the tests where.
+test: deps
+	@$(MAKE) --no-print-directory all $(TEST_BIN)
+	LAB_BIN=$(abspath $(BINDIR)) OMP_NUM_THREADS=$${OMP_NUM_THREADS:-2} $(TEST_BIN)
+
+clean:
+	rm -rf build bin
+
+help:
+	@sed -n '1,12p' Makefile | sed 's/^# \{0,1\}//'
+
+-include pipelines/*.mk
+-include $(LIB_OBJ:.o=.d) $(TEST_OBJ:.o=.d) $(TOOL_SRC:%.cpp=$(OBJDIR)/%.d)

@@ -1,0 +1,78 @@
+// Command-line plumbing shared by the tools: the common flags of SPEC sec. 7,
+// one-line "error:" reporting with exit codes, progress lines on stderr, and
+// checkpoint/resume handling for the dynamic tools.
+#pragma once
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dem/runner.hpp"
+#include "state/state.hpp"
+
+namespace lab::cli {
+
+// Exit codes: 0 success, 1 bad input or failure, 2 bad command line.
+inline constexpr int kExitInput = 1;
+inline constexpr int kExitUsage = 2;
+
+struct Common {
+  std::string out;
+  int threads = 0;  // 0: OMP_NUM_THREADS or all cores
+  bool quiet = false;
+  std::optional<uint64_t> seed;
+  // Dynamic tools only.
+  int64_t max_steps = 0;
+  int64_t checkpoint_every = 0;
+  bool resume = false;
+};
+
+enum class Kind { Static, Dynamic };
+
+// Adds --out/-o, --threads, --quiet, --version (and --seed when `seeded`,
+// and --max-steps, --checkpoint-every, --resume for dynamic tools).
+void add_common(CLI::App& app, Common& c, Kind kind, bool seeded);
+
+// Runs a tool body: parses with CLI11 (help/version exit 0), applies the
+// thread count, and turns exceptions into one "error: ..." line and a
+// non-zero exit.
+int run_tool(CLI::App& app, Common& c, int argc, char** argv, const std::function<int()>& body);
+
+// The full command line, shell-quoted, for provenance.
+std::string command_line(int argc, char** argv);
+// The command line without the run-control flags (--resume, --max-steps,
+// --threads, --checkpoint-every, --quiet): a checkpoint may only be resumed
+// by a command with the same fingerprint.
+std::string fingerprint(int argc, char** argv);
+int thread_count();
+
+// Checkpoint file beside the output: a/b.h5 -> a/b.ckpt.h5.
+std::string checkpoint_path(const std::string& out);
+
+// RunOptions for a dynamic tool: budget, checkpoint writer (atomic, tagged
+// with the fingerprint) and a progress line on stderr when it is a terminal.
+RunOptions run_options(const Common& c, const std::string& tool, const std::string& fingerprint,
+                       const std::function<void(const std::string&, const State&)>& write);
+
+// Loads the checkpoint when --resume is given and one exists for this
+// command; returns false (state untouched) otherwise.
+bool load_checkpoint(const Common& c, const std::string& fingerprint, State& state);
+
+// Parses "0.1,0.2 0.3" (commas or spaces) into numbers.
+std::vector<double> parse_list(const std::string& text, const std::string& flag);
+
+}  // namespace lab::cli
+
+namespace lab::cli {
+
+// Writes the output of a dynamic tool. When the target was not reached (step
+// budget used up) a checkpoint is also left so that --resume can go on;
+// otherwise any checkpoint is removed.
+void finish_dynamic(const Common& c, const RunOptions& options, const State& state, bool target_reached,
+                    const std::function<void(const std::string&, const State&)>& write);
+
+}  // namespace lab::cli

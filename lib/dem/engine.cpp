@@ -1,0 +1,423 @@
+#include "dem/engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+#include "dem/reduce.hpp"
+
+namespace lab {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+inline double sign(double x) { return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0); }
+
+// Non-viscous damping of eq. 2.27, component-wise: the force is reduced by
+// lambda_d when it accelerates the particle and increased when it brakes it.
+// The velocity tested is the mid-step estimate v(t - dt/2) + a dt/2.
+inline void damped_kick(Vec3& v, const Vec3& f, double inv_m, double lambda, double dt) {
+  for (int c = 0; c < 3; ++c) {
+    double a = f[c] * inv_m;
+    a *= 1.0 - lambda * sign(f[c] * (v[c] + 0.5 * dt * a));
+    v[c] += a * dt;
+  }
+}
+
+// Sphere-wall stiffness: YADE's FrictPhys with equal moduli gives
+// k = 2 E R E R / (E R + E R) = E R for a sphere against a plane.
+inline double wall_stiffness(double young, double r) { return young * r; }
+
+}  // namespace
+
+double stable_timestep(const Material& m, const std::vector<double>& radius) {
+  if (radius.empty()) return 0.0;
+  const double rmin = *std::min_element(radius.begin(), radius.end());
+  return m.timestep_safety * rmin * std::sqrt(m.density / m.young);  // eq. 2.26
+}
+
+Engine::Engine(State& state) : s_(state) { reset(); }
+
+void Engine::reset() {
+  const Material& m = s_.material;
+  if (m.wall_friction_deg != 0.0) throw InputError("wall friction other than 0 is not supported");
+  if (!(m.density > 0) || !(m.young > 0) || !(m.stiffness_ratio >= 0) || !(m.damping >= 0 && m.damping < 1) ||
+      !(m.friction_deg >= 0 && m.friction_deg <= 90) || !(m.timestep_safety > 0 && m.timestep_safety <= 1))
+    throw InputError("material parameters out of range (density, young_modulus > 0, 0 <= damping < 1, "
+                     "0 <= friction <= 90 deg, 0 < timestep_safety <= 1)");
+  const size_t n = s_.particles.size();
+  inv_mass_.resize(n);
+  inv_inertia_.resize(n);
+  double rmin = 0.0;
+  for (size_t p = 0; p < n; ++p) {
+    const double r = s_.particles.radius[p];
+    const double mass = m.density * 4.0 / 3.0 * kPi * r * r * r;
+    inv_mass_[p] = 1.0 / mass;
+    inv_inertia_[p] = 1.0 / (0.4 * mass * r * r);  // J = 2/5 m R^2 (eq. 2.12)
+    rmin = p == 0 ? r : std::min(rmin, r);
+  }
+  if (s_.timestep <= 0.0) s_.timestep = stable_timestep(m, s_.particles.radius);
+  dt_ = s_.timestep;
+  // A tenth of the smallest radius: quasi-static runs rebuild every few
+  // hundred steps while the list holds few non-touching pairs.
+  skin_ = 0.1 * rmin;
+
+  old_pairs_ = PairList{};
+  old_shear_.clear();
+  pairs_ = PairList{};
+  shear_.clear();
+  rebuild();
+
+  // Import the saved shear history and contact forces.
+  const Contacts& cs = s_.contacts;
+  for (size_t k = 0; k < cs.size(); ++k) {
+    const int32_t i = static_cast<int32_t>(cs.pair[k][0]), j = static_cast<int32_t>(cs.pair[k][1]);
+    const auto begin = pairs_.j.begin() + pairs_.first[i], end = pairs_.j.begin() + pairs_.first[i + 1];
+    const auto it = std::lower_bound(begin, end, j);
+    if (it == end || *it != j) continue;  // not touching any more: history is void
+    const size_t c = it - pairs_.j.begin();
+    shear_[c] = cs.shear_displacement[k];
+    pair_force_[c] = cs.normal_force[k] + cs.shear_force[k];
+    const Vec3 d = s_.particles.position[j] - s_.particles.position[i];
+    pair_arm_[c] = cross(d * (1.0 / norm(d)), cs.shear_force[k]);
+  }
+  // Wall forces are a function of positions only: recompute them.
+  wall_pass(nullptr);
+}
+
+void Engine::step() {
+  integrate();
+  move_walls();
+  if (needs_rebuild()) rebuild();
+  compute_forces(dt_);
+  s_.time += dt_;
+  ++s_.step;
+}
+
+void Engine::integrate() {
+  Particles& P = s_.particles;
+  const int64_t n = static_cast<int64_t>(P.size());
+  const double dt = dt_, lambda = s_.material.damping;
+  double max_d2 = max_disp2_;
+  Vec3* x = P.position.data();
+  Vec3* v = P.velocity.data();
+  Vec3* w = P.angular_velocity.data();
+  const Vec3* f = P.force.data();
+  const Vec3* t = P.torque.data();
+  const Vec3* x0 = x_at_build_.data();
+#pragma omp parallel for schedule(static) reduction(max : max_d2)
+  for (int64_t p = 0; p < n; ++p) {
+    damped_kick(v[p], f[p], inv_mass_[p], lambda, dt);   // eq. 2.13 + 2.27
+    damped_kick(w[p], t[p], inv_inertia_[p], lambda, dt);
+    x[p] += v[p] * dt;                                    // eq. 2.14
+    max_d2 = std::max(max_d2, norm2(x[p] - x0[p]));
+  }
+  max_disp2_ = max_d2;
+}
+
+void Engine::move_walls() {
+  Walls& W = s_.walls;
+  double areas[3];
+  for (int ax = 0; ax < 3; ++ax) areas[ax] = W.area(ax);
+  const double vmax = W.servo_max_speed;
+  for (int w = 0; w < 6; ++w) {
+    double inward = 0.0;  // displacement towards the sample this step, m
+    switch (W.mode[w]) {
+      case WallMode::Fixed: break;
+      case WallMode::Velocity: inward = W.target[w] * dt_; break;
+      case WallMode::Stress: {
+        const double excess = W.force[w] - W.target[w] * areas[Walls::axis(w)];
+        inward = W.stiffness[w] > 0 ? -W.servo_gain * excess / W.stiffness[w] : vmax * dt_;
+        if (vmax > 0) inward = std::clamp(inward, -vmax * dt_, vmax * dt_);
+        break;
+      }
+    }
+    W.position[w] += Walls::is_max(w) ? -inward : inward;
+  }
+}
+
+bool Engine::needs_rebuild() const {
+  const double surface_motion = std::sqrt(max_disp2_) + radius_growth_;
+  double wall_motion = 0.0;
+  for (int w = 0; w < 6; ++w) wall_motion = std::max(wall_motion, std::abs(s_.walls.position[w] - wall_at_build_[w]));
+  // Two particle surfaces approach by at most 2 * surface_motion, a surface and
+  // a wall by surface_motion + wall_motion: both must stay within the skin.
+  return 2.0 * surface_motion >= skin_ || surface_motion + wall_motion >= skin_;
+}
+
+void Engine::rebuild() {
+  const Particles& P = s_.particles;
+  const size_t n = P.size();
+  std::swap(pairs_, old_pairs_);
+  std::swap(shear_, old_shear_);
+  double rmax = 0.0;
+  for (double r : P.radius) rmax = std::max(rmax, r);
+  Vec3 lo, hi;
+  for (int ax = 0; ax < 3; ++ax) {
+    lo[ax] = s_.walls.position[2 * ax] - rmax - skin_;
+    hi[ax] = s_.walls.position[2 * ax + 1] + rmax + skin_;
+  }
+  build_pair_list(P.position, P.radius, skin_, lo, hi, pairs_);
+  const size_t np = pairs_.size();
+  shear_.resize(np);
+  pair_force_.resize(np);
+  pair_arm_.resize(np);
+
+  // Carry the shear history over: both lists are sorted by (i, j).
+  const bool have_old = old_pairs_.first.size() == n + 1;
+#pragma omp parallel for schedule(dynamic, 256)
+  for (int64_t i = 0; i < static_cast<int64_t>(n); ++i) {
+    int32_t o = have_old ? old_pairs_.first[i] : 0;
+    const int32_t oend = have_old ? old_pairs_.first[i + 1] : 0;
+    for (int32_t c = pairs_.first[i]; c < pairs_.first[i + 1]; ++c) {
+      while (o < oend && old_pairs_.j[o] < pairs_.j[c]) ++o;
+      shear_[c] = (o < oend && old_pairs_.j[o] == pairs_.j[c]) ? old_shear_[o] : Vec3{};
+      pair_force_[c] = Vec3{};
+      pair_arm_[c] = Vec3{};
+    }
+  }
+
+  for (int w = 0; w < 6; ++w) {
+    const int ax = Walls::axis(w);
+    const double inward = Walls::is_max(w) ? -1.0 : 1.0;
+    wall_candidates_[w].clear();
+    for (size_t p = 0; p < n; ++p)
+      if (inward * (P.position[p][ax] - s_.walls.position[w]) < P.radius[p] + skin_)
+        wall_candidates_[w].push_back(static_cast<int32_t>(p));
+    wall_at_build_[w] = s_.walls.position[w];
+  }
+  x_at_build_ = P.position;
+  max_disp2_ = 0.0;
+  radius_growth_ = 0.0;
+  ++rebuilds_;
+}
+
+void Engine::compute_forces(double shear_dt) {
+  Particles& P = s_.particles;
+  const Material& m = s_.material;
+  const double young = m.young, kt_ratio = m.stiffness_ratio;
+  const double tan_phi = std::tan(m.friction_deg * kPi / 180.0);
+  const Vec3* x = P.position.data();
+  const Vec3* v = P.velocity.data();
+  const Vec3* w = P.angular_velocity.data();
+  const double* r = P.radius.data();
+  const int32_t* pi = pairs_.i.data();
+  const int32_t* pj = pairs_.j.data();
+  Vec3* shear = shear_.data();
+  Vec3* pf = pair_force_.data();
+  Vec3* pa = pair_arm_.data();
+  const int64_t np = static_cast<int64_t>(pairs_.size());
+
+#pragma omp parallel for schedule(static)
+  for (int64_t c = 0; c < np; ++c) {
+    const int32_t i = pi[c], j = pj[c];
+    const Vec3 d = x[j] - x[i];
+    const double dist2 = norm2(d), rsum = r[i] + r[j];
+    if (dist2 >= rsum * rsum) {
+      shear[c] = Vec3{};
+      pf[c] = Vec3{};
+      pa[c] = Vec3{};
+      continue;
+    }
+    const double dist = std::sqrt(dist2);
+    const Vec3 n = d * (1.0 / dist);                      // eq. 2.17
+    const double kn = young * 2.0 * r[i] * r[j] / rsum;   // eq. 2.16
+    const double fn = kn * (rsum - dist);                 // eq. 2.15
+    const double kt = kt_ratio * kn;
+    Vec3 u = shear[c];
+    if (u.x != 0.0 || u.y != 0.0 || u.z != 0.0) {
+      // Delta u^r: follow the rotation of the contact plane (tilt of n and
+      // twist at the mean spin about n) without changing |u| (sec. 2.3.1).
+      const double before = norm2(u);
+      u -= n * dot(u, n);
+      u += cross(n, u) * (0.5 * shear_dt * dot(w[i] + w[j], n));
+      const double after = norm2(u);
+      if (after > 0.0) u *= std::sqrt(before / after);
+    }
+    if (shear_dt > 0.0) {
+      // Delta u^s from the ratcheting-free relative velocity (eq. 2.24-2.25):
+      // alpha = (R + R') / (R + R' - delta) = (R + R') / dist.
+      Vec3 vrel = (v[j] - v[i]) * (rsum / dist) - cross(w[i] * r[i] + w[j] * r[j], n);
+      vrel -= n * dot(vrel, n);
+      u += vrel * shear_dt;                                // eq. 2.20-2.21
+    }
+    Vec3 ft = u * kt;                                      // on i: +k_t u (eq. 2.22 acts on j)
+    const double ft2 = norm2(ft), ft_max = tan_phi * fn;
+    if (ft2 > ft_max * ft_max) {                           // Coulomb (eq. 2.23)
+      const double scale = ft_max / std::sqrt(ft2);       // keep u consistent with the cap
+      u *= scale;
+      ft *= scale;
+    }
+    shear[c] = u;
+    pf[c] = ft - n * fn;
+    pa[c] = cross(n, ft);
+  }
+
+  // Per-particle resultants: partners visited in increasing index order.
+  const int64_t n = static_cast<int64_t>(P.size());
+  const int32_t* first = pairs_.first.data();
+  const int32_t* aj_start = pairs_.as_j_start.data();
+  const int32_t* aj = pairs_.as_j.data();
+  const Vec3* ext = external_force_ ? external_force_->data() : nullptr;
+  Vec3* F = P.force.data();
+  Vec3* T = P.torque.data();
+#pragma omp parallel for schedule(static)
+  for (int64_t p = 0; p < n; ++p) {
+    Vec3 f{}, t{};
+    for (int32_t k = aj_start[p]; k < aj_start[p + 1]; ++k) {
+      const int32_t c = aj[k];
+      f -= pf[c];
+      t += pa[c];
+    }
+    for (int32_t c = first[p]; c < first[p + 1]; ++c) {
+      f += pf[c];
+      t += pa[c];
+    }
+    if (ext) f += ext[p];
+    F[p] = f;
+    T[p] = t * r[p];
+  }
+
+  wall_pass(F);
+}
+
+// Frictionless walls: normal springs only, summed in particle order. Adds the
+// wall reactions to `force` when given.
+void Engine::wall_pass(Vec3* force) {
+  const double young = s_.material.young;
+  const Vec3* x = s_.particles.position.data();
+  const double* r = s_.particles.radius.data();
+  wall_contacts_ = 0;
+  wall_contact_force_sum_ = 0.0;
+  for (int wi = 0; wi < 6; ++wi) {
+    const int ax = Walls::axis(wi);
+    const double inward = Walls::is_max(wi) ? -1.0 : 1.0;
+    const double wall = s_.walls.position[wi];
+    double fsum = 0.0, ksum = 0.0;
+    for (int32_t p : wall_candidates_[wi]) {
+      const double delta = r[p] - inward * (x[p][ax] - wall);
+      if (delta <= 0) continue;
+      const double k = wall_stiffness(young, r[p]);
+      const double f = k * delta;
+      if (force) force[p][ax] += inward * f;
+      fsum += f;
+      ksum += k;
+      ++wall_contacts_;
+    }
+    s_.walls.force[wi] = fsum;
+    s_.walls.stiffness[wi] = ksum;
+    wall_contact_force_sum_ += fsum;
+  }
+}
+
+void Engine::refresh_forces() { compute_forces(0.0); }
+
+void Engine::scale_radii(double factor) {
+  Particles& P = s_.particles;
+  const Material& m = s_.material;
+  double rmax = 0.0;
+  for (size_t p = 0; p < P.size(); ++p) {
+    double& r = P.radius[p];
+    r *= factor;
+    rmax = std::max(rmax, r);
+    const double mass = m.density * 4.0 / 3.0 * kPi * r * r * r;
+    inv_mass_[p] = 1.0 / mass;
+    inv_inertia_[p] = 1.0 / (0.4 * mass * r * r);
+  }
+  if (factor > 1.0) radius_growth_ += (factor - 1.0) / factor * rmax;
+}
+
+void Engine::export_contacts() {
+  Contacts& cs = s_.contacts;
+  cs.clear();
+  const double kt_ratio = s_.material.stiffness_ratio, young = s_.material.young;
+  const auto& r = s_.particles.radius;
+  for (size_t c = 0; c < pairs_.size(); ++c) {
+    if (norm2(pair_force_[c]) == 0.0) continue;
+    const int32_t i = pairs_.i[c], j = pairs_.j[c];
+    const double kt = kt_ratio * young * 2.0 * r[i] * r[j] / (r[i] + r[j]);
+    const Vec3 ft = shear_[c] * kt;
+    cs.pair.push_back({i, j});
+    cs.shear_displacement.push_back(shear_[c]);
+    cs.shear_force.push_back(ft);
+    cs.normal_force.push_back(pair_force_[c] - ft);
+  }
+}
+
+double Engine::mean_contact_force() const {
+  const Vec3* pf = pair_force_.data();
+  const double sum = deterministic_sum(pairs_.size(), [&](size_t c) { return norm(pf[c]); });
+  const double count = static_cast<double>(contact_count() + wall_contacts_);
+  return count > 0 ? (sum + wall_contact_force_sum_) / count : 0.0;
+}
+
+double Engine::unbalanced_force() const {
+  const size_t n = s_.particles.size();
+  if (n == 0) return 0.0;
+  const double mean_contact = mean_contact_force();
+  if (mean_contact <= 0.0) return 0.0;
+  const Vec3* F = s_.particles.force.data();
+  const double mean_resultant = deterministic_sum(n, [&](size_t p) { return norm(F[p]); }) / double(n);
+  return mean_resultant / mean_contact;
+}
+
+double Engine::kinetic_energy() const {
+  const Particles& P = s_.particles;
+  return deterministic_sum(P.size(), [&](size_t p) {
+    return 0.5 * norm2(P.velocity[p]) / inv_mass_[p] + 0.5 * norm2(P.angular_velocity[p]) / inv_inertia_[p];
+  });
+}
+
+double Engine::elastic_energy() const {
+  const Particles& P = s_.particles;
+  const double young = s_.material.young, kt_ratio = s_.material.stiffness_ratio;
+  double e = deterministic_sum(pairs_.size(), [&](size_t c) {
+    const int32_t i = pairs_.i[c], j = pairs_.j[c];
+    const double rsum = P.radius[i] + P.radius[j];
+    const double delta = rsum - norm(P.position[j] - P.position[i]);
+    if (delta <= 0) return 0.0;
+    const double kn = young * 2.0 * P.radius[i] * P.radius[j] / rsum;
+    return 0.5 * kn * delta * delta + 0.5 * kt_ratio * kn * norm2(shear_[c]);
+  });
+  for (int w = 0; w < 6; ++w) {
+    const int ax = Walls::axis(w);
+    const double inward = Walls::is_max(w) ? -1.0 : 1.0;
+    for (int32_t p : wall_candidates_[w]) {
+      const double delta = P.radius[p] - inward * (P.position[p][ax] - s_.walls.position[w]);
+      if (delta > 0) e += 0.5 * wall_stiffness(young, P.radius[p]) * delta * delta;
+    }
+  }
+  return e;
+}
+
+int64_t Engine::contact_count() const {
+  int64_t count = 0;
+#pragma omp parallel for reduction(+ : count)
+  for (int64_t c = 0; c < static_cast<int64_t>(pairs_.size()); ++c) count += norm2(pair_force_[c]) > 0.0;
+  return count;
+}
+
+std::vector<int32_t> Engine::contacts_per_particle() const {
+  const Particles& P = s_.particles;
+  std::vector<int32_t> z(P.size(), 0);
+  for (size_t c = 0; c < pairs_.size(); ++c)
+    if (norm2(pair_force_[c]) > 0.0) {
+      ++z[pairs_.i[c]];
+      ++z[pairs_.j[c]];
+    }
+  for (int w = 0; w < 6; ++w) {
+    const int ax = Walls::axis(w);
+    const double inward = Walls::is_max(w) ? -1.0 : 1.0;
+    for (int32_t p : wall_candidates_[w])
+      if (P.radius[p] - inward * (P.position[p][ax] - s_.walls.position[w]) > 0) ++z[p];
+  }
+  return z;
+}
+
+int64_t Engine::rattler_count() const {
+  const auto z = contacts_per_particle();
+  return std::count(z.begin(), z.end(), 0);
+}
+
+}  // namespace lab

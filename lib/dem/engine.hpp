@@ -1,0 +1,111 @@
+// The DEM engine (thesis sec. 2.3.1): spheres between six planar frictionless
+// walls, linear elastic-frictional contacts with ratcheting-free shear history,
+// leapfrog integration with non-viscous damping, stress/velocity wall servos.
+//
+// One step, from a state holding positions x(t), velocities v(t - dt/2) and
+// the force resultants F(t):
+//   1. leapfrog: v(t + dt/2) = v(t - dt/2) + a(t) dt with damped a (eq. 2.13,
+//      2.27), x(t + dt) = x(t) + v(t + dt/2) dt (eq. 2.14); same for rotations;
+//   2. walls move by their servo (from the wall forces at t);
+//   3. the pair list is rebuilt if something could have come into contact;
+//   4. contact forces at x(t + dt), shear increments from v(t + dt/2).
+// The state is therefore consistent at every step boundary (forces match the
+// positions), and saving it and reloading continues bit for bit.
+//
+// Parallelism: pairs and particles are split across OpenMP threads, but every
+// sum that reaches the physics is evaluated in a fixed order (partners in
+// increasing index order, fixed-block reductions), so results are identical
+// for any thread count.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "dem/neighbors.hpp"
+#include "state/state.hpp"
+
+namespace lab {
+
+// Critical-step estimate of eq. 2.26 times the material's safety factor.
+double stable_timestep(const Material& m, const std::vector<double>& radius);
+
+class Engine {
+ public:
+  // Takes the state by reference and works on it in place. Picks the time step
+  // if state.timestep is 0, builds the pair list and imports the contact shear
+  // history of state.contacts.
+  explicit Engine(State& state);
+
+  void step();
+  void run(int64_t steps) { for (int64_t k = 0; k < steps; ++k) step(); }
+
+  // Per-particle external forces added to the resultant (e.g. fluid forces);
+  // nullptr for none. The array must outlive the steps that use it.
+  void set_external_force(const std::vector<Vec3>* f) { external_force_ = f; }
+
+  // Multiplies every radius by `factor` (radius expansion); masses follow.
+  void scale_radii(double factor);
+  // Changes the time step (stored in the state so a reload keeps it).
+  void set_timestep(double dt) { s_.timestep = dt_ = dt; }
+  double timestep() const { return dt_; }
+  // Recomputes contact forces at the current positions without any shear
+  // increment (after edits to the state or to the material).
+  void refresh_forces();
+  // Re-reads particle count, radii and material after the state was edited.
+  void reset();
+
+  // Writes the touching pairs with their shear history and forces into
+  // state.contacts (call before saving).
+  void export_contacts();
+
+  // Measures (at the current step). F_unb (eq. 4.1): mean over particles of
+  // the resultant-force norm over the mean contact-force norm, contacts
+  // including wall contacts (as YADE's unbalancedForce); 0 without contacts.
+  double unbalanced_force() const;
+  double mean_contact_force() const;
+  double kinetic_energy() const;     // J, translational + rotational
+  double elastic_energy() const;     // J, normal and shear springs, walls
+  int64_t contact_count() const;     // particle-particle contacts
+  int64_t wall_contact_count() const { return wall_contacts_; }
+  // Per-particle number of contacts (particles and walls).
+  std::vector<int32_t> contacts_per_particle() const;
+  int64_t rattler_count() const;     // particles with no contact at all
+
+  double skin() const { return skin_; }
+  int64_t rebuild_count() const { return rebuilds_; }
+  const PairList& pairs() const { return pairs_; }
+
+ private:
+  void rebuild();
+  bool needs_rebuild() const;
+  void integrate();
+  void move_walls();
+  void compute_forces(double shear_dt);
+  void wall_pass(Vec3* force);
+
+  State& s_;
+  const std::vector<Vec3>* external_force_ = nullptr;
+  std::vector<double> inv_mass_, inv_inertia_;
+  double dt_ = 0.0;
+
+  PairList pairs_;
+  std::vector<Vec3> shear_;       // per pair: u_tau (eq. 2.21), capped by Coulomb
+  std::vector<Vec3> pair_force_;  // per pair: total force on i
+  std::vector<Vec3> pair_arm_;    // per pair: n x F (torque per unit radius, both members)
+  // Walls: candidate particles within reach at the last rebuild, ascending.
+  std::vector<int32_t> wall_candidates_[6];
+
+  // Rebuild bookkeeping: positions, radii growth and walls since last build.
+  std::vector<Vec3> x_at_build_;
+  double radius_growth_ = 0.0;
+  double wall_at_build_[6] = {};
+  double max_disp2_ = 0.0;
+  double skin_ = 0.0;
+  int64_t rebuilds_ = 0;
+  int64_t wall_contacts_ = 0;
+  double wall_contact_force_sum_ = 0.0;
+  // Scratch for pair-list rebuilds (kept to avoid reallocation).
+  PairList old_pairs_;
+  std::vector<Vec3> old_shear_;
+};
+
+}  // namespace lab

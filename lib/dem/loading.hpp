@@ -1,0 +1,43 @@
+// Loading programs on a prepared sample: drained triaxial test (isotropic
+// compression then axial compression at constant strain rate with lateral
+// stress control, sec. 3.1.2 / 4.1.2) and stabilization at a fixed stress
+// state (sec. 4.2.1).
+#pragma once
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "dem/runner.hpp"
+#include "state/state.hpp"
+
+namespace lab {
+
+struct TriaxialSpec {
+  double confining = 100e3;      // Pa, sigma_0
+  double strain_rate = 0.01;     // 1/s, axial (compression positive)
+  double axial_strain = 0.06;    // final eps_zz
+  std::vector<double> save_eta;     // save a state when eta crosses these (increasing)
+  std::vector<double> save_strain;  // ... or when eps_zz reaches these
+  double funb = 1e-5;            // F_unb tolerance of the isotropic stage
+  double stress_tolerance = 0.01;
+  int history_rows = 1000;       // about this many rows over the axial stage
+};
+
+// Called with a label ("eta0.45", "strain0.05") and the state to save.
+using SaveState = std::function<void(const std::string& label, const State&)>;
+
+bool run_triaxial(State& state, const TriaxialSpec& spec, const RunOptions& options, const SaveState& save);
+
+struct StabilizeSpec {
+  std::array<double, 3> stress{};  // Pa, target sigma_xx, sigma_yy, sigma_zz
+  double funb = 1e-5;
+  double stress_tolerance = 0.01;
+  double max_strain_rate = 0.1;    // 1/s, servo speed cap (as a strain rate)
+};
+
+// Holds the target stresses until F_unb < tolerance; records in run_values the
+// delayed strain accumulated (delayed_strain_xx/yy/zz/v).
+bool run_stabilize(State& state, const StabilizeSpec& spec, const RunOptions& options);
+
+}  // namespace lab

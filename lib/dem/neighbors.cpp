@@ -1,0 +1,114 @@
+#include "dem/neighbors.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace lab {
+
+namespace {
+
+struct Grid {
+  Vec3 lo, inv_h;  // per-axis inverse cell size
+  int n[3] = {1, 1, 1};
+  std::vector<int32_t> start;  // particles of cell c: order[start[c] .. start[c+1])
+  std::vector<int32_t> order;
+
+  int coord(double x, int ax) const {
+    int c = static_cast<int>(std::floor((x - lo[ax]) * inv_h[ax]));
+    return std::clamp(c, 0, n[ax] - 1);
+  }
+  int cell(const Vec3& p) const { return (coord(p.z, 2) * n[1] + coord(p.y, 1)) * n[0] + coord(p.x, 0); }
+};
+
+// Cells at least h wide; at most about 2 cells per particle so that sparse
+// systems (a pair of spheres in a big box) do not allocate a huge grid.
+void bin(const std::vector<Vec3>& position, double h, const Vec3& lo, const Vec3& hi, Grid& g) {
+  const double max_cells = std::max<double>(64.0, 2.0 * position.size());
+  const Vec3 len = hi - lo;
+  const double vol = std::max(len.x * len.y * len.z, 1e-300);
+  h = std::max(h, std::cbrt(vol / max_cells));
+  g.lo = lo;
+  for (int ax = 0; ax < 3; ++ax) {
+    g.n[ax] = std::max(1, static_cast<int>(len[ax] / h));
+    g.inv_h[ax] = g.n[ax] / std::max(len[ax], 1e-300);
+  }
+  const size_t ncell = size_t(g.n[0]) * g.n[1] * g.n[2];
+  g.start.assign(ncell + 1, 0);
+  std::vector<int32_t> cell_of(position.size());
+  for (size_t p = 0; p < position.size(); ++p) {
+    cell_of[p] = g.cell(position[p]);
+    ++g.start[cell_of[p] + 1];
+  }
+  for (size_t c = 0; c < ncell; ++c) g.start[c + 1] += g.start[c];
+  g.order.resize(position.size());
+  std::vector<int32_t> fill(g.start.begin(), g.start.end() - 1);
+  for (size_t p = 0; p < position.size(); ++p) g.order[fill[cell_of[p]]++] = static_cast<int32_t>(p);
+}
+
+// Calls visit(j) for every j > i whose gap with i is below the skin, in no
+// particular order.
+template <class Visit>
+void scan(const Grid& g, const std::vector<Vec3>& x, const std::vector<double>& r, double skin, int32_t i,
+          Visit&& visit) {
+  const Vec3 xi = x[i];
+  const int cx = g.coord(xi.x, 0), cy = g.coord(xi.y, 1), cz = g.coord(xi.z, 2);
+  for (int dz = -1; dz <= 1; ++dz) {
+    const int z = cz + dz;
+    if (z < 0 || z >= g.n[2]) continue;
+    for (int dy = -1; dy <= 1; ++dy) {
+      const int y = cy + dy;
+      if (y < 0 || y >= g.n[1]) continue;
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int xx = cx + dx;
+        if (xx < 0 || xx >= g.n[0]) continue;
+        const int c = (z * g.n[1] + y) * g.n[0] + xx;
+        for (int32_t k = g.start[c]; k < g.start[c + 1]; ++k) {
+          const int32_t j = g.order[k];
+          if (j <= i) continue;
+          const double reach = r[i] + r[j] + skin;
+          if (norm2(x[j] - xi) < reach * reach) visit(j);
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+
+void build_pair_list(const std::vector<Vec3>& position, const std::vector<double>& radius, double skin,
+                     const Vec3& lo, const Vec3& hi, PairList& out) {
+  const int32_t n = static_cast<int32_t>(position.size());
+  double rmax = 0.0;
+  for (double r : radius) rmax = std::max(rmax, r);
+  Grid g;
+  bin(position, 2.0 * rmax + skin, lo, hi, g);
+
+  out.first.assign(n + 1, 0);
+#pragma omp parallel for schedule(dynamic, 256)
+  for (int32_t i = 0; i < n; ++i) {
+    int32_t count = 0;
+    scan(g, position, radius, skin, i, [&](int32_t) { ++count; });
+    out.first[i + 1] = count;
+  }
+  for (int32_t p = 0; p < n; ++p) out.first[p + 1] += out.first[p];
+  const size_t npairs = out.first[n];
+  out.i.resize(npairs);
+  out.j.resize(npairs);
+#pragma omp parallel for schedule(dynamic, 256)
+  for (int32_t i = 0; i < n; ++i) {
+    int32_t k = out.first[i];
+    scan(g, position, radius, skin, i, [&](int32_t j) { out.j[k++] = j; });
+    std::sort(out.j.begin() + out.first[i], out.j.begin() + out.first[i + 1]);
+    std::fill(out.i.begin() + out.first[i], out.i.begin() + out.first[i + 1], i);
+  }
+
+  // Transpose: pairs seen from their second member, increasing first member.
+  out.as_j_start.assign(n + 1, 0);
+  for (size_t c = 0; c < npairs; ++c) ++out.as_j_start[out.j[c] + 1];
+  for (int32_t p = 0; p < n; ++p) out.as_j_start[p + 1] += out.as_j_start[p];
+  out.as_j.resize(npairs);
+  std::vector<int32_t> fill(out.as_j_start.begin(), out.as_j_start.end() - 1);
+  for (size_t c = 0; c < npairs; ++c) out.as_j[fill[out.j[c]]++] = static_cast<int32_t>(c);
+}
+
+}  // namespace lab

@@ -1,0 +1,46 @@
+// The step loop shared by the dynamic tools: step budget (--max-steps),
+// periodic checkpoints (--checkpoint-every) and progress reports. The number
+// of steps of the tool run is kept in state.run_values["run_steps"], so a
+// resumed run counts from where it stopped.
+#pragma once
+#include <cstdint>
+#include <functional>
+
+#include "dem/engine.hpp"
+#include "state/state.hpp"
+
+namespace lab {
+
+struct RunOptions {
+  int64_t max_steps = 0;         // 0: unlimited; counts the whole tool run
+  int64_t checkpoint_every = 0;  // 0: never
+  int64_t check_every = 100;     // steps between equilibrium tests / progress
+  // Writes a checkpoint of the state (contacts already exported).
+  std::function<void(const State&)> checkpoint;
+  // Progress report: F_unb and an estimated completed fraction in [0, 1] (or < 0 if unknown).
+  std::function<void(const State&, double funb, double fraction)> progress;
+};
+
+class Runner {
+ public:
+  Runner(State& state, Engine& engine, const RunOptions& options);
+
+  // Advances one step and does the bookkeeping. Returns false, without
+  // stepping, once the step budget is used up.
+  bool step();
+  // True on steps where equilibrium tests and progress reports are due.
+  bool check_due() const { return run_steps_ % options_.check_every == 0; }
+  void report(double funb, double fraction) const;
+  int64_t run_steps() const { return run_steps_; }
+  bool budget_exhausted() const { return options_.max_steps > 0 && run_steps_ >= options_.max_steps; }
+  // Stores the step counter in the state (before writing it).
+  void sync();
+
+ private:
+  State& s_;
+  Engine& e_;
+  RunOptions options_;
+  int64_t run_steps_ = 0;
+};
+
+}  // namespace lab

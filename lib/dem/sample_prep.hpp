@@ -1,0 +1,49 @@
+// Sample preparation (thesis sec. 3.1.1, 4.1.1): random cloud of
+// non-overlapping spheres in a cube, radius expansion to a target stress and
+// F_unb, optional densification by friction reduction, rescaling.
+#pragma once
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "dem/runner.hpp"
+#include "state/state.hpp"
+
+namespace lab {
+
+struct SampleSpec {
+  int64_t count = 2000;
+  double radius_ratio = 3.5;  // r_max / r_min of the uniform (by number) distribution
+  // Optional mass-passing PSD: (radius m, passing mass fraction), increasing.
+  // When given it replaces radius_ratio.
+  std::vector<std::pair<double, double>> psd;
+  double min_radius = 1e-3;    // m, r_min of the uniform distribution before rescaling
+  double mean_radius = 0.0;    // m, final mean radius (0: keep)
+  double stress = 20e3;        // Pa, target mean wall stress of the expansion
+  double stress_tolerance = 0.01;  // relative
+  double void_ratio = 0.0;     // target of the densification (0: none)
+  double funb = 1e-5;          // F_unb tolerance of the final equilibrium
+  double initial_solid_fraction = 0.15;
+  uint64_t seed = 1;
+  Material material;
+};
+
+// Draws the radii (uniform or PSD) and places them without overlap in a cube
+// sized for the initial solid fraction; particles are numbered in Morton
+// order so that neighbours are close in memory.
+State make_cloud(const SampleSpec& spec);
+
+// Runs (or resumes, from state.run_values["phase"]) the expansion,
+// densification and final equilibrium; then rescales to the mean radius.
+// Returns true when the targets were met (false when the step budget ran out).
+bool prepare_sample(State& state, const SampleSpec& spec, const RunOptions& options);
+
+// Multiplies every length of the state by `factor` (positions, radii, walls,
+// shear history) and the time scale with it, which leaves stresses unchanged
+// since k_n scales with the radius (eq. 2.16).
+void rescale_lengths(State& state, double factor);
+
+// Reads a PSD table: lines "radius passing_fraction" ('#' comments).
+std::vector<std::pair<double, double>> read_psd_table(const std::string& path);
+
+}  // namespace lab

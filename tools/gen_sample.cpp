@@ -1,0 +1,60 @@
+// gen-sample: random cloud -> radius expansion -> optional densification ->
+// rescaling (thesis sec. 3.1.1, 4.1.1). Thin main: parse, call, write.
+#include <cstdio>
+
+#include "cli/cli.hpp"
+#include "dem/measures.hpp"
+#include "dem/sample_prep.hpp"
+#include "io/state_io.hpp"
+
+int main(int argc, char** argv) {
+  using namespace lab;
+  CLI::App app{
+      "gen-sample: a jammed packing of spheres between six frictionless walls.\n"
+      "Random non-overlapping cloud, radius expansion until the mean wall stress reaches --stress\n"
+      "and F_unb < --funb; with --void-ratio, friction is lowered in steps (x0.9) at constant stress\n"
+      "until the void ratio reaches the target, then restored and the sample re-equilibrated.\n"
+      "SI units; compressive stress positive. Output: a state file (data-schema/README.md).",
+      "gen-sample"};
+  cli::Common c;
+  SampleSpec spec;
+  std::string psd;
+  app.add_option("--count", spec.count, "number of spheres")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--radius-ratio", spec.radius_ratio, "r_max / r_min, uniform by number")
+      ->check(CLI::Range(1.0, 1000.0))->capture_default_str();
+  app.add_option("--psd", psd, "mass-passing PSD table: lines 'radius_m passing_fraction' (replaces --radius-ratio)")
+      ->check(CLI::ExistingFile);
+  app.add_option("--min-radius", spec.min_radius, "r_min before rescaling, m")->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--mean-radius", spec.mean_radius, "rescale the final sample to this mean radius, m (default: no rescaling)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--stress", spec.stress, "target mean wall stress of the expansion, Pa")->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--void-ratio", spec.void_ratio, "densify by friction reduction to this void ratio")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--funb", spec.funb, "F_unb tolerance of the final equilibrium (eq. 4.1)")->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--friction", spec.material.friction_deg, "interparticle friction angle, deg")
+      ->check(CLI::Range(0.0, 90.0))->capture_default_str();
+  cli::add_common(app, c, cli::Kind::Dynamic, true);
+  app.get_option("--seed")->required();
+
+  return cli::run_tool(app, c, argc, argv, [&]() {
+    spec.seed = *c.seed;
+    if (!psd.empty()) spec.psd = read_psd_table(psd);
+    const std::string fp = cli::fingerprint(argc, argv);
+    Provenance prov{"gen-sample", cli::command_line(argc, argv), psd.empty() ? std::vector<std::string>{}
+                                                                              : std::vector<std::string>{psd},
+                    cli::thread_count(), static_cast<int64_t>(spec.seed)};
+    auto write = [&](const std::string& path, const State& s) { write_state(path, s, prov); };
+    State s;
+    if (!cli::load_checkpoint(c, fp, s)) s = make_cloud(spec);
+    const RunOptions options = cli::run_options(c, "gen-sample", fp, write);
+    const bool ok = prepare_sample(s, spec, options);
+    cli::finish_dynamic(c, options, s, ok, write);
+    std::printf("%s: %zu spheres, void ratio %.4f, mean stress %.4g Pa, F_unb %.3g, target %s\n", c.out.c_str(),
+                s.particles.size(), void_ratio(s), invariants(wall_stress(s.walls)).p, s.run_values["funb"],
+                ok ? "reached" : "not reached (step budget)");
+    return 0;
+  });
+}

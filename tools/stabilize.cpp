@@ -1,0 +1,64 @@
+// stabilize: hold a stress state until F_unb < tolerance and report the
+// delayed strain (sec. 4.2.1).
+#include <cstdio>
+
+#include "cli/cli.hpp"
+#include "core/error.hpp"
+#include "dem/loading.hpp"
+#include "dem/measures.hpp"
+#include "io/state_io.hpp"
+
+int main(int argc, char** argv) {
+  using namespace lab;
+  CLI::App app{
+      "stabilize: hold the stress state of the input (or sigma_xx = sigma_yy = --confining,\n"
+      "sigma_zz = sigma_0 (3 + 2 eta)/(3 - eta) for --eta, i.e. q/p = eta) with stress servos on\n"
+      "all walls until F_unb < --funb. The delayed strain (contraction positive) is written to /run.",
+      "stabilize"};
+  cli::Common c;
+  StabilizeSpec spec;
+  std::string input;
+  double eta = -1, confining = -1;
+  app.add_option("input", input, "input state file")->required()->check(CLI::ExistingFile);
+  auto* e = app.add_option("--eta", eta, "stress ratio q/p to impose")->check(CLI::Range(0.0, 2.99));
+  auto* p = app.add_option("--confining", confining, "lateral stress sigma_0, Pa")->check(CLI::PositiveNumber);
+  e->needs(p);
+  p->needs(e);
+  app.add_option("--funb", spec.funb, "F_unb tolerance")->check(CLI::PositiveNumber)->capture_default_str();
+  cli::add_common(app, c, cli::Kind::Dynamic, false);
+
+  return cli::run_tool(app, c, argc, argv, [&]() {
+    const std::string fp = cli::fingerprint(argc, argv);
+    Provenance prov{"stabilize", cli::command_line(argc, argv), {input}, cli::thread_count(), std::nullopt};
+    auto write = [&](const std::string& path, const State& s) { write_state(path, s, prov); };
+    State s;
+    if (!cli::load_checkpoint(c, fp, s)) {
+      s = read_state(input);
+      s.run_values.clear();
+      s.run_text.clear();
+      s.history = History{};
+    }
+    if (eta >= 0) {
+      spec.stress = {confining, confining, axial_stress_for_eta(confining, eta)};
+    } else {
+      const auto sigma = wall_stress(s.walls);
+      if (!(sigma[0] > 0 && sigma[4] > 0 && sigma[8] > 0))
+        throw InputError(input + ": /walls/force: input is not under compression; give --eta and --confining");
+      spec.stress = {sigma[0], sigma[4], sigma[8]};
+      // A resumed run must keep the targets of the first run.
+      for (int ax = 0; ax < 3; ++ax) {
+        const std::string key = std::string("target_stress_") + "xyz"[ax];
+        if (s.run_values.count(key)) spec.stress[ax] = s.run_values[key];
+        s.run_values[key] = spec.stress[ax];
+      }
+    }
+    const RunOptions options = cli::run_options(c, "stabilize", fp, write);
+    const bool ok = run_stabilize(s, spec, options);
+    cli::finish_dynamic(c, options, s, ok, write);
+    std::printf("%s: delayed strain (%.3e, %.3e, %.3e), volumetric %.3e, F_unb %.3g, target %s\n", c.out.c_str(),
+                s.run_values["delayed_strain_xx"], s.run_values["delayed_strain_yy"],
+                s.run_values["delayed_strain_zz"], s.run_values["delayed_strain_v"], s.run_values["funb"],
+                ok ? "reached" : "not reached (step budget)");
+    return 0;
+  });
+}
