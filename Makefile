@@ -37,7 +37,9 @@ HDF5_CFLAGS := $(shell pkg-config --cflags hdf5 2>/dev/null || echo -I/usr/inclu
 HDF5_LIBS := $(shell pkg-config --libs hdf5 2>/dev/null || echo -L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5)
 
 CPPFLAGS += -Ilib -I$(OBJDIR)/gen $(HDF5_CFLAGS) -DLAB_VERSION='"$(VERSION)"'
-CXXFLAGS += -std=c++17 -fopenmp -Wall -Wextra -Wno-unused-parameter $(OPT) -MMD -MP
+# No FMA contraction: the same formula must give the same bits wherever it is
+# inlined (saved-and-reloaded runs continue exactly).
+CXXFLAGS += -std=c++17 -fopenmp -ffp-contract=off -Wall -Wextra -Wno-unused-parameter $(OPT) -MMD -MP
 LDFLAGS += -fopenmp $(filter -fsanitize=%,$(OPT))
 LDLIBS += $(HDF5_LIBS)
 

@@ -29,6 +29,22 @@ inline void damped_kick(Vec3& v, const Vec3& f, double inv_m, double lambda, dou
 // k = 2 E R E R / (E R + E R) = E R for a sphere against a plane.
 inline double wall_stiffness(double young, double r) { return young * r; }
 
+// Normal geometry of a touching pair (eq. 2.15-2.17), shared by the force loop
+// and the import of saved contacts so both give the same bits.
+struct PairGeometry {
+  Vec3 n;          // unit normal from i to j
+  double dist, kn, fn;
+};
+inline PairGeometry pair_geometry(const Vec3& d, double dist2, double ri, double rj, double young) {
+  PairGeometry g;
+  const double rsum = ri + rj;
+  g.dist = std::sqrt(dist2);
+  g.n = d * (1.0 / g.dist);                 // eq. 2.17
+  g.kn = young * 2.0 * ri * rj / rsum;      // eq. 2.16
+  g.fn = g.kn * (rsum - g.dist);            // eq. 2.15
+  return g;
+}
+
 }  // namespace
 
 double stable_timestep(const Material& m, const std::vector<double>& radius) {
@@ -77,10 +93,12 @@ void Engine::reset() {
     const auto it = std::lower_bound(begin, end, j);
     if (it == end || *it != j) continue;  // not touching any more: history is void
     const size_t c = it - pairs_.j.begin();
-    shear_[c] = cs.shear_displacement[k];
-    pair_force_[c] = cs.normal_force[k] + cs.shear_force[k];
     const Vec3 d = s_.particles.position[j] - s_.particles.position[i];
-    pair_arm_[c] = cross(d * (1.0 / norm(d)), cs.shear_force[k]);
+    const PairGeometry g = pair_geometry(d, norm2(d), s_.particles.radius[i], s_.particles.radius[j], m.young);
+    shear_[c] = cs.shear_displacement[k];
+    const Vec3 ft = shear_[c] * (m.stiffness_ratio * g.kn);
+    pair_force_[c] = ft - g.n * g.fn;
+    pair_arm_[c] = cross(g.n, ft);
   }
   // Wall forces are a function of positions only: recompute them.
   wall_pass(nullptr);
@@ -106,7 +124,7 @@ void Engine::integrate() {
   const Vec3* f = P.force.data();
   const Vec3* t = P.torque.data();
   const Vec3* x0 = x_at_build_.data();
-#pragma omp parallel for schedule(static) reduction(max : max_d2)
+#pragma omp parallel for schedule(static) reduction(max : max_d2) if (n >= kParallelMin)
   for (int64_t p = 0; p < n; ++p) {
     damped_kick(v[p], f[p], inv_mass_[p], lambda, dt);   // eq. 2.13 + 2.27
     damped_kick(w[p], t[p], inv_inertia_[p], lambda, dt);
@@ -166,7 +184,7 @@ void Engine::rebuild() {
 
   // Carry the shear history over: both lists are sorted by (i, j).
   const bool have_old = old_pairs_.first.size() == n + 1;
-#pragma omp parallel for schedule(dynamic, 256)
+#pragma omp parallel for schedule(dynamic, 256) if (int64_t(n) >= kParallelMin)
   for (int64_t i = 0; i < static_cast<int64_t>(n); ++i) {
     int32_t o = have_old ? old_pairs_.first[i] : 0;
     const int32_t oend = have_old ? old_pairs_.first[i + 1] : 0;
@@ -209,7 +227,7 @@ void Engine::compute_forces(double shear_dt) {
   Vec3* pa = pair_arm_.data();
   const int64_t np = static_cast<int64_t>(pairs_.size());
 
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (np >= kParallelMin)
   for (int64_t c = 0; c < np; ++c) {
     const int32_t i = pi[c], j = pj[c];
     const Vec3 d = x[j] - x[i];
@@ -220,11 +238,10 @@ void Engine::compute_forces(double shear_dt) {
       pa[c] = Vec3{};
       continue;
     }
-    const double dist = std::sqrt(dist2);
-    const Vec3 n = d * (1.0 / dist);                      // eq. 2.17
-    const double kn = young * 2.0 * r[i] * r[j] / rsum;   // eq. 2.16
-    const double fn = kn * (rsum - dist);                 // eq. 2.15
-    const double kt = kt_ratio * kn;
+    const PairGeometry g = pair_geometry(d, dist2, r[i], r[j], young);
+    const Vec3& n = g.n;
+    const double dist = g.dist, fn = g.fn;
+    const double kt = kt_ratio * g.kn;
     Vec3 u = shear[c];
     if (u.x != 0.0 || u.y != 0.0 || u.z != 0.0) {
       // Delta u^r: follow the rotation of the contact plane (tilt of n and
@@ -242,13 +259,9 @@ void Engine::compute_forces(double shear_dt) {
       vrel -= n * dot(vrel, n);
       u += vrel * shear_dt;                                // eq. 2.20-2.21
     }
-    Vec3 ft = u * kt;                                      // on i: +k_t u (eq. 2.22 acts on j)
-    const double ft2 = norm2(ft), ft_max = tan_phi * fn;
-    if (ft2 > ft_max * ft_max) {                           // Coulomb (eq. 2.23)
-      const double scale = ft_max / std::sqrt(ft2);       // keep u consistent with the cap
-      u *= scale;
-      ft *= scale;
-    }
+    const double ft2 = kt * kt * norm2(u), ft_max = tan_phi * fn;
+    if (ft2 > ft_max * ft_max) u *= ft_max / std::sqrt(ft2);  // Coulomb (eq. 2.23), u kept consistent
+    const Vec3 ft = u * kt;                                // on i: +k_t u (eq. 2.22 acts on j)
     shear[c] = u;
     pf[c] = ft - n * fn;
     pa[c] = cross(n, ft);
@@ -262,7 +275,7 @@ void Engine::compute_forces(double shear_dt) {
   const Vec3* ext = external_force_ ? external_force_->data() : nullptr;
   Vec3* F = P.force.data();
   Vec3* T = P.torque.data();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (int64_t p = 0; p < n; ++p) {
     Vec3 f{}, t{};
     for (int32_t k = aj_start[p]; k < aj_start[p + 1]; ++k) {
@@ -392,9 +405,10 @@ double Engine::elastic_energy() const {
 }
 
 int64_t Engine::contact_count() const {
+  const int64_t np = static_cast<int64_t>(pairs_.size());
   int64_t count = 0;
-#pragma omp parallel for reduction(+ : count)
-  for (int64_t c = 0; c < static_cast<int64_t>(pairs_.size()); ++c) count += norm2(pair_force_[c]) > 0.0;
+#pragma omp parallel for reduction(+ : count) if (np >= kParallelMin)
+  for (int64_t c = 0; c < np; ++c) count += norm2(pair_force_[c]) > 0.0;
   return count;
 }
 

@@ -49,7 +49,10 @@ bool run_triaxial(State& s, const TriaxialSpec& spec, const RunOptions& options,
   Runner runner(s, engine, options);
   int phase = static_cast<int>(run_value(s, "phase", kIsotropic));
   const std::array<double, 3> iso{spec.confining, spec.confining, spec.confining};
-  if (phase == kIsotropic) servo_walls(s, iso, 0.1);
+  // Wall settings are part of the state: configure them on a fresh start
+  // only, so that a resumed run keeps exactly the same servo.
+  const bool fresh = !s.run_values.count("run_steps");
+  if (fresh) servo_walls(s, iso, 0.1);
   size_t next_eta = static_cast<size_t>(run_value(s, "next_eta", 0));
   size_t next_strain = static_cast<size_t>(run_value(s, "next_strain", 0));
   const double shear_steps = spec.axial_strain / spec.strain_rate / engine.timestep();
@@ -131,7 +134,7 @@ bool run_stabilize(State& s, const StabilizeSpec& spec, const RunOptions& option
     s.run_values["start_length_y"] = s.walls.length(1);
     s.run_values["start_length_z"] = s.walls.length(2);
   }
-  servo_walls(s, spec.stress, spec.max_strain_rate);
+  if (!s.run_values.count("run_steps")) servo_walls(s, spec.stress, spec.max_strain_rate);  // fresh start
   bool done = false;
   double funb = engine.unbalanced_force();
   while (!done && runner.step()) {

@@ -1,5 +1,7 @@
 #include "dem/neighbors.hpp"
 
+#include "dem/reduce.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -84,7 +86,7 @@ void build_pair_list(const std::vector<Vec3>& position, const std::vector<double
   bin(position, 2.0 * rmax + skin, lo, hi, g);
 
   out.first.assign(n + 1, 0);
-#pragma omp parallel for schedule(dynamic, 256)
+#pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
   for (int32_t i = 0; i < n; ++i) {
     int32_t count = 0;
     scan(g, position, radius, skin, i, [&](int32_t) { ++count; });
@@ -94,7 +96,7 @@ void build_pair_list(const std::vector<Vec3>& position, const std::vector<double
   const size_t npairs = out.first[n];
   out.i.resize(npairs);
   out.j.resize(npairs);
-#pragma omp parallel for schedule(dynamic, 256)
+#pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
   for (int32_t i = 0; i < n; ++i) {
     int32_t k = out.first[i];
     scan(g, position, radius, skin, i, [&](int32_t j) { out.j[k++] = j; });

@@ -5,11 +5,15 @@
 // number of threads.
 #pragma once
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 namespace lab {
 
 inline constexpr size_t kReduceBlock = 2048;
+// Loops shorter than this run on one thread: a parallel region costs a few
+// microseconds, and much more when the cores are oversubscribed.
+inline constexpr int64_t kParallelMin = 4096;
 
 template <class F>
 double deterministic_sum(size_t n, F&& term) {
@@ -20,7 +24,7 @@ double deterministic_sum(size_t n, F&& term) {
     return s;
   }
   std::vector<double> partial(blocks, 0.0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= size_t(kParallelMin))
   for (size_t b = 0; b < blocks; ++b) {
     double s = 0.0;
     const size_t end = (b + 1) * kReduceBlock < n ? (b + 1) * kReduceBlock : n;

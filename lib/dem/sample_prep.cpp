@@ -62,13 +62,16 @@ double mean_wall_stress(const State& s) {
   return (sigma[0] + sigma[4] + sigma[8]) / 3.0;
 }
 
-// Radius-expansion controller: grow fast while the packing is a gas, then by
-// steps proportional to the stress error, small enough that the packing
-// follows quasi-statically (a jammed packing at 20 kPa has overlaps of about
-// 1e-4 r, so the slow rate needs a few hundred steps to cross them).
-double growth_factor(double stress, double target) {
-  const double rate = stress < 0.01 * target ? 1e-4 : 2e-6;
-  return 1.0 + rate * std::clamp(1.0 - stress / target, -1.0, 1.0);
+// Radius-expansion controller: grow fast while the packing is a gas
+// (coordination below 1), then by steps proportional to the stress error,
+// small enough that the packing follows quasi-statically (a jammed packing at
+// 20 kPa has overlaps of about 1e-4 r, which the slow rate crosses in a few
+// hundred steps). Inside half the stress tolerance the radii are left alone so
+// that the packing can settle to a small F_unb.
+double growth_factor(double stress, double target, double tolerance, double coordination) {
+  const double error = std::clamp(1.0 - stress / target, -1.0, 1.0);
+  if (std::abs(error) < 0.5 * tolerance) return 1.0;
+  return 1.0 + (coordination < 1.0 ? 1e-4 : 2e-6) * error;
 }
 
 }  // namespace
@@ -205,6 +208,7 @@ bool prepare_sample(State& s, const SampleSpec& spec, const RunOptions& options)
   s.run_values["friction_initial"] = friction0;
   double dt_radius = value("timestep_radius", *std::min_element(s.particles.radius.begin(), s.particles.radius.end()));
   s.run_values["timestep_radius"] = dt_radius;
+  double coordination = value("coordination", 0.0);  // updated at each check, for the growth rate
 
   auto equilibrated = [&](double funb) {
     return std::abs(mean_wall_stress(s) / spec.stress - 1.0) < spec.stress_tolerance && funb < spec.funb;
@@ -214,7 +218,7 @@ bool prepare_sample(State& s, const SampleSpec& spec, const RunOptions& options)
     if (runner.budget_exhausted()) break;
     // Radii follow the stress target in every phase (friction reduction
     // densifies the packing at constant stress, sec. 3.1.1).
-    engine.scale_radii(growth_factor(mean_wall_stress(s), spec.stress));
+    engine.scale_radii(growth_factor(mean_wall_stress(s), spec.stress, spec.stress_tolerance, coordination));
     const double rmin = *std::min_element(s.particles.radius.begin(), s.particles.radius.end());
     if (rmin > 1.1 * dt_radius) {  // keep dt at its critical fraction as the spheres grow
       dt_radius = rmin;
@@ -224,6 +228,8 @@ bool prepare_sample(State& s, const SampleSpec& spec, const RunOptions& options)
     runner.step();
     if (!runner.check_due()) continue;
 
+    coordination = 2.0 * engine.contact_count() / double(s.particles.size());
+    s.run_values["coordination"] = coordination;
     const double funb = engine.unbalanced_force();
     record_history(s, engine);
     runner.report(funb, -1.0);

@@ -1,0 +1,346 @@
+#include "io/state_io.hpp"
+
+#include <unistd.h>
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <set>
+#include <stdexcept>
+
+#include "core/error.hpp"
+#include "io/h5.hpp"
+#include "io/schema.hpp"
+#include "io/sha256.hpp"
+
+#ifndef LAB_VERSION
+#define LAB_VERSION "unknown"
+#endif
+
+namespace lab {
+
+namespace {
+
+std::vector<double> flatten(const std::vector<Vec3>& v) {
+  std::vector<double> out;
+  out.reserve(3 * v.size());
+  for (const Vec3& a : v) {
+    out.push_back(a.x);
+    out.push_back(a.y);
+    out.push_back(a.z);
+  }
+  return out;
+}
+
+std::vector<Vec3> unflatten(const std::vector<double>& v) {
+  std::vector<Vec3> out(v.size() / 3);
+  for (size_t i = 0; i < out.size(); ++i) out[i] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
+  return out;
+}
+
+template <class A>
+std::vector<double> to_vector(const A& a) {
+  return std::vector<double>(a.begin(), a.end());
+}
+
+std::string shortest(double v) {
+  char buf[64];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+std::string xml_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&apos;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+// Programming errors in the State we are asked to write.
+void check_consistent(const State& s) {
+  auto need = [](size_t have, size_t want, const char* what, const char* ref) {
+    if (have != want)
+      throw std::invalid_argument("write_state: " + std::string(what) + " has " + std::to_string(have) +
+                                  " entries but " + ref + " has " + std::to_string(want));
+  };
+  const Particles& p = s.particles;
+  const size_t n = p.size();
+  need(p.id.size(), n, "particles.id", "particles.radius");
+  need(p.position.size(), n, "particles.position", "particles.radius");
+  need(p.velocity.size(), n, "particles.velocity", "particles.radius");
+  need(p.angular_velocity.size(), n, "particles.angular_velocity", "particles.radius");
+  need(p.force.size(), n, "particles.force", "particles.radius");
+  need(p.torque.size(), n, "particles.torque", "particles.radius");
+  const Contacts& c = s.contacts;
+  need(c.shear_displacement.size(), c.size(), "contacts.shear_displacement", "contacts.pair");
+  need(c.normal_force.size(), c.size(), "contacts.normal_force", "contacts.pair");
+  need(c.shear_force.size(), c.size(), "contacts.shear_force", "contacts.pair");
+  std::set<std::string> names;
+  for (const auto& col : s.history.columns) {
+    if (col.name.empty() || col.name == "." || col.name.find('/') != std::string::npos)
+      throw std::invalid_argument("write_state: history column name \"" + col.name + "\" is not a valid HDF5 name");
+    if (!names.insert(col.name).second)
+      throw std::invalid_argument("write_state: history column \"" + col.name + "\" appears twice");
+    need(col.values.size(), s.history.rows(), ("history column " + col.name).c_str(), "the first column");
+  }
+  for (const auto& kv : s.run_text)
+    if (s.run_values.count(kv.first))
+      throw std::invalid_argument("write_state: run key \"" + kv.first + "\" is both a value and a text");
+}
+
+// The XDMF description of the particles as ParaView's Xdmf3 reader wants it.
+std::string xdmf_text(const std::string& h5_name, const State& s) {
+  const std::string n = std::to_string(s.particles.size());
+  const std::string file = xml_escape(h5_name);
+  auto item = [&](const std::string& dataset, bool vector, bool integer) {
+    return "<DataItem Dimensions=\"" + n + (vector ? " 3" : "") + "\" NumberType=\"" + (integer ? "Int" : "Float") +
+           "\" Precision=\"8\" Format=\"HDF\">" + file + ":" + dataset + "</DataItem>";
+  };
+  auto attribute = [&](const std::string& name, bool vector, bool integer) {
+    return "      <Attribute Name=\"" + name + "\" AttributeType=\"" + (vector ? "Vector" : "Scalar") +
+           "\" Center=\"Node\">\n        " + item("/particles/" + name, vector, integer) + "\n      </Attribute>\n";
+  };
+  return "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n"
+         "<Xdmf Version=\"3.0\">\n"
+         "  <Domain>\n"
+         "    <Grid Name=\"particles\" GridType=\"Uniform\">\n"
+         "      <Time Value=\"" + shortest(s.time) + "\"/>\n"
+         "      <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" + n + "\" NodesPerElement=\"1\"/>\n"
+         "      <Geometry GeometryType=\"XYZ\">\n"
+         "        " + item("/particles/position", true, false) + "\n"
+         "      </Geometry>\n" +
+         attribute("radius", false, false) + attribute("id", false, true) + attribute("velocity", true, false) +
+         attribute("angular_velocity", true, false) + attribute("force", true, false) +
+         "    </Grid>\n"
+         "  </Domain>\n"
+         "</Xdmf>\n";
+}
+
+void write_text_file(const std::string& path, const std::string& text) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) throw InputError(path + ": cannot create file");
+  bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  ok = std::fflush(f) == 0 && ok;
+  ok = ::fsync(fileno(f)) == 0 && ok;
+  ok = std::fclose(f) == 0 && ok;
+  if (!ok) {
+    std::remove(path.c_str());
+    throw InputError(path + ": cannot write file");
+  }
+}
+
+}  // namespace
+
+std::string xdmf_path(const std::string& h5_path) {
+  return std::filesystem::path(h5_path).replace_extension(".xmf").string();
+}
+
+std::string utc_now() {
+  std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+void write_state(const std::string& path, const State& s, const Provenance& prov) {
+  check_consistent(s);
+  const std::string xmf = xdmf_path(path);
+  if (xmf == path) throw std::invalid_argument("write_state: " + path + ": a state file must not end in .xmf");
+  // Hash the inputs before anything is created, so a missing input leaves no output.
+  std::vector<std::string> hashes;
+  for (const auto& in : prov.inputs) hashes.push_back(sha256_file(in));
+
+  const Schema& sc = schema(kStateSchemaName);
+  H5Writer w(path);
+  // Units and descriptions come from the schema, so files match its documentation.
+  auto put = [&](const std::string& p, const auto& data, const std::vector<size_t>& dims) {
+    const SchemaEntry& e = sc.at(p);
+    w.write(p, data, dims, e.unit, e.description);
+  };
+  auto put_attr = [&](const std::string& p, const auto& value) {
+    const SchemaEntry& e = sc.at(p);
+    w.attr(e.object, e.attribute, value);
+    if (e.unit != "-") w.attr(e.object, e.attribute + "_unit", e.unit);
+  };
+  auto put_matrix = [&](const std::string& p, const std::array<double, 9>& m) {
+    const SchemaEntry& e = sc.at(p);
+    w.attr(e.object, e.attribute, to_vector(m), {3, 3});
+    w.attr(e.object, e.attribute + "_unit", e.unit);
+  };
+
+  const size_t n = s.particles.size(), c = s.contacts.size();
+  put_attr("/@schema", std::string(kStateSchemaId));
+  put_attr("/@schema_version", kStateSchemaVersion);
+  put_attr("/@time", s.time);
+  put_attr("/@step", s.step);
+  put_attr("/@timestep", s.timestep);
+  put_matrix("/@stress", wall_stress(s.walls));
+  put_matrix("/@strain", wall_strain(s.walls, s.reference_length));
+  put_attr("/@reference_length", std::vector<double>{s.reference_length.x, s.reference_length.y, s.reference_length.z});
+  put_attr("/@void_ratio", void_ratio(s));  // lab::void_ratio from state.hpp
+  put_attr("/@particle_count", static_cast<int64_t>(n));
+  put_attr("/@contact_count", static_cast<int64_t>(c));
+
+  const Material& m = s.material;
+  put("/material/density", std::vector<double>{m.density}, {});
+  put("/material/young_modulus", std::vector<double>{m.young}, {});
+  put("/material/stiffness_ratio", std::vector<double>{m.stiffness_ratio}, {});
+  put("/material/friction_angle", std::vector<double>{m.friction_deg}, {});
+  put("/material/wall_friction_angle", std::vector<double>{m.wall_friction_deg}, {});
+  put("/material/damping", std::vector<double>{m.damping}, {});
+  put("/material/timestep_safety", std::vector<double>{m.timestep_safety}, {});
+
+  const Particles& p = s.particles;
+  put("/particles/id", p.id, {n});
+  put("/particles/radius", p.radius, {n});
+  put("/particles/position", flatten(p.position), {n, 3});
+  put("/particles/velocity", flatten(p.velocity), {n, 3});
+  put("/particles/angular_velocity", flatten(p.angular_velocity), {n, 3});
+  put("/particles/force", flatten(p.force), {n, 3});
+  put("/particles/torque", flatten(p.torque), {n, 3});
+
+  const Walls& wl = s.walls;
+  std::vector<int32_t> mode;
+  for (WallMode md : wl.mode) mode.push_back(static_cast<int32_t>(md));
+  put("/walls/position", to_vector(wl.position), {6});
+  put("/walls/force", to_vector(wl.force), {6});
+  put("/walls/stiffness", to_vector(wl.stiffness), {6});
+  put("/walls/mode", mode, {6});
+  put_attr("/walls/mode@codes", std::string("0 fixed, 1 stress, 2 velocity"));
+  put("/walls/target", to_vector(wl.target), {6});
+  put_attr("/walls@servo_gain", wl.servo_gain);
+  put_attr("/walls@servo_max_speed", wl.servo_max_speed);
+
+  const Contacts& ct = s.contacts;
+  std::vector<int64_t> pair;
+  pair.reserve(2 * c);
+  for (const auto& pr : ct.pair) {
+    pair.push_back(pr[0]);
+    pair.push_back(pr[1]);
+  }
+  put("/contacts/pair", pair, {c, 2});
+  put("/contacts/shear_displacement", flatten(ct.shear_displacement), {c, 3});
+  put("/contacts/normal_force", flatten(ct.normal_force), {c, 3});
+  put("/contacts/shear_force", flatten(ct.shear_force), {c, 3});
+
+  std::vector<std::string> columns;
+  for (const auto& col : s.history.columns) {
+    columns.push_back(col.name);
+    w.write("/history/" + col.name, col.values, {col.values.size()}, col.unit, col.description);
+  }
+  put_attr("/history@columns", columns);  // also creates /history when there are no columns
+
+  w.group("/run");
+  for (const auto& kv : s.run_values) w.attr("/run", kv.first, kv.second);
+  for (const auto& kv : s.run_text) w.attr("/run", kv.first, kv.second);
+
+  put_attr("/provenance@tool", prov.tool);
+  put_attr("/provenance@version", std::string(LAB_VERSION));
+  put_attr("/provenance@command_line", prov.command_line);
+  put_attr("/provenance@created_utc", utc_now());
+  put_attr("/provenance@threads", static_cast<int64_t>(prov.threads));
+  if (prov.seed) put_attr("/provenance@seed", *prov.seed);
+  put_attr("/provenance@input_files", prov.inputs);
+  put_attr("/provenance@input_sha256", hashes);
+
+  // The .xmf goes to its own temporary first; if that fails the .h5 temporary
+  // is dropped with the writer and nothing is replaced.
+  const std::string xmf_tmp = xmf + ".tmp." + std::to_string(static_cast<long>(getpid()));
+  write_text_file(xmf_tmp, xdmf_text(std::filesystem::path(path).filename().string(), s));
+  try {
+    w.commit();
+  } catch (...) {
+    std::remove(xmf_tmp.c_str());
+    throw;
+  }
+  if (std::rename(xmf_tmp.c_str(), xmf.c_str()) != 0) {
+    std::remove(xmf_tmp.c_str());
+    throw InputError(xmf + ": cannot write file");
+  }
+}
+
+State read_state(const std::string& path) {
+  H5Reader r(path);
+  validate_against_schema(r, kStateSchemaName);
+
+  State s;
+  s.time = r.attr_double("/", "time");
+  s.step = r.attr_int64("/", "step");
+  s.timestep = r.attr_double("/", "timestep");
+  std::vector<double> l0 = r.attr_doubles("/", "reference_length");
+  s.reference_length = {l0[0], l0[1], l0[2]};
+
+  Material& m = s.material;
+  m.density = r.read_double("/material/density");
+  m.young = r.read_double("/material/young_modulus");
+  m.stiffness_ratio = r.read_double("/material/stiffness_ratio");
+  m.friction_deg = r.read_double("/material/friction_angle");
+  m.wall_friction_deg = r.read_double("/material/wall_friction_angle");
+  m.damping = r.read_double("/material/damping");
+  m.timestep_safety = r.read_double("/material/timestep_safety");
+
+  Particles& p = s.particles;
+  p.id = r.read_int64("/particles/id", {-1});
+  const int64_t n = static_cast<int64_t>(p.id.size());
+  p.radius = r.read_doubles("/particles/radius", {n});
+  p.position = unflatten(r.read_doubles("/particles/position", {n, 3}));
+  p.velocity = unflatten(r.read_doubles("/particles/velocity", {n, 3}));
+  p.angular_velocity = unflatten(r.read_doubles("/particles/angular_velocity", {n, 3}));
+  p.force = unflatten(r.read_doubles("/particles/force", {n, 3}));
+  p.torque = unflatten(r.read_doubles("/particles/torque", {n, 3}));
+
+  Walls& w = s.walls;
+  std::vector<double> pos = r.read_doubles("/walls/position", {6});
+  std::vector<double> force = r.read_doubles("/walls/force", {6});
+  std::vector<double> stiff = r.read_doubles("/walls/stiffness", {6});
+  std::vector<int64_t> mode = r.read_int64("/walls/mode", {6});
+  std::vector<double> target = r.read_doubles("/walls/target", {6});
+  for (int i = 0; i < 6; ++i) {
+    w.position[i] = pos[i];
+    w.force[i] = force[i];
+    w.stiffness[i] = stiff[i];
+    w.mode[i] = static_cast<WallMode>(mode[i]);
+    w.target[i] = target[i];
+  }
+  w.servo_gain = r.attr_double("/walls", "servo_gain");
+  w.servo_max_speed = r.attr_double("/walls", "servo_max_speed");
+
+  Contacts& c = s.contacts;
+  std::vector<int64_t> pair = r.read_int64("/contacts/pair", {-1, 2});
+  const int64_t nc = static_cast<int64_t>(pair.size() / 2);
+  c.pair.resize(nc);
+  for (int64_t k = 0; k < nc; ++k) c.pair[k] = {pair[2 * k], pair[2 * k + 1]};
+  c.shear_displacement = unflatten(r.read_doubles("/contacts/shear_displacement", {nc, 3}));
+  c.normal_force = unflatten(r.read_doubles("/contacts/normal_force", {nc, 3}));
+  c.shear_force = unflatten(r.read_doubles("/contacts/shear_force", {nc, 3}));
+
+  for (const auto& name : r.attr_strings("/history", "columns")) {
+    const std::string ds = "/history/" + name;
+    History::Column col;
+    col.name = name;
+    col.values = r.read_doubles(ds, {-1});
+    col.unit = r.attr_string(ds, "unit");
+    col.description = r.has_attr(ds, "description") ? r.attr_string(ds, "description") : "";
+    s.history.columns.push_back(std::move(col));
+  }
+
+  for (const auto& name : r.attr_names("/run")) {
+    if (r.attr_type("/run", name).cls == H5TypeInfo::String) s.run_text[name] = r.attr_string("/run", name);
+    else s.run_values[name] = r.attr_double("/run", name);
+  }
+  return s;
+}
+
+}  // namespace lab

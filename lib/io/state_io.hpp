@@ -1,0 +1,43 @@
+// Reading and writing the state file (schema "granular-lab/state" version 1,
+// data-schema/state-v1.schema, documented in data-schema/README.md).
+#pragma once
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "state/state.hpp"
+
+namespace lab {
+
+constexpr const char* kStateSchemaName = "state-v1";          // compiled-in schema file stem
+constexpr const char* kStateSchemaId = "granular-lab/state";  // root attribute `schema`
+constexpr int64_t kStateSchemaVersion = 1;                    // root attribute `schema_version`
+
+// What wrote a file; stored under /provenance.
+struct Provenance {
+  std::string tool, command_line;
+  std::vector<std::string> inputs;  // paths of input files; their SHA-256 is recorded
+  int threads = 1;
+  std::optional<int64_t> seed;
+};
+
+// Validates `path` against the state schema and loads it. Throws
+// lab::InputError "<file>: <object>: <what is wrong>". The derived root
+// attributes (stress, strain, void_ratio) are not read back.
+State read_state(const std::string& path);
+
+// Writes the state atomically (temporary file + rename), plus `<stem>.xmf`
+// beside it for ParaView. Doubles round-trip bit-exactly. Throws
+// lab::InputError if the output cannot be created or an input cannot be
+// hashed, std::invalid_argument for an inconsistent State; on failure
+// neither file is left behind (an existing file is kept unchanged).
+void write_state(const std::string& path, const State& state, const Provenance& provenance);
+
+// The XDMF path written beside a state file: "out/final.h5" -> "out/final.xmf".
+std::string xdmf_path(const std::string& h5_path);
+
+// Current time as ISO 8601 UTC, "2024-05-01T12:34:56Z".
+std::string utc_now();
+
+}  // namespace lab

@@ -1,0 +1,240 @@
+// The tools end to end: determinism, exact continuation after a checkpoint,
+// wall servo, and the error contract on bad input (SPEC sec. 7).
+#include <gtest/gtest.h>
+#include <hdf5.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "dem/engine.hpp"
+#include "dem/measures.hpp"
+#include "io/state_io.hpp"
+#include "test_helpers.hpp"
+
+using namespace lab;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Result {
+  int exit_code = -1;
+  std::string err;
+};
+
+Result run(const std::string& args) {
+  static int counter = 0;
+  const std::string err_file = (fs::temp_directory_path() / ("lab-test-err-" + std::to_string(getpid()) + "-" +
+                                                             std::to_string(counter++))).string();
+  const int status = std::system((args + " > /dev/null 2> " + err_file).c_str());
+  std::ifstream in(err_file);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  fs::remove(err_file);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
+}
+
+void expect_same_particles(const State& a, const State& b) {
+  ASSERT_EQ(a.particles.size(), b.particles.size());
+  for (size_t p = 0; p < a.particles.size(); ++p) {
+    ASSERT_EQ(a.particles.radius[p], b.particles.radius[p]) << p;
+    for (int c = 0; c < 3; ++c) {
+      ASSERT_EQ(a.particles.position[p][c], b.particles.position[p][c]) << p;
+      ASSERT_EQ(a.particles.velocity[p][c], b.particles.velocity[p][c]) << p;
+      ASSERT_EQ(a.particles.angular_velocity[p][c], b.particles.angular_velocity[p][c]) << p;
+      ASSERT_EQ(a.particles.force[p][c], b.particles.force[p][c]) << p;
+    }
+  }
+  ASSERT_EQ(a.contacts.size(), b.contacts.size());
+  for (size_t c = 0; c < a.contacts.size(); ++c)
+    for (int k = 0; k < 3; ++k) ASSERT_EQ(a.contacts.shear_displacement[c][k], b.contacts.shear_displacement[c][k]);
+  for (int w = 0; w < 6; ++w) ASSERT_EQ(a.walls.position[w], b.walls.position[w]);
+  EXPECT_EQ(a.step, b.step);
+  EXPECT_EQ(a.time, b.time);
+}
+
+// One small jammed sample shared by the tests of this file.
+class Tools : public testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(fs::temp_directory_path() / ("lab-tools-" + std::to_string(getpid())));
+    fs::create_directories(*dir_);
+    const Result r = run(labtest::bin("gen-sample") + " --count 300 --radius-ratio 3.5 --funb 2e-2 --seed 3 -o " +
+                         path("sample.h5"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+  }
+  static std::string path(const std::string& name) { return (*dir_ / name).string(); }
+  static fs::path* dir_;
+};
+fs::path* Tools::dir_ = nullptr;
+
+}  // namespace
+
+TEST_F(Tools, SampleIsJammedAtTargetStress) {
+  State s = read_state(path("sample.h5"));
+  EXPECT_EQ(s.run_values["target_reached"], 1.0);
+  const auto sigma = wall_stress(s.walls);
+  // gen-sample stops within its 1 % stress tolerance of 20 kPa.
+  EXPECT_NEAR((sigma[0] + sigma[4] + sigma[8]) / 3, 20e3, 0.01 * 20e3);
+  EXPECT_LT(s.run_values["funb"], 2e-2);
+  EXPECT_GT(s.contacts.size(), s.particles.size());  // jammed: coordination above 2
+}
+
+TEST_F(Tools, SameSeedSameSampleAnyThreadCount) {
+  const std::string cmd = labtest::bin("gen-sample") + " --count 120 --seed 9 --max-steps 4000 ";
+  ASSERT_EQ(run(cmd + "--threads 1 -o " + path("a.h5")).exit_code, 0);
+  ASSERT_EQ(run(cmd + "--threads 2 -o " + path("b.h5")).exit_code, 0);
+  ASSERT_EQ(run(cmd + "--threads 1 -o " + path("c.h5")).exit_code, 0);
+  const State a = read_state(path("a.h5")), b = read_state(path("b.h5")), c = read_state(path("c.h5"));
+  expect_same_particles(a, c);
+  expect_same_particles(a, b);  // fixed-order sums: thread count does not matter
+  EXPECT_EQ(a.run_values.at("target_reached"), 0.0);  // budget of 4,000 steps is too short
+}
+
+TEST_F(Tools, CheckpointAndResumeContinueBitForBit) {
+  const std::string tri = labtest::bin("triaxial") + " " + path("sample.h5") + " --strain-rate 0.5 --funb 0.5 ";
+  ASSERT_EQ(run(tri + "--max-steps 3000 -o " + path("straight.h5")).exit_code, 0);
+  ASSERT_EQ(run(tri + "--max-steps 1300 --checkpoint-every 500 -o " + path("resumed.h5")).exit_code, 0);
+  ASSERT_TRUE(fs::exists(path("resumed.ckpt.h5")));
+  const Result r = run(tri + "--max-steps 3000 --resume -o " + path("resumed.h5"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const State a = read_state(path("straight.h5")), b = read_state(path("resumed.h5"));
+  EXPECT_EQ(a.step, b.step);
+  expect_same_particles(a, b);
+  ASSERT_EQ(a.history.rows(), b.history.rows());
+  EXPECT_EQ(*a.history.find("eta"), *b.history.find("eta"));
+}
+
+TEST_F(Tools, ResumeRefusesAnotherCommandsCheckpoint) {
+  const std::string tri = labtest::bin("triaxial") + " " + path("sample.h5") + " --max-steps 200 ";
+  ASSERT_EQ(run(tri + "--confining 50e3 --checkpoint-every 100 -o " + path("x.h5")).exit_code, 0);
+  fs::remove(path("x.h5"));
+  fs::copy_file(path("x.ckpt.h5"), path("x-keep.ckpt.h5"));
+  const Result r = run(tri + "--confining 60e3 --resume -o " + path("x.h5"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
+  EXPECT_FALSE(fs::exists(path("x.h5")));
+}
+
+// A stress-controlled wall reaches its target without overshooting: all walls
+// servo to 60 kPa from 20 kPa; within 1 % after the approach, and the mean
+// stress never exceeds the target by more than the 1 % tolerance band.
+TEST_F(Tools, WallServoReachesTargetStressWithoutOvershoot) {
+  State s = read_state(path("sample.h5"));
+  const double target = 60e3;
+  for (int w = 0; w < 6; ++w) {
+    s.walls.mode[w] = WallMode::Stress;
+    s.walls.target[w] = target;
+  }
+  s.walls.servo_max_speed = 0.05 * s.walls.length(0);
+  Engine e(s);
+  double peak = 0.0;
+  for (int k = 0; k < 60000; ++k) {
+    e.step();
+    const auto sig = wall_stress(s.walls);
+    peak = std::max(peak, (sig[0] + sig[4] + sig[8]) / 3);
+  }
+  const auto sig = wall_stress(s.walls);
+  for (int ax = 0; ax < 3; ++ax) EXPECT_NEAR(sig[4 * ax], target, 0.01 * target) << "axis " << ax;
+  EXPECT_LT(peak, 1.01 * target);
+}
+
+TEST(Measures, AxialStressForEtaGivesThatStressRatio) {
+  for (double eta : {0.0, 0.35, 0.45, 0.9}) {
+    const double s0 = 100e3, szz = axial_stress_for_eta(s0, eta);
+    EXPECT_NEAR(invariants({s0, 0, 0, 0, s0, 0, 0, 0, szz}).eta, eta, 1e-12);
+  }
+}
+
+// Every bad input: "error: ..." on stderr, non-zero exit, no output left.
+class BadInput : public Tools {
+ protected:
+  void expect_rejected(const std::string& cmd, const std::string& mention) {
+    const std::string out = path("never.h5");
+    const Result r = run(cmd + " -o " + out);
+    EXPECT_NE(r.exit_code, 0) << cmd;
+    EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;  // one line
+    EXPECT_NE(r.err.find(mention), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+    for (const auto& f : fs::directory_iterator(*dir_))
+      EXPECT_EQ(f.path().string().find(".tmp"), std::string::npos) << f.path();
+  }
+  // Copy of the sample edited with the HDF5 C API.
+  std::string edited(const std::string& name, const std::function<void(hid_t)>& edit) {
+    const std::string p = path(name);
+    fs::copy_file(path("sample.h5"), p, fs::copy_options::overwrite_existing);
+    const hid_t f = H5Fopen(p.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    edit(f);
+    H5Fclose(f);
+    return p;
+  }
+  static void set_radius(hid_t f, double value) {
+    const hid_t d = H5Dopen2(f, "/particles/radius", H5P_DEFAULT);
+    const hid_t space = H5Dget_space(d);
+    std::vector<double> r(H5Sget_simple_extent_npoints(space));
+    H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, r.data());
+    r[7] = value;
+    H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, r.data());
+    H5Sclose(space);
+    H5Dclose(d);
+  }
+};
+
+TEST_F(BadInput, MissingFile) { expect_rejected(labtest::bin("triaxial") + " " + path("nope.h5"), "nope.h5"); }
+
+TEST_F(BadInput, NotHdf5) {
+  std::ofstream(path("text.h5")) << "not hdf5\n";
+  expect_rejected(labtest::bin("stabilize") + " " + path("text.h5"), "text.h5");
+}
+
+TEST_F(BadInput, MissingDataset) {
+  const auto p = edited("nodata.h5", [](hid_t f) { H5Ldelete(f, "/particles/velocity", H5P_DEFAULT); });
+  expect_rejected(labtest::bin("triaxial") + " " + p, "/particles/velocity");
+}
+
+TEST_F(BadInput, WrongSchemaVersion) {
+  const auto p = edited("v9.h5", [](hid_t f) {
+    const hid_t a = H5Aopen(f, "schema_version", H5P_DEFAULT);
+    const int64_t v = 9;
+    H5Awrite(a, H5T_NATIVE_INT64, &v);
+    H5Aclose(a);
+  });
+  expect_rejected(labtest::bin("stabilize") + " " + p, "schema_version");
+}
+
+TEST_F(BadInput, NanRadius) {
+  const auto p = edited("nan.h5", [](hid_t f) { set_radius(f, std::nan("")); });
+  expect_rejected(labtest::bin("triaxial") + " " + p, "/particles/radius");
+}
+
+TEST_F(BadInput, NegativeRadius) {
+  const auto p = edited("neg.h5", [](hid_t f) { set_radius(f, -1e-3); });
+  expect_rejected(labtest::bin("stabilize") + " " + p, "/particles/radius");
+}
+
+TEST_F(BadInput, UnknownFlag) {
+  expect_rejected(labtest::bin("triaxial") + " " + path("sample.h5") + " --no-such-flag", "--no-such-flag");
+  expect_rejected(labtest::bin("gen-sample") + " --count 10 --seed 1 --bogus 3", "--bogus");
+}
+
+TEST_F(BadInput, BadValues) {
+  expect_rejected(labtest::bin("gen-sample") + " --count 10 --seed 1 --radius-ratio 0.5", "--radius-ratio");
+  expect_rejected(labtest::bin("triaxial") + " " + path("sample.h5") + " --save-eta 0.3,abc", "--save-eta");
+  expect_rejected(labtest::bin("stabilize") + " " + path("sample.h5") + " --eta 0.3", "--confining");
+}
+
+TEST(Help, EveryToolHasHelpAndVersion) {
+  for (const char* tool : {"gen-sample", "triaxial", "stabilize"}) {
+    EXPECT_EQ(run(labtest::bin(tool) + " --help").exit_code, 0) << tool;
+    EXPECT_EQ(run(labtest::bin(tool) + " --version").exit_code, 0) << tool;
+  }
+}
