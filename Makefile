@@ -32,6 +32,10 @@ else
 endif
 
 OBJDIR := build/$(BUILD)
+# Bounded OpenMP spinning: free on an idle machine, and it keeps tools that
+# share cores (make -j) from starving each other.
+GOMP_SPINCOUNT ?= 10000
+export GOMP_SPINCOUNT
 VERSION := $(shell git describe --always --dirty --tags 2>/dev/null || echo unknown)
 HDF5_CFLAGS := $(shell pkg-config --cflags hdf5 2>/dev/null || echo -I/usr/include/hdf5/serial)
 HDF5_LIBS := $(shell pkg-config --libs hdf5 2>/dev/null || echo -L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5)
@@ -91,7 +95,7 @@ deps:
 
 # Tests call the tools, so they are built first; LAB_BIN tells the tests where.
 test: deps
-	@$(MAKE) --no-print-directory all $(TEST_BIN)
+	@$(MAKE) --no-print-directory -j$$(nproc) all $(TEST_BIN)
 	LAB_BIN=$(abspath $(BINDIR)) OMP_NUM_THREADS=$${OMP_NUM_THREADS:-2} $(TEST_BIN)
 
 clean:

@@ -23,7 +23,7 @@ $(DEMO_DIR)/stabilized.h5: $(DEMO_DIR)/triaxial_eta0.3.h5 | $(TOOL_BINS)
 	$(BINDIR)/stabilize $< --funb $(DEMO_FUNB) -o $@
 
 demo: deps
-	@$(MAKE) --no-print-directory all
+	@$(MAKE) --no-print-directory -j$$(nproc) all
 	@$(MAKE) --no-print-directory $(DEMO_DIR)/stabilized.h5
 	@$(PYTHON) pipelines/summarize.py $(DEMO_DIR)/sample.h5 $(DEMO_DIR)/triaxial.h5 $(DEMO_DIR)/stabilized.h5
 

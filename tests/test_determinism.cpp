@@ -13,7 +13,7 @@ using namespace lab;
 namespace {
 
 // A compressed, agitated lattice: 8,000 spheres and ~24,000 touching pairs,
-// above the size where the loops go parallel (dem/reduce.hpp kParallelMin).
+// well above the size where the loops go parallel (dem/reduce.hpp kParallelMin).
 State agitated_lattice() {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-1, 1);

@@ -13,7 +13,7 @@ namespace lab {
 inline constexpr size_t kReduceBlock = 2048;
 // Loops shorter than this run on one thread: a parallel region costs a few
 // microseconds, and much more when the cores are oversubscribed.
-inline constexpr int64_t kParallelMin = 4096;
+inline constexpr int64_t kParallelMin = 1000;
 
 template <class F>
 double deterministic_sum(size_t n, F&& term) {

@@ -1,0 +1,149 @@
+// dem-bench: cost of one DEM step per particle (pipelines/bench.mk, `make bench`).
+//
+// Loads a state file, fixes all six walls (so an external code such as YADE can
+// run exactly the same problem), then for 1 thread and for all processors:
+// takes a fresh copy of the loaded state, builds the engine, warms up, and
+// times K steps with std::chrono::steady_clock. Reports microseconds per
+// particle-step, the speed-up, contacts per particle (2 C / N, particle-particle
+// only) and the pair-list rebuilds during the timed steps. The table goes to
+// stdout and, with --out, to a file that tests/bench/yade_bench.py reads.
+#include <omp.h>
+
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/error.hpp"
+#include "dem/engine.hpp"
+#include "io/state_io.hpp"
+#include "state/state.hpp"
+
+#ifndef LAB_BENCH_BUILD
+#define LAB_BENCH_BUILD "unknown"
+#endif
+
+namespace {
+
+struct Result {
+  int threads = 0;
+  double seconds = 0.0;
+  double us_per_particle_step = 0.0;
+  double contacts_per_particle = 0.0;
+  double pairs_per_particle = 0.0;  // listed pairs (touching or within the skin)
+  double wall_contacts = 0.0;
+  int64_t rebuilds = 0;
+  std::vector<lab::Vec3> final_position;
+};
+
+std::string cpu_model() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("model name", 0) == 0) {
+      const auto colon = line.find(':');
+      if (colon != std::string::npos) return line.substr(colon + 2);
+    }
+  return "unknown";
+}
+
+Result run(const lab::State& loaded, int threads, int64_t warmup, int64_t steps) {
+  omp_set_num_threads(threads);
+  lab::State s = loaded;  // fresh copy: every thread count starts from the same state
+  lab::Engine e(s);
+  e.run(warmup);
+  const int64_t rebuilds0 = e.rebuild_count();
+  const auto t0 = std::chrono::steady_clock::now();
+  e.run(steps);
+  const auto t1 = std::chrono::steady_clock::now();
+  Result r;
+  r.threads = threads;
+  r.seconds = std::chrono::duration<double>(t1 - t0).count();
+  const double n = static_cast<double>(s.particles.size());
+  r.us_per_particle_step = 1e6 * r.seconds / (n * static_cast<double>(steps));
+  r.contacts_per_particle = 2.0 * static_cast<double>(e.contact_count()) / n;
+  r.wall_contacts = static_cast<double>(e.wall_contact_count());
+  r.pairs_per_particle = 2.0 * static_cast<double>(e.pairs().size()) / n;
+  r.rebuilds = e.rebuild_count() - rebuilds0;
+  r.final_position = s.particles.position;
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"dem-bench: DEM cost per particle-step at 1 thread and at all processors (walls fixed)",
+               "dem-bench"};
+  std::string input, out;
+  int64_t steps = 2000, warmup = 500;
+  int max_threads = 0;
+  app.add_option("input", input, "state file (e.g. out/bench/packing-10k.h5)")->required()->check(CLI::ExistingFile);
+  app.add_option("--steps", steps, "timed steps K")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--warmup", warmup, "untimed steps before timing")->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--threads", max_threads, "second thread count (default: omp_get_num_procs())")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("-o,--out", out, "also write the table to this file");
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    lab::State loaded = lab::read_state(input);
+    for (int w = 0; w < lab::Walls::count; ++w) loaded.walls.mode[w] = lab::WallMode::Fixed;
+    const size_t n = loaded.particles.size();
+    if (n == 0) throw lab::InputError(input + ": no particles");
+
+    std::vector<int> counts{1};
+    const int all = max_threads > 0 ? max_threads : omp_get_num_procs();
+    if (all > 1) counts.push_back(all);
+    std::vector<Result> results;
+    for (int t : counts) results.push_back(run(loaded, t, warmup, steps));
+
+    double dt = 0.0;
+    {
+      lab::State probe = loaded;
+      lab::Engine e(probe);
+      dt = e.timestep();
+    }
+    bool identical = true;  // the engine promises thread-count independent results
+    if (results.size() > 1) {
+      const auto& a = results.front().final_position;
+      const auto& b = results.back().final_position;
+      for (size_t p = 0; p < n; ++p)
+        if (a[p].x != b[p].x || a[p].y != b[p].y || a[p].z != b[p].z) identical = false;
+    }
+
+    std::ostringstream os;
+    char buf[512];
+    os << "# dem-bench " << LAB_VERSION << " (BUILD=" << LAB_BENCH_BUILD << "), " << cpu_model() << ", "
+       << omp_get_num_procs() << " processors\n";
+    std::snprintf(buf, sizeof buf, "# %s: N = %zu, dt = %.6g s, walls fixed, warm-up %lld, timed %lld steps\n",
+                  input.c_str(), n, dt, static_cast<long long>(warmup), static_cast<long long>(steps));
+    os << buf;
+    os << "# threads  us/particle-step  speed-up  contacts/particle  wall-contacts  rebuilds  seconds  listed-pairs/particle\n";
+    for (const Result& r : results) {
+      std::snprintf(buf, sizeof buf, "%9d  %16.4f  %8.2f  %17.3f  %13.0f  %8lld  %7.3f  %21.3f\n", r.threads,
+                    r.us_per_particle_step, results.front().us_per_particle_step / r.us_per_particle_step,
+                    r.contacts_per_particle, r.wall_contacts, static_cast<long long>(r.rebuilds), r.seconds,
+                    r.pairs_per_particle);
+      os << buf;
+    }
+    if (results.size() > 1)
+      os << "# final positions at " << results.back().threads << " threads "
+         << (identical ? "identical to" : "DIFFER from") << " 1 thread\n";
+    std::cout << os.str() << std::flush;
+    if (!out.empty()) {
+      std::ofstream f(out);
+      f << os.str();
+      if (!f) throw lab::InputError(out + ": cannot write");
+    }
+    return identical ? 0 : 1;
+  } catch (const std::exception& ex) {
+    std::cerr << "error: " << ex.what() << "\n";
+    return 1;
+  }
+}

@@ -1,0 +1,165 @@
+# YADE counterpart of dem-bench (pipelines/bench.mk, `make bench-yade`):
+#
+#   yade -j1 -n -x tests/bench/yade_bench.py STATE.h5 [--steps K] [--warmup W]
+#        [--verlet F] [--ours out/bench/dem-bench.txt] [--out FILE]
+#
+# Builds the same problem as dem-bench: the spheres of STATE (radii, positions,
+# velocities, angular velocities, contact shear forces), six fixed frictionless
+# walls at the state's wall positions, FrictMat(young = E, poisson = kt/kn,
+# friction, density) from /material, non-viscous damping, O.dt = the state's
+# timestep. Warms up W steps, times K steps, prints microseconds per
+# particle-step and contacts per particle, and the ratio against our 1-thread
+# figure read from --ours.
+#
+# Contact model correspondence: Ip2_FrictMat_FrictMat_FrictPhys gives
+# kn = 2 E R E R' / (E R + E R') = E 2RR'/(R+R'), ks = poisson * kn; a wall
+# contact has refR1 = refR2 = R, so k = E R; min(friction) with a wall material
+# of friction 0 makes the walls frictionless. The pair-list skin of our engine
+# is 0.1 r_min on the gap (rebuild when a particle moved 0.05 r_min); the
+# matching InsertionSortCollider verletDist (bound enlargement = displacement
+# that triggers a new collision pass) is 0.05 r_min, the default of --verlet.
+import argparse
+import math
+import os
+import sys
+import time
+
+import h5py
+import numpy as np
+
+from yade import *  # noqa: F401,F403  (O, engines, functors)
+from yade import utils
+
+ap = argparse.ArgumentParser(prog="yade_bench.py")
+ap.add_argument("state")
+ap.add_argument("--steps", type=int, default=2000)
+ap.add_argument("--warmup", type=int, default=500)
+ap.add_argument("--verlet", type=float, default=0.05,
+                help="InsertionSortCollider verletDist as a multiple of r_min (default 0.05, matches our skin)")
+ap.add_argument("--no-history", action="store_true", help="do not import the contact shear forces")
+ap.add_argument("--ours", default="", help="dem-bench output to compare with")
+ap.add_argument("--out", default="", help="also write the report to this file")
+args = ap.parse_args(sys.argv[1:])
+
+with h5py.File(args.state, "r") as f:
+    radius = f["particles/radius"][...]
+    pos = f["particles/position"][...]
+    vel = f["particles/velocity"][...]
+    angvel = f["particles/angular_velocity"][...]
+    walls = f["walls/position"][...]
+    mat = {k: float(f["material"][k][()]) for k in f["material"].keys()}
+    dt = float(f.attrs["timestep"])
+    cpair = f["contacts/pair"][...] if "contacts/pair" in f else np.zeros((0, 2), dtype=np.int64)
+    cshear = f["contacts/shear_force"][...] if "contacts/shear_force" in f else np.zeros((0, 3))
+
+n = len(radius)
+rmin = float(radius.min())
+if dt <= 0:
+    dt = mat.get("timestep_safety", 0.6) * rmin * math.sqrt(mat["density"] / mat["young_modulus"])
+
+E = mat["young_modulus"]
+sphere_mat = O.materials.append(FrictMat(young=E, poisson=mat["stiffness_ratio"],
+                                         frictionAngle=math.radians(mat["friction_angle"]),
+                                         density=mat["density"], label="spheres"))
+wall_mat = O.materials.append(FrictMat(young=E, poisson=mat["stiffness_ratio"], frictionAngle=0.0,
+                                       density=mat["density"], label="walls"))
+
+ids = O.bodies.append([utils.sphere(tuple(map(float, pos[p])), float(radius[p]), material=sphere_mat)
+                       for p in range(n)])
+for p, b in enumerate(O.bodies):
+    b.state.vel = Vector3(*map(float, vel[p]))
+    b.state.angVel = Vector3(*map(float, angvel[p]))
+wall_ids = []
+for w in range(6):
+    axis = w // 2
+    pt = [0.0, 0.0, 0.0]
+    pt[axis] = float(walls[w])
+    wall_ids.append(O.bodies.append(utils.wall(tuple(pt), axis, sense=0, material=wall_mat)))
+
+O.engines = [
+    ForceResetter(),
+    InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Wall_Aabb()], verletDist=args.verlet * rmin, label="collider"),
+    InteractionLoop(
+        [Ig2_Sphere_Sphere_ScGeom(), Ig2_Wall_Sphere_ScGeom()],
+        [Ip2_FrictMat_FrictMat_FrictPhys()],
+        [Law2_ScGeom_FrictPhys_CundallStrack()],
+    ),
+    NewtonIntegrator(damping=mat["damping"], gravity=(0, 0, 0)),
+]
+O.dt = dt
+
+# Shear history: our shear_force acts on pair[0] = i; YADE applies -shearForce
+# to id1, so with id1 = i the value carries over as is... with the sign flipped.
+imported = 0
+if not args.no_history:
+    for (i, j), fs in zip(cpair, cshear):
+        try:
+            I = utils.createInteraction(int(i), int(j))
+        except Exception:
+            continue
+        if I.id1 == int(i):
+            I.phys.shearForce = Vector3(*map(float, -fs))
+        else:
+            I.phys.shearForce = Vector3(*map(float, fs))
+        imported += 1
+
+
+def contacts():
+    cc = cw = 0
+    for I in O.interactions:
+        if not I.isReal:
+            continue
+        if I.id1 < n and I.id2 < n:
+            cc += 1
+        else:
+            cw += 1
+    return cc, cw
+
+
+threads = O.numThreads if hasattr(O, "numThreads") else int(os.environ.get("OMP_NUM_THREADS", "1"))
+O.run(args.warmup, True)
+collider = O.engines[1]
+runs0 = collider.numAction
+t0 = time.perf_counter()
+O.run(args.steps, True)
+seconds = time.perf_counter() - t0
+runs = collider.numAction - runs0
+us = 1e6 * seconds / (n * args.steps)
+cc, cw = contacts()
+
+lines = []
+lines.append("# yade-bench: YADE %s, %d thread(s); %s: N = %d, dt = %.6g s, walls fixed, "
+             "warm-up %d, timed %d steps" % (yade.config.version if hasattr(yade, "config") else "?", threads,
+                                              args.state, n, dt, args.warmup, args.steps))
+lines.append("# verletDist = %g r_min, contact history imported for %d of %d contacts"
+             % (args.verlet, imported, len(cpair)))
+lines.append("# threads  us/particle-step  contacts/particle  wall-contacts  collider-runs  seconds")
+lines.append("%9d  %16.4f  %17.3f  %13d  %13d  %7.3f" % (threads, us, 2.0 * cc / n, cw, runs, seconds))
+
+
+def ours_one_thread(path):
+    with open(path) as f:
+        for line in f:
+            if line.startswith("#") or not line.strip():
+                continue
+            col = line.split()
+            if int(col[0]) == 1:
+                return float(col[1])
+    return None
+
+
+if args.ours:
+    if os.path.exists(args.ours):
+        ours = ours_one_thread(args.ours)
+        if ours:
+            lines.append("# ratio YADE / ours (1 thread): %.4f / %.4f us = %.2f (> 1: ours is faster)"
+                         % (us, ours, us / ours))
+    else:
+        lines.append("# %s not found: run `make bench` for the ratio" % args.ours)
+
+text = "\n".join(lines) + "\n"
+sys.stdout.write(text)
+sys.stdout.flush()
+if args.out:
+    with open(args.out, "w") as f:
+        f.write(text)
