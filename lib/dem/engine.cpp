@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <omp.h>
+
 #include "core/error.hpp"
 #include "dem/reduce.hpp"
 
@@ -12,7 +14,8 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-inline double sign(double x) { return x > 0 ? 1.0 : (x < 0 ? -1.0 : 0.0); }
+// Branch-free sign (the damping test is unpredictable, so a branch would miss half the time).
+inline double sign(double x) { return static_cast<double>((x > 0) - (x < 0)); }
 
 // Non-viscous damping of eq. 2.27, component-wise: the force is reduced by
 // lambda_d when it accelerates the particle and increased when it brakes it.
@@ -33,16 +36,26 @@ inline double wall_stiffness(double young, double r) { return young * r; }
 // and the import of saved contacts so both give the same bits.
 struct PairGeometry {
   Vec3 n;          // unit normal from i to j
-  double dist, kn, fn;
+  double dist, inv_dist, kn, fn;
 };
 inline PairGeometry pair_geometry(const Vec3& d, double dist2, double ri, double rj, double young) {
   PairGeometry g;
   const double rsum = ri + rj;
   g.dist = std::sqrt(dist2);
-  g.n = d * (1.0 / g.dist);                 // eq. 2.17
-  g.kn = young * 2.0 * ri * rj / rsum;      // eq. 2.16
-  g.fn = g.kn * (rsum - g.dist);            // eq. 2.15
+  const double inv = 1.0 / (g.dist * rsum);  // one division for 1/dist and 1/rsum
+  g.inv_dist = rsum * inv;
+  g.n = d * g.inv_dist;                       // eq. 2.17
+  g.kn = young * 2.0 * ri * rj * (g.dist * inv);  // eq. 2.16
+  g.fn = g.kn * (rsum - g.dist);              // eq. 2.15
   return g;
+}
+
+// sqrt(q) for q = 1 + e with |e| << 1, to O(e^3): the norm restoration of a
+// rotated shear displacement (e ~ 1e-14 per step in quasi-static runs, where
+// this is exact in double precision) without a square root.
+inline double sqrt_near_one(double q) {
+  const double e = q - 1.0;
+  return std::abs(e) < 1e-4 ? 1.0 + e * (0.5 - 0.125 * e) : std::sqrt(q);
 }
 
 }  // namespace
@@ -80,12 +93,13 @@ void Engine::reset() {
   skin_ = 0.1 * rmin;
 
   old_pairs_ = PairList{};
-  old_shear_.clear();
   pairs_ = PairList{};
   shear_.clear();
+  pair_out_.clear();
+  touching_.clear();
   rebuild();
 
-  // Import the saved shear history and contact forces.
+  // Import the saved shear history of the pairs that still overlap.
   const Contacts& cs = s_.contacts;
   for (size_t k = 0; k < cs.size(); ++k) {
     const int32_t i = static_cast<int32_t>(cs.pair[k][0]), j = static_cast<int32_t>(cs.pair[k][1]);
@@ -93,12 +107,10 @@ void Engine::reset() {
     const auto it = std::lower_bound(begin, end, j);
     if (it == end || *it != j) continue;  // not touching any more: history is void
     const size_t c = it - pairs_.j.begin();
-    const Vec3 d = s_.particles.position[j] - s_.particles.position[i];
-    const PairGeometry g = pair_geometry(d, norm2(d), s_.particles.radius[i], s_.particles.radius[j], m.young);
+    const double rsum = s_.particles.radius[i] + s_.particles.radius[j];
+    if (norm2(s_.particles.position[j] - s_.particles.position[i]) >= rsum * rsum) continue;
     shear_[c] = cs.shear_displacement[k];
-    const Vec3 ft = shear_[c] * (m.stiffness_ratio * g.kn);
-    pair_force_[c] = ft - g.n * g.fn;
-    pair_arm_[c] = cross(g.n, ft);
+    touching_[c] = 1;
   }
   // Wall forces are a function of positions only: recompute them.
   wall_pass(nullptr);
@@ -169,6 +181,7 @@ void Engine::rebuild() {
   const size_t n = P.size();
   std::swap(pairs_, old_pairs_);
   std::swap(shear_, old_shear_);
+  std::swap(touching_, old_touching_);
   double rmax = 0.0;
   for (double r : P.radius) rmax = std::max(rmax, r);
   Vec3 lo, hi;
@@ -179,8 +192,8 @@ void Engine::rebuild() {
   build_pair_list(P.position, P.radius, skin_, lo, hi, pairs_);
   const size_t np = pairs_.size();
   shear_.resize(np);
-  pair_force_.resize(np);
-  pair_arm_.resize(np);
+  pair_out_.resize(np);
+  touching_.resize(np);
 
   // Carry the shear history over: both lists are sorted by (i, j).
   const bool have_old = old_pairs_.first.size() == n + 1;
@@ -190,9 +203,9 @@ void Engine::rebuild() {
     const int32_t oend = have_old ? old_pairs_.first[i + 1] : 0;
     for (int32_t c = pairs_.first[i]; c < pairs_.first[i + 1]; ++c) {
       while (o < oend && old_pairs_.j[o] < pairs_.j[c]) ++o;
-      shear_[c] = (o < oend && old_pairs_.j[o] == pairs_.j[c]) ? old_shear_[o] : Vec3{};
-      pair_force_[c] = Vec3{};
-      pair_arm_[c] = Vec3{};
+      const bool kept = o < oend && old_pairs_.j[o] == pairs_.j[c];
+      shear_[c] = kept ? old_shear_[o] : Vec3{};
+      touching_[c] = kept ? old_touching_[o] : 0;
     }
   }
 
@@ -211,36 +224,30 @@ void Engine::rebuild() {
   ++rebuilds_;
 }
 
-void Engine::compute_forces(double shear_dt) {
-  Particles& P = s_.particles;
-  const Material& m = s_.material;
-  const double young = m.young, kt_ratio = m.stiffness_ratio;
-  const double tan_phi = std::tan(m.friction_deg * kPi / 180.0);
-  const Vec3* x = P.position.data();
-  const Vec3* v = P.velocity.data();
-  const Vec3* w = P.angular_velocity.data();
-  const double* r = P.radius.data();
-  const int32_t* pi = pairs_.i.data();
-  const int32_t* pj = pairs_.j.data();
-  Vec3* shear = shear_.data();
-  Vec3* pf = pair_force_.data();
-  Vec3* pa = pair_arm_.data();
-  const int64_t np = static_cast<int64_t>(pairs_.size());
+namespace {
 
-#pragma omp parallel for schedule(static) if (np >= kParallelMin)
-  for (int64_t c = 0; c < np; ++c) {
-    const int32_t i = pi[c], j = pj[c];
+// Everything the contact law reads, gathered once per force evaluation.
+struct ContactLaw {
+  const Vec3 *x, *v, *w;
+  const double* r;
+  Vec3* shear;
+  int32_t* touching;  // not a char type: stores through it must not alias the doubles
+  double young, kt_ratio, tan_phi, dt;
+
+  // Updates the shear history of pair c = (i, j) and returns whether it
+  // touches; then `force` is the total force on i and `arm` = n x F.
+  inline bool evaluate(int64_t c, int32_t i, int32_t j, Vec3& force, Vec3& arm) const {
     const Vec3 d = x[j] - x[i];
     const double dist2 = norm2(d), rsum = r[i] + r[j];
     if (dist2 >= rsum * rsum) {
-      shear[c] = Vec3{};
-      pf[c] = Vec3{};
-      pa[c] = Vec3{};
-      continue;
+      if (touching[c]) {  // contact lost: its history is void (written only then)
+        shear[c] = Vec3{};
+        touching[c] = 0;
+      }
+      return false;
     }
     const PairGeometry g = pair_geometry(d, dist2, r[i], r[j], young);
     const Vec3& n = g.n;
-    const double dist = g.dist, fn = g.fn;
     const double kt = kt_ratio * g.kn;
     Vec3 u = shear[c];
     if (u.x != 0.0 || u.y != 0.0 || u.z != 0.0) {
@@ -248,51 +255,132 @@ void Engine::compute_forces(double shear_dt) {
       // twist at the mean spin about n) without changing |u| (sec. 2.3.1).
       const double before = norm2(u);
       u -= n * dot(u, n);
-      u += cross(n, u) * (0.5 * shear_dt * dot(w[i] + w[j], n));
+      u += cross(n, u) * (0.5 * dt * dot(w[i] + w[j], n));
       const double after = norm2(u);
-      if (after > 0.0) u *= std::sqrt(before / after);
+      if (after > 0.0) u *= sqrt_near_one(before / after);
     }
-    if (shear_dt > 0.0) {
+    if (dt > 0.0) {
       // Delta u^s from the ratcheting-free relative velocity (eq. 2.24-2.25):
       // alpha = (R + R') / (R + R' - delta) = (R + R') / dist.
-      Vec3 vrel = (v[j] - v[i]) * (rsum / dist) - cross(w[i] * r[i] + w[j] * r[j], n);
+      Vec3 vrel = (v[j] - v[i]) * (rsum * g.inv_dist) - cross(w[i] * r[i] + w[j] * r[j], n);
       vrel -= n * dot(vrel, n);
-      u += vrel * shear_dt;                                // eq. 2.20-2.21
+      u += vrel * dt;                                      // eq. 2.20-2.21
     }
-    const double ft2 = kt * kt * norm2(u), ft_max = tan_phi * fn;
+    const double ft2 = kt * kt * norm2(u), ft_max = tan_phi * g.fn;
     if (ft2 > ft_max * ft_max) u *= ft_max / std::sqrt(ft2);  // Coulomb (eq. 2.23), u kept consistent
     const Vec3 ft = u * kt;                                // on i: +k_t u (eq. 2.22 acts on j)
     shear[c] = u;
-    pf[c] = ft - n * fn;
-    pa[c] = cross(n, ft);
+    touching[c] = 1;
+    force = ft - n * g.fn;
+    arm = cross(n, ft);
+    return true;
   }
+};
 
-  // Per-particle resultants: partners visited in increasing index order.
-  const int64_t n = static_cast<int64_t>(P.size());
+}  // namespace
+
+void Engine::compute_forces(double shear_dt) {
+  Particles& P = s_.particles;
+  const Material& m = s_.material;
+  const ContactLaw law{P.position.data(), P.velocity.data(), P.angular_velocity.data(), P.radius.data(),
+                       shear_.data(), touching_.data(), m.young, m.stiffness_ratio,
+                       std::tan(m.friction_deg * kPi / 180.0), shear_dt};
+  const double* r = P.radius.data();
   const int32_t* first = pairs_.first.data();
-  const int32_t* aj_start = pairs_.as_j_start.data();
-  const int32_t* aj = pairs_.as_j.data();
+  const int32_t* pj = pairs_.j.data();
   const Vec3* ext = external_force_ ? external_force_->data() : nullptr;
   Vec3* F = P.force.data();
   Vec3* T = P.torque.data();
-#pragma omp parallel for schedule(static) if (n >= kParallelMin)
-  for (int64_t p = 0; p < n; ++p) {
-    Vec3 f{}, t{};
-    for (int32_t k = aj_start[p]; k < aj_start[p + 1]; ++k) {
-      const int32_t c = aj[k];
-      f -= pf[c];
-      t += pa[c];
+  const int64_t n = static_cast<int64_t>(P.size());
+  const int64_t np = static_cast<int64_t>(pairs_.size());
+
+  // Each particle sums its contacts in increasing partner index: first the
+  // pairs where it is the second member (partners i < p), then its own block
+  // (partners j > p), pairs visited in (i, j) order and scattered straight
+  // into the sums. Threads own contiguous particle ranges (balanced by pair
+  // count). A pair whose second member lies beyond the owner's range is
+  // evaluated first (phase 1) into a buffer; phase 2 replays the serial order
+  // exactly, reading the buffer for those pairs. The sums are therefore
+  // identical, bit for bit, for any number of threads.
+  const int threads = np < kParallelMin ? 1 : std::max(1, omp_get_max_threads());
+  range_start_.resize(threads + 1);
+  for (int t = 0; t <= threads; ++t)
+    range_start_[t] = static_cast<int32_t>(
+        std::lower_bound(first, first + n, static_cast<int32_t>(np * t / threads)) - first);
+  range_start_[threads] = static_cast<int32_t>(n);
+  const int32_t* pi = pairs_.i.data();
+  const int32_t* aj_start = pairs_.as_j_start.data();
+  const int32_t* aj = pairs_.as_j.data();
+  const int32_t* touching = touching_.data();
+  PairOut* out = pair_out_.data();
+  const int32_t* bounds = range_start_.data();
+
+  // Sums of the particles [lo, hi), once the pairs leaving the range are in
+  // the buffer.
+  auto sum_range = [&](int32_t lo, int32_t hi) {
+    for (int32_t p = lo; p < hi; ++p) {  // pairs arriving from lower ranges
+      Vec3 f{}, tq{};
+      for (int32_t k = aj_start[p]; k < aj_start[p + 1] && pi[aj[k]] < lo; ++k) {
+        const int32_t c = aj[k];
+        if (!touching[c]) continue;
+        f -= out[c].force;
+        tq += out[c].arm;
+      }
+      F[p] = f;
+      T[p] = tq;
     }
-    for (int32_t c = first[p]; c < first[p + 1]; ++c) {
-      f += pf[c];
-      t += pa[c];
+    for (int32_t i = lo; i < hi; ++i) {  // phase 2: the serial order
+      Vec3 fi = F[i], ti = T[i];
+      for (int32_t c = first[i]; c < first[i + 1]; ++c) {
+        const int32_t j = pj[c];
+        if (j >= hi) {
+          if (!touching[c]) continue;
+          fi += out[c].force;
+          ti += out[c].arm;
+          continue;
+        }
+        Vec3 f, arm;
+        if (!law.evaluate(c, i, j, f, arm)) continue;
+        fi += f;
+        ti += arm;
+        F[j] -= f;
+        T[j] += arm;
+      }
+      if (ext) fi += ext[i];
+      F[i] = fi;
+      T[i] = ti * r[i];
     }
-    if (ext) f += ext[p];
-    F[p] = f;
-    T[p] = t * r[p];
+  };
+
+  if (threads == 1) {
+    sum_range(0, static_cast<int32_t>(n));
+  } else {
+#pragma omp parallel num_threads(threads)
+    {
+      const int t = omp_get_thread_num();
+      const int32_t lo = bounds[t], hi = bounds[t + 1];
+      for (int32_t i = lo; i < hi; ++i)  // phase 1: pairs leaving the range
+        for (int32_t c = first[i + 1] - 1; c >= first[i] && pj[c] >= hi; --c) {
+          Vec3 f, arm;
+          out[c] = law.evaluate(c, i, pj[c], f, arm) ? PairOut{f, arm} : PairOut{};
+        }
+#pragma omp barrier
+      sum_range(lo, hi);
+    }
   }
 
   wall_pass(F);
+}
+
+// Force on i and n x F of a touching pair, recomputed from the geometry and
+// the stored shear displacement (same formula and bits as the force loop).
+Engine::PairOut Engine::pair_result(size_t c) const {
+  const Particles& P = s_.particles;
+  const int32_t i = pairs_.i[c], j = pairs_.j[c];
+  const Vec3 d = P.position[j] - P.position[i];
+  const PairGeometry g = pair_geometry(d, norm2(d), P.radius[i], P.radius[j], s_.material.young);
+  const Vec3 ft = shear_[c] * (s_.material.stiffness_ratio * g.kn);
+  return {ft - g.n * g.fn, cross(g.n, ft)};
 }
 
 // Frictionless walls: normal springs only, summed in particle order. Adds the
@@ -347,20 +435,20 @@ void Engine::export_contacts() {
   const double kt_ratio = s_.material.stiffness_ratio, young = s_.material.young;
   const auto& r = s_.particles.radius;
   for (size_t c = 0; c < pairs_.size(); ++c) {
-    if (norm2(pair_force_[c]) == 0.0) continue;
+    if (!touching_[c]) continue;
     const int32_t i = pairs_.i[c], j = pairs_.j[c];
     const double kt = kt_ratio * young * 2.0 * r[i] * r[j] / (r[i] + r[j]);
     const Vec3 ft = shear_[c] * kt;
     cs.pair.push_back({i, j});
     cs.shear_displacement.push_back(shear_[c]);
     cs.shear_force.push_back(ft);
-    cs.normal_force.push_back(pair_force_[c] - ft);
+    cs.normal_force.push_back(pair_result(c).force - ft);
   }
 }
 
 double Engine::mean_contact_force() const {
-  const Vec3* pf = pair_force_.data();
-  const double sum = deterministic_sum(pairs_.size(), [&](size_t c) { return norm(pf[c]); });
+  const double sum =
+      deterministic_sum(pairs_.size(), [&](size_t c) { return touching_[c] ? norm(pair_result(c).force) : 0.0; });
   const double count = static_cast<double>(contact_count() + wall_contacts_);
   return count > 0 ? (sum + wall_contact_force_sum_) / count : 0.0;
 }
@@ -408,7 +496,7 @@ int64_t Engine::contact_count() const {
   const int64_t np = static_cast<int64_t>(pairs_.size());
   int64_t count = 0;
 #pragma omp parallel for reduction(+ : count) if (np >= kParallelMin)
-  for (int64_t c = 0; c < np; ++c) count += norm2(pair_force_[c]) > 0.0;
+  for (int64_t c = 0; c < np; ++c) count += touching_[c];
   return count;
 }
 
@@ -416,7 +504,7 @@ std::vector<int32_t> Engine::contacts_per_particle() const {
   const Particles& P = s_.particles;
   std::vector<int32_t> z(P.size(), 0);
   for (size_t c = 0; c < pairs_.size(); ++c)
-    if (norm2(pair_force_[c]) > 0.0) {
+    if (touching_[c]) {
       ++z[pairs_.i[c]];
       ++z[pairs_.j[c]];
     }

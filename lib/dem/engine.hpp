@@ -89,8 +89,16 @@ class Engine {
 
   PairList pairs_;
   std::vector<Vec3> shear_;       // per pair: u_tau (eq. 2.21), capped by Coulomb
-  std::vector<Vec3> pair_force_;  // per pair: total force on i
-  std::vector<Vec3> pair_arm_;    // per pair: n x F (torque per unit radius, both members)
+  // Per pair whose members belong to different threads' ranges: the total
+  // force on i and n x F (the torque per unit radius, the same for both
+  // members).
+  struct PairOut {
+    Vec3 force, arm;
+  };
+  PairOut pair_result(size_t c) const;
+  std::vector<PairOut> pair_out_;
+  std::vector<int32_t> range_start_;  // particle range of each thread
+  std::vector<int32_t> touching_;  // pair had a contact force at the last evaluation
   // Walls: candidate particles within reach at the last rebuild, ascending.
   std::vector<int32_t> wall_candidates_[6];
 
@@ -106,6 +114,7 @@ class Engine {
   // Scratch for pair-list rebuilds (kept to avoid reallocation).
   PairList old_pairs_;
   std::vector<Vec3> old_shear_;
+  std::vector<int32_t> old_touching_;
 };
 
 }  // namespace lab
