@@ -18,7 +18,7 @@ def main(paths):
                     f"void ratio {f.attrs['void_ratio']:.4f}, "
                     f"stress ({sigma[0]:.1f}, {sigma[1]:.1f}, {sigma[2]:.1f}) kPa, "
                     f"F_unb {run.get('funb', float('nan')):.2e}")
-            if "history/eta" in f and len(f["history/eta"]):
+            if tool == "triaxial" and "history/eta" in f and len(f["history/eta"]):
                 line += f", peak eta {np.max(f['history/eta'][:]):.3f}"
             if "delayed_strain_v" in run:
                 line += f", delayed volumetric strain {run['delayed_strain_v']:.2e}"
