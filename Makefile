@@ -42,8 +42,9 @@ HDF5_LIBS := $(shell pkg-config --libs hdf5 2>/dev/null || echo -L/usr/lib/x86_6
 
 CPPFLAGS += -Ilib -I$(OBJDIR)/gen $(HDF5_CFLAGS) -DLAB_VERSION='"$(VERSION)"'
 # No FMA contraction: the same formula must give the same bits wherever it is
-# inlined (saved-and-reloaded runs continue exactly).
-CXXFLAGS += -std=c++17 -fopenmp -ffp-contract=off -Wall -Wextra -Wno-unused-parameter $(OPT) -MMD -MP
+# inlined (saved-and-reloaded runs continue exactly). No errno from sqrt: it
+# lets sqrt be a single instruction (IEEE results are unchanged).
+CXXFLAGS += -std=c++17 -fopenmp -ffp-contract=off -fno-math-errno -Wall -Wextra -Wno-unused-parameter $(OPT) -MMD -MP
 LDFLAGS += -fopenmp $(filter -fsanitize=%,$(OPT))
 LDLIBS += $(HDF5_LIBS)
 

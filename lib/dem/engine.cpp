@@ -20,12 +20,10 @@ inline double sign(double x) { return static_cast<double>((x > 0) - (x < 0)); }
 // Non-viscous damping of eq. 2.27, component-wise: the force is reduced by
 // lambda_d when it accelerates the particle and increased when it brakes it.
 // The velocity tested is the mid-step estimate v(t - dt/2) + a dt/2.
-inline void damped_kick(Vec3& v, const Vec3& f, double inv_m, double lambda, double dt) {
-  for (int c = 0; c < 3; ++c) {
-    double a = f[c] * inv_m;
-    a *= 1.0 - lambda * sign(f[c] * (v[c] + 0.5 * dt * a));
-    v[c] += a * dt;
-  }
+inline double damped_kick(double v, double f, double inv_m, double lambda, double dt) {
+  double a = f * inv_m;
+  a *= 1.0 - lambda * sign(f * (v + 0.5 * dt * a));
+  return v + a * dt;
 }
 
 // Sphere-wall stiffness: YADE's FrictPhys with equal moduli gives
@@ -68,6 +66,13 @@ double stable_timestep(const Material& m, const std::vector<double>& radius) {
 
 Engine::Engine(State& state) : s_(state) { reset(); }
 
+void Engine::set_mass(size_t p, double mass, double r) {
+  for (int c = 0; c < 3; ++c) {
+    inv_mass3_[3 * p + c] = 1.0 / mass;
+    inv_inertia3_[3 * p + c] = 1.0 / (0.4 * mass * r * r);  // J = 2/5 m R^2 (eq. 2.12)
+  }
+}
+
 void Engine::reset() {
   const Material& m = s_.material;
   if (m.wall_friction_deg != 0.0) throw InputError("wall friction other than 0 is not supported");
@@ -76,14 +81,13 @@ void Engine::reset() {
     throw InputError("material parameters out of range (density, young_modulus > 0, 0 <= damping < 1, "
                      "0 <= friction <= 90 deg, 0 < timestep_safety <= 1)");
   const size_t n = s_.particles.size();
-  inv_mass_.resize(n);
-  inv_inertia_.resize(n);
+  inv_mass3_.resize(3 * n);
+  inv_inertia3_.resize(3 * n);
   double rmin = 0.0;
   for (size_t p = 0; p < n; ++p) {
     const double r = s_.particles.radius[p];
     const double mass = m.density * 4.0 / 3.0 * kPi * r * r * r;
-    inv_mass_[p] = 1.0 / mass;
-    inv_inertia_[p] = 1.0 / (0.4 * mass * r * r);  // J = 2/5 m R^2 (eq. 2.12)
+    set_mass(p, mass, r);
     rmin = p == 0 ? r : std::min(rmin, r);
   }
   if (s_.timestep <= 0.0) s_.timestep = stable_timestep(m, s_.particles.radius);
@@ -127,22 +131,28 @@ void Engine::step() {
 
 void Engine::integrate() {
   Particles& P = s_.particles;
-  const int64_t n = static_cast<int64_t>(P.size());
+  const int64_t n = static_cast<int64_t>(P.size()), n3 = 3 * n;
   const double dt = dt_, lambda = s_.material.damping;
-  double max_d2 = max_disp2_;
-  Vec3* x = P.position.data();
-  Vec3* v = P.velocity.data();
-  Vec3* w = P.angular_velocity.data();
-  const Vec3* f = P.force.data();
-  const Vec3* t = P.torque.data();
-  const Vec3* x0 = x_at_build_.data();
-#pragma omp parallel for schedule(static) reduction(max : max_d2) if (n >= kParallelMin)
-  for (int64_t p = 0; p < n; ++p) {
-    damped_kick(v[p], f[p], inv_mass_[p], lambda, dt);   // eq. 2.13 + 2.27
-    damped_kick(w[p], t[p], inv_inertia_[p], lambda, dt);
-    x[p] += v[p] * dt;                                    // eq. 2.14
-    max_d2 = std::max(max_d2, norm2(x[p] - x0[p]));
+  // Flat views: each component is an independent scalar equation, which
+  // lets the loops run in SIMD lanes (Vec3 is three contiguous doubles).
+  double* x = &P.position.data()->x;
+  double* v = &P.velocity.data()->x;
+  double* w = &P.angular_velocity.data()->x;
+  const double* f = &P.force.data()->x;
+  const double* t = &P.torque.data()->x;
+  const double* im = inv_mass3_.data();
+  const double* ii = inv_inertia3_.data();
+#pragma omp parallel for simd schedule(static) if (n >= kParallelMin)
+  for (int64_t k = 0; k < n3; ++k) {
+    v[k] = damped_kick(v[k], f[k], im[k], lambda, dt);  // eq. 2.13 + 2.27
+    w[k] = damped_kick(w[k], t[k], ii[k], lambda, dt);
+    x[k] += v[k] * dt;                                   // eq. 2.14
   }
+  const Vec3* xp = P.position.data();
+  const Vec3* x0 = x_at_build_.data();
+  double max_d2 = max_disp2_;
+#pragma omp parallel for simd schedule(static) reduction(max : max_d2) if (n >= kParallelMin)
+  for (int64_t p = 0; p < n; ++p) max_d2 = std::max(max_d2, norm2(xp[p] - x0[p]));
   max_disp2_ = max_d2;
 }
 
@@ -236,7 +246,7 @@ struct ContactLaw {
 
   // Updates the shear history of pair c = (i, j) and returns whether it
   // touches; then `force` is the total force on i and `arm` = n x F.
-  inline bool evaluate(int64_t c, int32_t i, int32_t j, Vec3& force, Vec3& arm) const {
+  __attribute__((always_inline)) bool evaluate(int64_t c, int32_t i, int32_t j, Vec3& force, Vec3& arm) const {
     const Vec3 d = x[j] - x[i];
     const double dist2 = norm2(d), rsum = r[i] + r[j];
     if (dist2 >= rsum * rsum) {
@@ -423,8 +433,7 @@ void Engine::scale_radii(double factor) {
     r *= factor;
     rmax = std::max(rmax, r);
     const double mass = m.density * 4.0 / 3.0 * kPi * r * r * r;
-    inv_mass_[p] = 1.0 / mass;
-    inv_inertia_[p] = 1.0 / (0.4 * mass * r * r);
+    set_mass(p, mass, r);
   }
   if (factor > 1.0) radius_growth_ += (factor - 1.0) / factor * rmax;
 }
@@ -466,7 +475,7 @@ double Engine::unbalanced_force() const {
 double Engine::kinetic_energy() const {
   const Particles& P = s_.particles;
   return deterministic_sum(P.size(), [&](size_t p) {
-    return 0.5 * norm2(P.velocity[p]) / inv_mass_[p] + 0.5 * norm2(P.angular_velocity[p]) / inv_inertia_[p];
+    return 0.5 * norm2(P.velocity[p]) / inv_mass3_[3 * p] + 0.5 * norm2(P.angular_velocity[p]) / inv_inertia3_[3 * p];
   });
 }
 

@@ -84,7 +84,9 @@ class Engine {
 
   State& s_;
   const std::vector<Vec3>* external_force_ = nullptr;
-  std::vector<double> inv_mass_, inv_inertia_;
+  // 1/m and 1/J repeated for the three components (flat SIMD loops).
+  std::vector<double> inv_mass3_, inv_inertia3_;
+  void set_mass(size_t p, double mass, double r);
   double dt_ = 0.0;
 
   PairList pairs_;
