@@ -125,9 +125,11 @@ TEST(Measures, UnbalancedForceHandBuilt) {
 }
 
 // Undamped, frictionless elastic gas in a closed box: kinetic + elastic energy
-// is conserved. Leapfrog keeps the energy error bounded at O((omega dt)^2)
-// of the contact energy; with dt = 0.1 of the critical estimate the total
-// stays within 0.5 % over 20,000 steps and many collisions.
+// is conserved. Leapfrog has no drift; what remains is the offset between the
+// kinetic energy, taken at t - dt/2, and the elastic one at t: O(omega dt) of
+// the energy stored in contacts. At dt = 0.1 of the critical estimate this
+// measures 4e-4 over 20,000 steps; 2e-3 leaves a factor 5 and still catches
+// any drift or a wrong contact force (a 1 % stiffness error alone gives more).
 TEST(Energy, ElasticGasInClosedBoxConservesEnergy) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -158,5 +160,5 @@ TEST(Energy, ElasticGasInClosedBoxConservesEnergy) {
     }
   }
   EXPECT_GT(collisions_seen, 50);
-  EXPECT_LT(worst, 5e-3);
+  EXPECT_LT(worst, 2e-3);
 }
