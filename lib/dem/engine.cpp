@@ -313,11 +313,31 @@ void Engine::compute_forces(double shear_dt) {
   // exactly, reading the buffer for those pairs. The sums are therefore
   // identical, bit for bit, for any number of threads.
   const int threads = np < kParallelMin ? 1 : std::max(1, omp_get_max_threads());
-  range_start_.resize(threads + 1);
-  for (int t = 0; t <= threads; ++t)
-    range_start_[t] = static_cast<int32_t>(
-        std::lower_bound(first, first + n, static_cast<int32_t>(np * t / threads)) - first);
-  range_start_[threads] = static_cast<int32_t>(n);
+  if (threads != range_threads_ || ranges_built_at_ != rebuilds_) {
+    // Ranges and the pairs that leave them change only with the pair list.
+    range_threads_ = threads;
+    ranges_built_at_ = rebuilds_;
+    // Balance by estimated cost: a touching pair costs about five times a
+    // listed pair that does not touch, plus a constant per particle.
+    range_start_.assign(threads + 1, static_cast<int32_t>(n));
+    range_start_[0] = 0;
+    double total = 0.0;
+    for (int32_t i = 0; i < n; ++i)
+      for (int32_t c = first[i]; c < first[i + 1]; ++c) total += 1.0 + 4.0 * touching_[c];
+    total += 2.0 * n;
+    double acc = 0.0;
+    int t = 1;
+    for (int32_t i = 0; i < n && t < threads; ++i) {
+      acc += 2.0;
+      for (int32_t c = first[i]; c < first[i + 1]; ++c) acc += 1.0 + 4.0 * touching_[c];
+      while (t < threads && acc >= total * t / threads) range_start_[t++] = i + 1;
+    }
+    crossing_.clear();
+    for (int t = 0; t + 1 < threads; ++t)
+      for (int32_t i = range_start_[t]; i < range_start_[t + 1]; ++i)
+        for (int32_t c = first[i]; c < first[i + 1]; ++c)
+          if (pj[c] >= range_start_[t + 1]) crossing_.push_back(c);
+  }
   const int32_t* pi = pairs_.i.data();
   const int32_t* aj_start = pairs_.as_j_start.data();
   const int32_t* aj = pairs_.as_j.data();
@@ -367,15 +387,16 @@ void Engine::compute_forces(double shear_dt) {
   } else {
 #pragma omp parallel num_threads(threads)
     {
+      const int64_t ncross = static_cast<int64_t>(crossing_.size());
+      const int32_t* cross = crossing_.data();
+#pragma omp for schedule(static)
+      for (int64_t k = 0; k < ncross; ++k) {  // phase 1: pairs leaving their range
+        const int32_t c = cross[k];
+        Vec3 f, arm;
+        out[c] = law.evaluate(c, pi[c], pj[c], f, arm) ? PairOut{f, arm} : PairOut{};
+      }
       const int t = omp_get_thread_num();
-      const int32_t lo = bounds[t], hi = bounds[t + 1];
-      for (int32_t i = lo; i < hi; ++i)  // phase 1: pairs leaving the range
-        for (int32_t c = first[i + 1] - 1; c >= first[i] && pj[c] >= hi; --c) {
-          Vec3 f, arm;
-          out[c] = law.evaluate(c, i, pj[c], f, arm) ? PairOut{f, arm} : PairOut{};
-        }
-#pragma omp barrier
-      sum_range(lo, hi);
+      sum_range(bounds[t], bounds[t + 1]);
     }
   }
 

@@ -100,6 +100,9 @@ class Engine {
   PairOut pair_result(size_t c) const;
   std::vector<PairOut> pair_out_;
   std::vector<int32_t> range_start_;  // particle range of each thread
+  std::vector<int32_t> crossing_;     // pairs whose second member is in a later range
+  int range_threads_ = 0;
+  int64_t ranges_built_at_ = -1;      // rebuild count the ranges belong to
   std::vector<int32_t> touching_;  // pair had a contact force at the last evaluation
   // Walls: candidate particles within reach at the last rebuild, ascending.
   std::vector<int32_t> wall_candidates_[6];
