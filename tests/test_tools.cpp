@@ -238,3 +238,38 @@ TEST(Help, EveryToolHasHelpAndVersion) {
     EXPECT_EQ(run(labtest::bin(tool) + " --version").exit_code, 0) << tool;
   }
 }
+
+TEST_F(Tools, TriaxialSavesStatesAtRequestedStrains) {
+  const Result r = run(labtest::bin("triaxial") + " " + path("sample.h5") +
+                       " --funb 0.5 --strain-rate 1 --axial-strain 0.003 --save-strain 0.001,0.002 -o " +
+                       path("tri.h5"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const State end = read_state(path("tri.h5"));
+  EXPECT_EQ(end.run_values.at("target_reached"), 1.0);
+  EXPECT_GE(wall_strain(end.walls, end.reference_length)[8], 0.003);
+  for (const char* e : {"0.001", "0.002"}) {
+    const State s = read_state(path(std::string("tri_strain") + e + ".h5"));
+    const double eps = wall_strain(s.walls, s.reference_length)[8];
+    // Saved at the first step reaching the strain: one step adds
+    // strain_rate * dt = 1/s * dt of axial strain.
+    EXPECT_GE(eps, std::stod(e));
+    EXPECT_LE(eps, std::stod(e) + 1.0 * s.timestep * (1 + 1e-9));
+    // The lateral servo lags slightly behind the loading: within 5 % of sigma_0.
+    const auto sig = wall_stress(s.walls);
+    EXPECT_NEAR(sig[0], 100e3, 5e3);
+    EXPECT_NEAR(sig[4], 100e3, 5e3);
+  }
+}
+
+TEST_F(Tools, StabilizeImposesTheStressRatio) {
+  const Result r = run(labtest::bin("stabilize") + " " + path("sample.h5") +
+                       " --eta 0.3 --confining 40e3 --funb 0.05 -o " + path("stab.h5"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  State s = read_state(path("stab.h5"));
+  EXPECT_EQ(s.run_values.at("target_reached"), 1.0);
+  // stabilize stops once every wall stress is within 1 % of its target.
+  const auto inv = invariants(wall_stress(s.walls));
+  EXPECT_NEAR(inv.eta, 0.3, 0.02);
+  EXPECT_NEAR(wall_stress(s.walls)[0], 40e3, 0.01 * 40e3);
+  EXPECT_TRUE(s.run_values.count("delayed_strain_v"));
+}
