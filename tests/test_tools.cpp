@@ -273,3 +273,18 @@ TEST_F(Tools, StabilizeImposesTheStressRatio) {
   EXPECT_NEAR(wall_stress(s.walls)[0], 40e3, 0.01 * 40e3);
   EXPECT_TRUE(s.run_values.count("delayed_strain_v"));
 }
+
+// Densification (sec. 3.1.1): friction lowered at constant stress until the
+// void ratio reaches the target, then restored to its initial value.
+TEST_F(Tools, DensificationReachesTheVoidRatioAndRestoresFriction) {
+  const Result r = run(labtest::bin("gen-sample") + " --count 300 --seed 3 --funb 2e-2 --void-ratio 0.8 -o " +
+                       path("dense.h5"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  State s = read_state(path("dense.h5"));
+  EXPECT_EQ(s.run_values.at("void_ratio_reached"), 1.0);
+  EXPECT_LT(s.run_values.at("friction_at_target"), 35.0);
+  EXPECT_EQ(s.material.friction_deg, 35.0);
+  // Restoring the friction and re-equilibrating moves e by much less than the
+  // densification did (from about 0.83 to 0.80).
+  EXPECT_NEAR(void_ratio(s), 0.8, 0.01);
+}
