@@ -81,6 +81,9 @@ void Engine::reset() {
     throw InputError("material parameters out of range (density, young_modulus > 0, 0 <= damping < 1, "
                      "0 <= friction <= 90 deg, 0 < timestep_safety <= 1)");
   const size_t n = s_.particles.size();
+  if (n == 0) throw InputError("the state has no particles");
+  if (!(s_.walls.length(0) > 0 && s_.walls.length(1) > 0 && s_.walls.length(2) > 0))
+    throw InputError("walls do not enclose a volume (each max plane must be above its min plane)");
   inv_mass3_.resize(3 * n);
   inv_inertia3_.resize(3 * n);
   double rmin = 0.0;
@@ -99,7 +102,8 @@ void Engine::reset() {
   old_pairs_ = PairList{};
   pairs_ = PairList{};
   shear_.clear();
-  pair_out_.clear();
+  pair_force_.clear();
+  pair_arm_.clear();
   touching_.clear();
   rebuild();
 
@@ -202,7 +206,8 @@ void Engine::rebuild() {
   build_pair_list(P.position, P.radius, skin_, lo, hi, pairs_);
   const size_t np = pairs_.size();
   shear_.resize(np);
-  pair_out_.resize(np);
+  pair_force_.resize(np);
+  pair_arm_.resize(np);
   touching_.resize(np);
 
   // Carry the shear history over: both lists are sorted by (i, j).
@@ -244,48 +249,92 @@ struct ContactLaw {
   int32_t* touching;  // not a char type: stores through it must not alias the doubles
   double young, kt_ratio, tan_phi, dt;
 
-  // Updates the shear history of pair c = (i, j) and returns whether it
-  // touches; then `force` is the total force on i and `arm` = n x F.
-  __attribute__((always_inline)) bool evaluate(int64_t c, int32_t i, int32_t j, Vec3& force, Vec3& arm) const {
-    const Vec3 d = x[j] - x[i];
-    const double dist2 = norm2(d), rsum = r[i] + r[j];
-    if (dist2 >= rsum * rsum) {
-      if (touching[c]) {  // contact lost: its history is void (written only then)
-        shear[c] = Vec3{};
-        touching[c] = 0;
-      }
-      return false;
-    }
-    const PairGeometry g = pair_geometry(d, dist2, r[i], r[j], young);
-    const Vec3& n = g.n;
-    const double kt = kt_ratio * g.kn;
-    Vec3 u = shear[c];
-    if (u.x != 0.0 || u.y != 0.0 || u.z != 0.0) {
-      // Delta u^r: follow the rotation of the contact plane (tilt of n and
-      // twist at the mean spin about n) without changing |u| (sec. 2.3.1).
-      const double before = norm2(u);
-      u -= n * dot(u, n);
-      u += cross(n, u) * (0.5 * dt * dot(w[i] + w[j], n));
-      const double after = norm2(u);
-      if (after > 0.0) u *= sqrt_near_one(before / after);
-    }
-    if (dt > 0.0) {
-      // Delta u^s from the ratcheting-free relative velocity (eq. 2.24-2.25):
-      // alpha = (R + R') / (R + R' - delta) = (R + R') / dist.
-      Vec3 vrel = (v[j] - v[i]) * (rsum * g.inv_dist) - cross(w[i] * r[i] + w[j] * r[j], n);
-      vrel -= n * dot(vrel, n);
-      u += vrel * dt;                                      // eq. 2.20-2.21
-    }
-    const double ft2 = kt * kt * norm2(u), ft_max = tan_phi * g.fn;
-    if (ft2 > ft_max * ft_max) u *= ft_max / std::sqrt(ft2);  // Coulomb (eq. 2.23), u kept consistent
-    const Vec3 ft = u * kt;                                // on i: +k_t u (eq. 2.22 acts on j)
-    shear[c] = u;
-    touching[c] = 1;
-    force = ft - n * g.fn;
-    arm = cross(n, ft);
-    return true;
-  }
 };
+
+// The contact law (sec. 2.3.1) on the pairs [c0, c1): updates each pair's
+// shear history and writes the total force on i and n x F. Branch-free (a
+// select replaces each test) so that the loop runs in SIMD lanes; pairs that
+// do not touch get zero history and zero results. The geometry follows
+// pair_geometry() operation for operation, so pair_result() gives the same
+// bits.
+void evaluate_pairs(const ContactLaw& L, const int32_t* pi, const int32_t* pj, int64_t c0, int64_t c1,
+                    Vec3* force, Vec3* arm) {
+  const double* x = &L.x->x;
+  const double* v = &L.v->x;
+  const double* w = &L.w->x;
+  const double* r = L.r;
+  double* sh = &L.shear->x;
+  double* fo = &force->x;
+  double* ao = &arm->x;
+  int32_t* touch = L.touching;
+  const double young = L.young, kt_ratio = L.kt_ratio, tan_phi = L.tan_phi, dt = L.dt;
+#pragma omp simd
+  for (int64_t c = c0; c < c1; ++c) {
+    const int64_t i = pi[c], j = pj[c];
+    const double dx = x[3 * j] - x[3 * i], dy = x[3 * j + 1] - x[3 * i + 1], dz = x[3 * j + 2] - x[3 * i + 2];
+    const double dist2 = dx * dx + dy * dy + dz * dz, ri = r[i], rj = r[j], rsum = ri + rj;
+    const bool touches = dist2 < rsum * rsum;
+    // pair_geometry (eq. 2.15-2.17)
+    const double dist = std::sqrt(dist2);
+    const double inv = 1.0 / (dist * rsum);
+    const double inv_dist = rsum * inv;
+    const double nx = dx * inv_dist, ny = dy * inv_dist, nz = dz * inv_dist;
+    const double kn = young * 2.0 * ri * rj * (dist * inv);
+    const double fn = kn * (rsum - dist);
+    const double kt = kt_ratio * kn;
+    double ux = sh[3 * c], uy = sh[3 * c + 1], uz = sh[3 * c + 2];
+    // Delta u^r: rotation with the contact plane at constant |u|.
+    const double before = ux * ux + uy * uy + uz * uz;
+    const double un = ux * nx + uy * ny + uz * nz;
+    ux -= nx * un;
+    uy -= ny * un;
+    uz -= nz * un;
+    const double wx = w[3 * i] + w[3 * j], wy = w[3 * i + 1] + w[3 * j + 1], wz = w[3 * i + 2] + w[3 * j + 2];
+    const double twist = 0.5 * dt * (wx * nx + wy * ny + wz * nz);
+    const double cx = ny * uz - nz * uy, cy = nz * ux - nx * uz, cz = nx * uy - ny * ux;
+    ux += cx * twist;
+    uy += cy * twist;
+    uz += cz * twist;
+    const double after = ux * ux + uy * uy + uz * uz;
+    const double keep = after > 0.0 ? sqrt_near_one(before / after) : 1.0;
+    ux *= keep;
+    uy *= keep;
+    uz *= keep;
+    {  // unconditional so that the loop has no masked loads; dt = 0 adds +-0
+      // Delta u^s, ratcheting-free relative velocity (eq. 2.24-2.25).
+      const double alpha = rsum * inv_dist;
+      const double sx = w[3 * i] * ri + w[3 * j] * rj, sy = w[3 * i + 1] * ri + w[3 * j + 1] * rj,
+                   sz = w[3 * i + 2] * ri + w[3 * j + 2] * rj;
+      double vx = (v[3 * j] - v[3 * i]) * alpha - (sy * nz - sz * ny);
+      double vy = (v[3 * j + 1] - v[3 * i + 1]) * alpha - (sz * nx - sx * nz);
+      double vz = (v[3 * j + 2] - v[3 * i + 2]) * alpha - (sx * ny - sy * nx);
+      const double vn = vx * nx + vy * ny + vz * nz;
+      vx -= nx * vn;
+      vy -= ny * vn;
+      vz -= nz * vn;
+      ux += vx * dt;
+      uy += vy * dt;
+      uz += vz * dt;
+    }
+    // Coulomb (eq. 2.23) with u kept consistent with the capped force.
+    const double ft2 = kt * kt * (ux * ux + uy * uy + uz * uz), ft_max = tan_phi * fn;
+    const double cap = ft2 > ft_max * ft_max ? ft_max / std::sqrt(ft2) : 1.0;
+    ux *= cap;
+    uy *= cap;
+    uz *= cap;
+    const double fx = ux * kt, fy = uy * kt, fz = uz * kt;
+    sh[3 * c] = touches ? ux : 0.0;
+    sh[3 * c + 1] = touches ? uy : 0.0;
+    sh[3 * c + 2] = touches ? uz : 0.0;
+    touch[c] = touches ? 1 : 0;
+    fo[3 * c] = touches ? fx - nx * fn : 0.0;
+    fo[3 * c + 1] = touches ? fy - ny * fn : 0.0;
+    fo[3 * c + 2] = touches ? fz - nz * fn : 0.0;
+    ao[3 * c] = touches ? ny * fz - nz * fy : 0.0;
+    ao[3 * c + 1] = touches ? nz * fx - nx * fz : 0.0;
+    ao[3 * c + 2] = touches ? nx * fy - ny * fx : 0.0;
+  }
+}
 
 }  // namespace
 
@@ -304,77 +353,68 @@ void Engine::compute_forces(double shear_dt) {
   const int64_t n = static_cast<int64_t>(P.size());
   const int64_t np = static_cast<int64_t>(pairs_.size());
 
-  // Each particle sums its contacts in increasing partner index: first the
-  // pairs where it is the second member (partners i < p), then its own block
-  // (partners j > p), pairs visited in (i, j) order and scattered straight
-  // into the sums. Threads own contiguous particle ranges (balanced by pair
-  // count). A pair whose second member lies beyond the owner's range is
-  // evaluated first (phase 1) into a buffer; phase 2 replays the serial order
-  // exactly, reading the buffer for those pairs. The sums are therefore
-  // identical, bit for bit, for any number of threads.
+  // Phase 1: every pair, independently (SIMD lanes, threads over equal pair
+  // ranges). Phase 2: each particle sums its contacts in increasing partner
+  // index, first the pairs where it is the second member (partners i < p),
+  // then its own block (partners j > p), in (i, j) order with the results
+  // scattered straight into the sums. Threads own contiguous particle ranges;
+  // a pair whose second member is beyond the range adds to the owner's sum
+  // only, and the owner of that member picks it up first. The order is the
+  // serial one for any number of threads, so the sums are identical bit for
+  // bit.
   const int threads = np < kParallelMin ? 1 : std::max(1, omp_get_max_threads());
   if (threads != range_threads_ || ranges_built_at_ != rebuilds_) {
-    // Ranges and the pairs that leave them change only with the pair list.
+    // Particle ranges change only with the pair list; balanced by estimated
+    // cost: a touching pair about five times a listed one that does not
+    // touch, plus a constant per particle.
     range_threads_ = threads;
     ranges_built_at_ = rebuilds_;
-    // Balance by estimated cost: a touching pair costs about five times a
-    // listed pair that does not touch, plus a constant per particle.
     range_start_.assign(threads + 1, static_cast<int32_t>(n));
     range_start_[0] = 0;
+    auto cost = [&](int32_t i) {
+      double w = 2.0;
+      for (int32_t c = first[i]; c < first[i + 1]; ++c) w += 1.0 + 4.0 * touching_[c];
+      return w;
+    };
     double total = 0.0;
-    for (int32_t i = 0; i < n; ++i)
-      for (int32_t c = first[i]; c < first[i + 1]; ++c) total += 1.0 + 4.0 * touching_[c];
-    total += 2.0 * n;
+    for (int32_t i = 0; i < n; ++i) total += cost(i);
     double acc = 0.0;
     int t = 1;
     for (int32_t i = 0; i < n && t < threads; ++i) {
-      acc += 2.0;
-      for (int32_t c = first[i]; c < first[i + 1]; ++c) acc += 1.0 + 4.0 * touching_[c];
+      acc += cost(i);
       while (t < threads && acc >= total * t / threads) range_start_[t++] = i + 1;
     }
-    crossing_.clear();
-    for (int t = 0; t + 1 < threads; ++t)
-      for (int32_t i = range_start_[t]; i < range_start_[t + 1]; ++i)
-        for (int32_t c = first[i]; c < first[i + 1]; ++c)
-          if (pj[c] >= range_start_[t + 1]) crossing_.push_back(c);
   }
   const int32_t* pi = pairs_.i.data();
   const int32_t* aj_start = pairs_.as_j_start.data();
   const int32_t* aj = pairs_.as_j.data();
   const int32_t* touching = touching_.data();
-  PairOut* out = pair_out_.data();
+  Vec3* pf = pair_force_.data();
+  Vec3* pa = pair_arm_.data();
   const int32_t* bounds = range_start_.data();
 
-  // Sums of the particles [lo, hi), once the pairs leaving the range are in
-  // the buffer.
   auto sum_range = [&](int32_t lo, int32_t hi) {
     for (int32_t p = lo; p < hi; ++p) {  // pairs arriving from lower ranges
       Vec3 f{}, tq{};
       for (int32_t k = aj_start[p]; k < aj_start[p + 1] && pi[aj[k]] < lo; ++k) {
         const int32_t c = aj[k];
         if (!touching[c]) continue;
-        f -= out[c].force;
-        tq += out[c].arm;
+        f -= pf[c];
+        tq += pa[c];
       }
       F[p] = f;
       T[p] = tq;
     }
-    for (int32_t i = lo; i < hi; ++i) {  // phase 2: the serial order
+    for (int32_t i = lo; i < hi; ++i) {
       Vec3 fi = F[i], ti = T[i];
       for (int32_t c = first[i]; c < first[i + 1]; ++c) {
+        if (!touching[c]) continue;
+        fi += pf[c];
+        ti += pa[c];
         const int32_t j = pj[c];
-        if (j >= hi) {
-          if (!touching[c]) continue;
-          fi += out[c].force;
-          ti += out[c].arm;
-          continue;
-        }
-        Vec3 f, arm;
-        if (!law.evaluate(c, i, j, f, arm)) continue;
-        fi += f;
-        ti += arm;
-        F[j] -= f;
-        T[j] += arm;
+        if (j >= hi) continue;
+        F[j] -= pf[c];
+        T[j] += pa[c];
       }
       if (ext) fi += ext[i];
       F[i] = fi;
@@ -383,19 +423,14 @@ void Engine::compute_forces(double shear_dt) {
   };
 
   if (threads == 1) {
+    evaluate_pairs(law, pi, pj, 0, np, pf, pa);
     sum_range(0, static_cast<int32_t>(n));
   } else {
 #pragma omp parallel num_threads(threads)
     {
-      const int64_t ncross = static_cast<int64_t>(crossing_.size());
-      const int32_t* cross = crossing_.data();
-#pragma omp for schedule(static)
-      for (int64_t k = 0; k < ncross; ++k) {  // phase 1: pairs leaving their range
-        const int32_t c = cross[k];
-        Vec3 f, arm;
-        out[c] = law.evaluate(c, pi[c], pj[c], f, arm) ? PairOut{f, arm} : PairOut{};
-      }
       const int t = omp_get_thread_num();
+      evaluate_pairs(law, pi, pj, np * t / threads, np * (t + 1) / threads, pf, pa);
+#pragma omp barrier
       sum_range(bounds[t], bounds[t + 1]);
     }
   }

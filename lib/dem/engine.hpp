@@ -91,16 +91,12 @@ class Engine {
 
   PairList pairs_;
   std::vector<Vec3> shear_;       // per pair: u_tau (eq. 2.21), capped by Coulomb
-  // Per pair whose members belong to different threads' ranges: the total
-  // force on i and n x F (the torque per unit radius, the same for both
-  // members).
+  std::vector<Vec3> pair_force_, pair_arm_;
   struct PairOut {
     Vec3 force, arm;
   };
   PairOut pair_result(size_t c) const;
-  std::vector<PairOut> pair_out_;
   std::vector<int32_t> range_start_;  // particle range of each thread
-  std::vector<int32_t> crossing_;     // pairs whose second member is in a later range
   int range_threads_ = 0;
   int64_t ranges_built_at_ = -1;      // rebuild count the ranges belong to
   std::vector<int32_t> touching_;  // pair had a contact force at the last evaluation
