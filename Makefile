@@ -19,7 +19,7 @@ DEB_PACKAGES := g++ make pkg-config libeigen3-dev libcgal-dev libsuitesparse-dev
   python3-matplotlib python3-numpy
 
 ifeq ($(BUILD),release)
-  OPT := -O3 -march=native -DNDEBUG
+  OPT := -O3 -march=native -mprefer-vector-width=512 -DNDEBUG
   BINDIR := bin
 else ifeq ($(BUILD),debug)
   OPT := -O0 -g
