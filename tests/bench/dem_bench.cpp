@@ -82,12 +82,15 @@ int main(int argc, char** argv) {
                "dem-bench"};
   std::string input, out;
   int64_t steps = 2000, warmup = 500;
-  int max_threads = 0;
+  int max_threads = 0, repeat = 5;
   app.add_option("input", input, "state file (e.g. out/bench/packing-10k.h5)")->required()->check(CLI::ExistingFile);
   app.add_option("--steps", steps, "timed steps K")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--warmup", warmup, "untimed steps before timing")->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--threads", max_threads, "second thread count (default: omp_get_num_procs())")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--repeat", repeat, "timed runs per thread count, alternating; the fastest is reported "
+                 "(a shared or virtual machine adds noise, never speed)")->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("-o,--out", out, "also write the table to this file");
   CLI11_PARSE(app, argc, argv);
 
@@ -100,8 +103,12 @@ int main(int argc, char** argv) {
     std::vector<int> counts{1};
     const int all = max_threads > 0 ? max_threads : omp_get_num_procs();
     if (all > 1) counts.push_back(all);
-    std::vector<Result> results;
-    for (int t : counts) results.push_back(run(loaded, t, warmup, steps));
+    std::vector<Result> results(counts.size());
+    for (int k = 0; k < repeat; ++k)
+      for (size_t c = 0; c < counts.size(); ++c) {
+        Result r = run(loaded, counts[c], warmup, steps);
+        if (k == 0 || r.seconds < results[c].seconds) results[c] = std::move(r);
+      }
 
     double dt = 0.0;
     {
@@ -121,8 +128,9 @@ int main(int argc, char** argv) {
     char buf[512];
     os << "# dem-bench " << LAB_VERSION << " (BUILD=" << LAB_BENCH_BUILD << "), " << cpu_model() << ", "
        << omp_get_num_procs() << " processors\n";
-    std::snprintf(buf, sizeof buf, "# %s: N = %zu, dt = %.6g s, walls fixed, warm-up %lld, timed %lld steps\n",
-                  input.c_str(), n, dt, static_cast<long long>(warmup), static_cast<long long>(steps));
+    std::snprintf(buf, sizeof buf,
+                  "# %s: N = %zu, dt = %.6g s, walls fixed, warm-up %lld, timed %lld steps, best of %d runs\n",
+                  input.c_str(), n, dt, static_cast<long long>(warmup), static_cast<long long>(steps), repeat);
     os << buf;
     os << "# threads  us/particle-step  speed-up  contacts/particle  wall-contacts  rebuilds  seconds  listed-pairs/particle\n";
     for (const Result& r : results) {
