@@ -31,13 +31,7 @@ int main(int argc, char** argv) {
     const std::string fp = cli::fingerprint(argc, argv);
     Provenance prov{"stabilize", cli::command_line(argc, argv), {input}, cli::thread_count(), std::nullopt};
     auto write = [&](const std::string& path, const State& s) { write_state(path, s, prov); };
-    State s;
-    if (!cli::load_checkpoint(c, fp, s)) {
-      s = read_state(input);
-      s.run_values.clear();
-      s.run_text.clear();
-      s.history = History{};
-    }
+    State s = cli::start_state(c, fp, input);
     if (eta >= 0) {
       spec.stress = {confining, confining, axial_stress_for_eta(confining, eta)};
     } else {

@@ -46,13 +46,7 @@ int main(int argc, char** argv) {
     const std::string fp = cli::fingerprint(argc, argv);
     Provenance prov{"triaxial", cli::command_line(argc, argv), {input}, cli::thread_count(), std::nullopt};
     auto write = [&](const std::string& path, const State& s) { write_state(path, s, prov); };
-    State s;
-    if (!cli::load_checkpoint(c, fp, s)) {
-      s = read_state(input);
-      s.run_values.clear();
-      s.run_text.clear();
-      s.history = History{};
-    }
+    State s = cli::start_state(c, fp, input);
     const RunOptions options = cli::run_options(c, "triaxial", fp, write);
     const bool ok = run_triaxial(s, spec, options, [&](const std::string& label, const State& saved) {
       write(prefix + "_" + label + ".h5", saved);

@@ -146,6 +146,16 @@ bool load_checkpoint(const Common& c, const std::string& fp, State& state) {
   return true;
 }
 
+State start_state(const Common& c, const std::string& fp, const std::string& input) {
+  State s;
+  if (load_checkpoint(c, fp, s)) return s;
+  s = read_state(input);
+  s.run_values.clear();
+  s.run_text.clear();
+  s.history = History{};
+  return s;
+}
+
 std::vector<double> parse_list(const std::string& text, const std::string& flag) {
   std::vector<double> v;
   std::string t = text;

@@ -62,6 +62,10 @@ RunOptions run_options(const Common& c, const std::string& tool, const std::stri
 // command; returns false (state untouched) otherwise.
 bool load_checkpoint(const Common& c, const std::string& fingerprint, State& state);
 
+// The state a dynamic tool starts from: its checkpoint when resuming, else
+// the input file with the previous tool's results (/run, /history) cleared.
+State start_state(const Common& c, const std::string& fingerprint, const std::string& input);
+
 // Parses "0.1,0.2 0.3" (commas or spaces) into numbers.
 std::vector<double> parse_list(const std::string& text, const std::string& flag);
 
