@@ -22,7 +22,10 @@ bool Runner::step() {
 }
 
 void Runner::report(double funb, double fraction) const {
-  if (options_.progress) options_.progress(s_, funb, fraction);
+  if (!options_.progress) return;
+  // Without a known end (equilibrium phases), the step budget bounds the run.
+  if (fraction < 0 && options_.max_steps > 0) fraction = double(run_steps_) / double(options_.max_steps);
+  options_.progress(s_, funb, fraction);
 }
 
 void Runner::sync() { s_.run_values["run_steps"] = static_cast<double>(run_steps_); }
