@@ -26,6 +26,12 @@ constexpr double dot(const Vec3& a, const Vec3& b) { return a.x * b.x + a.y * b.
 constexpr Vec3 cross(const Vec3& a, const Vec3& b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
+static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 arrays double as flat arrays of 3N doubles");
+
+// An array of Vec3 seen as 3N doubles (component-wise SIMD loops).
+inline double* flat(Vec3* p) { return reinterpret_cast<double*>(p); }
+inline const double* flat(const Vec3* p) { return reinterpret_cast<const double*>(p); }
+
 inline double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
 constexpr double norm2(const Vec3& a) { return dot(a, a); }
 

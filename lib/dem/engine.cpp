@@ -139,11 +139,11 @@ void Engine::integrate() {
   const double dt = dt_, lambda = s_.material.damping;
   // Flat views: each component is an independent scalar equation, which
   // lets the loops run in SIMD lanes (Vec3 is three contiguous doubles).
-  double* x = &P.position.data()->x;
-  double* v = &P.velocity.data()->x;
-  double* w = &P.angular_velocity.data()->x;
-  const double* f = &P.force.data()->x;
-  const double* t = &P.torque.data()->x;
+  double* x = flat(P.position.data());
+  double* v = flat(P.velocity.data());
+  double* w = flat(P.angular_velocity.data());
+  const double* f = flat(P.force.data());
+  const double* t = flat(P.torque.data());
   const double* im = inv_mass3_.data();
   const double* ii = inv_inertia3_.data();
 #pragma omp parallel for simd schedule(static) if (n >= kParallelMin)
@@ -259,13 +259,13 @@ struct ContactLaw {
 // bits.
 void evaluate_pairs(const ContactLaw& L, const int32_t* pi, const int32_t* pj, int64_t c0, int64_t c1,
                     Vec3* force, Vec3* arm) {
-  const double* x = &L.x->x;
-  const double* v = &L.v->x;
-  const double* w = &L.w->x;
+  const double* x = flat(L.x);
+  const double* v = flat(L.v);
+  const double* w = flat(L.w);
   const double* r = L.r;
-  double* sh = &L.shear->x;
-  double* fo = &force->x;
-  double* ao = &arm->x;
+  double* sh = flat(L.shear);
+  double* fo = flat(force);
+  double* ao = flat(arm);
   int32_t* touch = L.touching;
   const double young = L.young, kt_ratio = L.kt_ratio, tan_phi = L.tan_phi, dt = L.dt;
 #pragma omp simd
