@@ -40,7 +40,7 @@ VERSION := $(shell git describe --always --dirty --tags 2>/dev/null || echo unkn
 HDF5_CFLAGS := $(shell pkg-config --cflags hdf5 2>/dev/null || echo -I/usr/include/hdf5/serial)
 HDF5_LIBS := $(shell pkg-config --libs hdf5 2>/dev/null || echo -L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5)
 
-CPPFLAGS += -Ilib -I$(OBJDIR)/gen $(HDF5_CFLAGS) -DLAB_VERSION='"$(VERSION)"'
+CPPFLAGS += -Ilib -I$(OBJDIR)/gen $(HDF5_CFLAGS)
 # No FMA contraction: the same formula must give the same bits wherever it is
 # inlined (saved-and-reloaded runs continue exactly). No errno from sqrt: it
 # lets sqrt be a single instruction (IEEE results are unchanged).
@@ -49,7 +49,7 @@ LDFLAGS += -fopenmp $(filter -fsanitize=%,$(OPT))
 LDLIBS += $(HDF5_LIBS)
 
 LIB_SRC := $(shell find lib -name '*.cpp' | sort)
-LIB_OBJ := $(LIB_SRC:%.cpp=$(OBJDIR)/%.o)
+LIB_OBJ := $(LIB_SRC:%.cpp=$(OBJDIR)/%.o) $(OBJDIR)/gen/version.o
 TOOL_SRC := $(wildcard tools/*.cpp)
 TOOLS := $(patsubst tools/%.cpp,%,$(TOOL_SRC))
 TOOL_BINS := $(foreach t,$(TOOLS),$(BINDIR)/$(subst _,-,$(t)))
@@ -58,7 +58,7 @@ TEST_OBJ := $(TEST_SRC:%.cpp=$(OBJDIR)/%.o)
 TEST_BIN := $(OBJDIR)/tests/run-tests
 SCHEMAS := $(sort $(wildcard data-schema/*.schema))
 
-.PHONY: all deps test demo bench bench-yade help clean
+.PHONY: all deps test demo bench bench-yade help clean FORCE
 all: $(TOOL_BINS)
 
 # The data-schema/*.schema files are compiled in, so validation always follows
@@ -67,6 +67,14 @@ $(OBJDIR)/gen/schemas.inc: $(SCHEMAS) | $(OBJDIR)/gen
 	@{ for f in $(SCHEMAS); do n=$$(basename $$f .schema); \
 	   printf '{"%s", R"LABSCHEMA(' "$$n"; cat $$f; printf ')LABSCHEMA"},\n'; done; } > $@.tmp && mv $@.tmp $@
 $(OBJDIR)/lib/io/schema.o: $(OBJDIR)/gen/schemas.inc
+
+# The version string lives in one generated file, rewritten only when it
+# changes, so every tool reports the commit it was built from.
+$(OBJDIR)/gen/version.cpp: FORCE | $(OBJDIR)/gen
+	@echo 'namespace lab { extern const char* const kVersion; const char* const kVersion = "$(VERSION)"; }' > $@.tmp
+	@cmp -s $@.tmp $@ && rm -f $@.tmp || mv $@.tmp $@
+$(OBJDIR)/gen/version.o: $(OBJDIR)/gen/version.cpp
+	$(CXX) $(CXXFLAGS) -c $< -o $@
 
 $(OBJDIR)/%.o: %.cpp
 	@mkdir -p $(@D)

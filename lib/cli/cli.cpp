@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/version.hpp"
 #include "dem/measures.hpp"
 #include "io/state_io.hpp"
 
@@ -19,7 +20,7 @@ void add_common(CLI::App& app, Common& c, Kind kind, bool seeded) {
   app.add_option("--threads", c.threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--quiet", c.quiet, "no progress line on stderr");
-  app.set_version_flag("--version", std::string(LAB_VERSION));
+  app.set_version_flag("--version", std::string(kVersion));
   if (seeded) {
     app.add_option_function<uint64_t>("--seed", [&c](const uint64_t& s) { c.seed = s; },
                                       "random seed (runs are deterministic for a seed and thread count)");

@@ -11,13 +11,11 @@
 #include <stdexcept>
 
 #include "core/error.hpp"
+#include "core/version.hpp"
 #include "io/h5.hpp"
 #include "io/schema.hpp"
 #include "io/sha256.hpp"
 
-#ifndef LAB_VERSION
-#define LAB_VERSION "unknown"
-#endif
 
 namespace lab {
 
@@ -247,7 +245,7 @@ void write_state(const std::string& path, const State& s, const Provenance& prov
   for (const auto& kv : s.run_text) w.attr("/run", kv.first, kv.second);
 
   put_attr("/provenance@tool", prov.tool);
-  put_attr("/provenance@version", std::string(LAB_VERSION));
+  put_attr("/provenance@version", std::string(kVersion));
   put_attr("/provenance@command_line", prov.command_line);
   put_attr("/provenance@created_utc", utc_now());
   put_attr("/provenance@threads", static_cast<int64_t>(prov.threads));

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "core/version.hpp"
 #include "dem/engine.hpp"
 #include "io/state_io.hpp"
 #include "state/state.hpp"
@@ -126,7 +127,7 @@ int main(int argc, char** argv) {
 
     std::ostringstream os;
     char buf[512];
-    os << "# dem-bench " << LAB_VERSION << " (BUILD=" << LAB_BENCH_BUILD << "), " << cpu_model() << ", "
+    os << "# dem-bench " << lab::kVersion << " (BUILD=" << LAB_BENCH_BUILD << "), " << cpu_model() << ", "
        << omp_get_num_procs() << " processors\n";
     std::snprintf(buf, sizeof buf,
                   "# %s: N = %zu, dt = %.6g s, walls fixed, warm-up %lld, timed %lld steps, best of %d runs\n",
