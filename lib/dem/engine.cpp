@@ -30,8 +30,9 @@ inline double damped_kick(double v, double f, double inv_m, double lambda, doubl
 // k = 2 E R E R / (E R + E R) = E R for a sphere against a plane.
 inline double wall_stiffness(double young, double r) { return young * r; }
 
-// Normal geometry of a touching pair (eq. 2.15-2.17), shared by the force loop
-// and the import of saved contacts so both give the same bits.
+// Normal geometry of a touching pair (eq. 2.15-2.17). evaluate_pairs() does
+// the same operations in the same order, so contact forces recomputed from a
+// saved shear history (pair_result) have the same bits as the force loop's.
 struct PairGeometry {
   Vec3 n;          // unit normal from i to j
   double dist, inv_dist, kn, fn;
@@ -48,12 +49,13 @@ inline PairGeometry pair_geometry(const Vec3& d, double dist2, double ri, double
   return g;
 }
 
-// sqrt(q) for q = 1 + e with |e| << 1, to O(e^3): the norm restoration of a
-// rotated shear displacement (e ~ 1e-14 per step in quasi-static runs, where
-// this is exact in double precision) without a square root.
+// sqrt(q) for q = 1 + e: the norm restoration of a rotated shear
+// displacement, where e ~ 1e-14 per step in quasi-static runs. For |e| < 1e-5
+// the series 1 + e/2 - e^2/8 is off by at most e^3/16 < 1e-16, below the
+// rounding of the result, and costs no square root.
 inline double sqrt_near_one(double q) {
   const double e = q - 1.0;
-  return std::abs(e) < 1e-4 ? 1.0 + e * (0.5 - 0.125 * e) : std::sqrt(q);
+  return std::abs(e) < 1e-5 ? 1.0 + e * (0.5 - 0.125 * e) : std::sqrt(q);
 }
 
 }  // namespace
