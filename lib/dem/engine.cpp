@@ -105,6 +105,7 @@ void Engine::reset() {
   pairs_ = PairList{};
   shear_.clear();
   pair_force_.clear();
+  pair_reaction_.clear();
   pair_arm_.clear();
   touching_.clear();
   rebuild();
@@ -209,6 +210,7 @@ void Engine::rebuild() {
   const size_t np = pairs_.size();
   shear_.resize(np);
   pair_force_.resize(np);
+  pair_reaction_.resize(np);
   pair_arm_.resize(np);
   touching_.resize(np);
 
@@ -260,13 +262,14 @@ struct ContactLaw {
 // pair_geometry() operation for operation, so pair_result() gives the same
 // bits.
 void evaluate_pairs(const ContactLaw& L, const int32_t* pi, const int32_t* pj, int64_t c0, int64_t c1,
-                    Vec3* force, Vec3* arm) {
+                    Vec3* force, Vec3* reaction, Vec3* arm) {
   const double* x = flat(L.x);
   const double* v = flat(L.v);
   const double* w = flat(L.w);
   const double* r = L.r;
   double* sh = flat(L.shear);
   double* fo = flat(force);
+  double* ro = flat(reaction);
   double* ao = flat(arm);
   int32_t* touch = L.touching;
   const double young = L.young, kt_ratio = L.kt_ratio, tan_phi = L.tan_phi, dt = L.dt;
@@ -329,12 +332,18 @@ void evaluate_pairs(const ContactLaw& L, const int32_t* pi, const int32_t* pj, i
     sh[3 * c + 1] = touches ? uy : 0.0;
     sh[3 * c + 2] = touches ? uz : 0.0;
     touch[c] = touches ? 1 : 0;
-    fo[3 * c] = touches ? fx - nx * fn : 0.0;
-    fo[3 * c + 1] = touches ? fy - ny * fn : 0.0;
-    fo[3 * c + 2] = touches ? fz - nz * fn : 0.0;
-    ao[3 * c] = touches ? ny * fz - nz * fy : 0.0;
-    ao[3 * c + 1] = touches ? nz * fx - nx * fz : 0.0;
-    ao[3 * c + 2] = touches ? nx * fy - ny * fx : 0.0;
+    // -0 for pairs that do not touch: x + (-0) = x exactly for every x, so
+    // the sums can add every listed pair without a test.
+    const double Fx = fx - nx * fn, Fy = fy - ny * fn, Fz = fz - nz * fn;
+    fo[3 * c] = touches ? Fx : -0.0;
+    fo[3 * c + 1] = touches ? Fy : -0.0;
+    fo[3 * c + 2] = touches ? Fz : -0.0;
+    ro[3 * c] = touches ? -Fx : -0.0;
+    ro[3 * c + 1] = touches ? -Fy : -0.0;
+    ro[3 * c + 2] = touches ? -Fz : -0.0;
+    ao[3 * c] = touches ? ny * fz - nz * fy : -0.0;
+    ao[3 * c + 1] = touches ? nz * fx - nx * fz : -0.0;
+    ao[3 * c + 2] = touches ? nx * fy - ny * fx : -0.0;
   }
 }
 
@@ -390,8 +399,8 @@ void Engine::compute_forces(double shear_dt) {
   const int32_t* pi = pairs_.i.data();
   const int32_t* aj_start = pairs_.as_j_start.data();
   const int32_t* aj = pairs_.as_j.data();
-  const int32_t* touching = touching_.data();
   Vec3* pf = pair_force_.data();
+  Vec3* pr = pair_reaction_.data();
   Vec3* pa = pair_arm_.data();
   const int32_t* bounds = range_start_.data();
 
@@ -400,8 +409,7 @@ void Engine::compute_forces(double shear_dt) {
       Vec3 f{}, tq{};
       for (int32_t k = aj_start[p]; k < aj_start[p + 1] && pi[aj[k]] < lo; ++k) {
         const int32_t c = aj[k];
-        if (!touching[c]) continue;
-        f -= pf[c];
+        f += pr[c];
         tq += pa[c];
       }
       F[p] = f;
@@ -410,12 +418,11 @@ void Engine::compute_forces(double shear_dt) {
     for (int32_t i = lo; i < hi; ++i) {
       Vec3 fi = F[i], ti = T[i];
       for (int32_t c = first[i]; c < first[i + 1]; ++c) {
-        if (!touching[c]) continue;
         fi += pf[c];
         ti += pa[c];
         const int32_t j = pj[c];
         if (j >= hi) continue;
-        F[j] -= pf[c];
+        F[j] += pr[c];  // the same bits as F[j] -= pf[c]
         T[j] += pa[c];
       }
       if (ext) fi += ext[i];
@@ -425,13 +432,13 @@ void Engine::compute_forces(double shear_dt) {
   };
 
   if (threads == 1) {
-    evaluate_pairs(law, pi, pj, 0, np, pf, pa);
+    evaluate_pairs(law, pi, pj, 0, np, pf, pr, pa);
     sum_range(0, static_cast<int32_t>(n));
   } else {
 #pragma omp parallel num_threads(threads)
     {
       const int t = omp_get_thread_num();
-      evaluate_pairs(law, pi, pj, np * t / threads, np * (t + 1) / threads, pf, pa);
+      evaluate_pairs(law, pi, pj, np * t / threads, np * (t + 1) / threads, pf, pr, pa);
 #pragma omp barrier
       sum_range(bounds[t], bounds[t + 1]);
     }

@@ -91,7 +91,10 @@ class Engine {
 
   PairList pairs_;
   std::vector<Vec3> shear_;       // per pair: u_tau (eq. 2.21), capped by Coulomb
-  std::vector<Vec3> pair_force_, pair_arm_;
+  // Per pair, from the last force evaluation: the total force on i, its
+  // opposite (the force on j) and n x F (the torque per unit radius, the same
+  // for both members); -0 for pairs that do not touch.
+  std::vector<Vec3> pair_force_, pair_reaction_, pair_arm_;
   struct PairOut {
     Vec3 force, arm;
   };
