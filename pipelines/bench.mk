@@ -10,7 +10,7 @@
 # cores distort the timings.
 
 BENCH_DIR := out/bench
-BENCH_PACKING := $(BENCH_DIR)/packing-10k.h5
+BENCH_PACKING ?= $(BENCH_DIR)/packing-10k.h5
 BENCH_STEPS ?= 2000
 BENCH_WARMUP ?= 500
 BENCH_THREADS ?= 0
@@ -25,9 +25,16 @@ LAMMPS ?= $(firstword $(shell command -v lmp lmp_serial lmp_stable 2>/dev/null))
 
 # The packing is a cache: built once, and not rebuilt when gen-sample changes
 # (order-only prerequisite). Delete the file to regenerate it.
-$(BENCH_PACKING): | $(BINDIR)/gen-sample
+$(BENCH_DIR)/packing-10k.h5: | $(BINDIR)/gen-sample
 	@mkdir -p $(@D)
 	$(BINDIR)/gen-sample --count 10000 --radius-ratio 3.5 --stress 20e3 --funb 1e-3 --seed 1 --quiet -o $@
+
+# A dense packing (frictionless radius expansion, about 6 contacts per
+# particle) like the one LAMMPS was measured on: run any benchmark on it with
+#   make bench bench-yade bench-lammps BENCH_PACKING=out/bench/dense-11k.h5
+$(BENCH_DIR)/dense-11k.h5: | $(BINDIR)/gen-sample
+	@mkdir -p $(@D)
+	$(BINDIR)/gen-sample --count 11000 --radius-ratio 3.5 --friction 0 --stress 20e3 --funb 1e-3 --seed 2 --quiet -o $@
 
 $(BENCH_OBJ): CPPFLAGS += -DLAB_BENCH_BUILD='"$(BUILD)"'
 
