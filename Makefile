@@ -15,7 +15,7 @@ CXX ?= g++
 
 # Debian 12 packages: compilers/libraries for the build, tools for tests and plots.
 DEB_PACKAGES := g++ make pkg-config libeigen3-dev libcgal-dev libsuitesparse-dev \
-  libhdf5-dev hdf5-tools libcli11-dev libgtest-dev libbenchmark-dev python3-h5py \
+  libhdf5-dev hdf5-tools libcli11-dev libgtest-dev python3-h5py \
   python3-matplotlib python3-numpy
 
 ifeq ($(BUILD),release)
