@@ -1,6 +1,6 @@
 # Performance benchmark: DEM cost per particle-step on a 10,000-sphere packing.
 #
-#   make bench          our engine, 1 thread and all processors -> out/bench/dem-bench.txt
+#   make bench          our engine, 1 thread and all processors -> out/bench/<packing>-dem-bench.txt
 #   make bench-yade     the same problem in YADE (yade -j1), ratio against our 1-thread figure
 #   make bench-lammps   the same problem in LAMMPS (pair gran/hooke/history), if installed
 #
@@ -15,6 +15,8 @@ BENCH_STEPS ?= 2000
 BENCH_WARMUP ?= 500
 BENCH_THREADS ?= 0
 BENCH_BIN := $(OBJDIR)/bench/dem-bench
+# Results per packing: out/bench/<packing>-{dem,yade,lammps}-bench.txt
+BENCH_TAG := $(BENCH_DIR)/$(basename $(notdir $(BENCH_PACKING)))
 BENCH_OBJ := $(OBJDIR)/tests/bench/dem_bench.o
 YADE ?= yade
 # Needs h5py and numpy: the Debian python3-h5py of `make deps` lives in /usr/bin/python3.
@@ -43,12 +45,12 @@ $(BENCH_BIN): $(BENCH_OBJ) $(OBJDIR)/liblab.a
 	$(CXX) $(LDFLAGS) $^ $(LDLIBS) -o $@
 
 BENCH_RUN = $(BENCH_BIN) $(BENCH_PACKING) --steps $(BENCH_STEPS) --warmup $(BENCH_WARMUP) \
-  --threads $(BENCH_THREADS) --out $(BENCH_DIR)/dem-bench.txt
+  --threads $(BENCH_THREADS) --out $(BENCH_TAG)-dem-bench.txt
 bench: $(BENCH_BIN) $(BENCH_PACKING)
 	$(BENCH_RUN)
 
 # The comparisons need our 1-thread figure: made by `bench` only when missing.
-$(BENCH_DIR)/dem-bench.txt: | $(BENCH_BIN) $(BENCH_PACKING)
+$(BENCH_TAG)-dem-bench.txt: | $(BENCH_BIN) $(BENCH_PACKING)
 	$(BENCH_RUN)
 
 # yade: -n no GUI, -x exit when the script ends, -j1 one OpenMP thread.
@@ -57,9 +59,9 @@ bench-yade:
 	@echo "bench-yade: '$(YADE)' not found. Install YADE (Debian 12: apt-get install -y yade)"
 	@echo "or pass YADE=/path/to/yade; skipping."
 else
-bench-yade: $(BENCH_PACKING) | $(BENCH_DIR)/dem-bench.txt
+bench-yade: $(BENCH_PACKING) | $(BENCH_TAG)-dem-bench.txt
 	$(YADE) -j1 -n -x tests/bench/yade_bench.py $(BENCH_PACKING) --steps $(BENCH_STEPS) \
-	  --warmup $(BENCH_WARMUP) --ours $(BENCH_DIR)/dem-bench.txt --out $(BENCH_DIR)/yade-bench.txt
+	  --warmup $(BENCH_WARMUP) --ours $(BENCH_TAG)-dem-bench.txt --out $(BENCH_TAG)-yade-bench.txt
 endif
 
 ifeq ($(LAMMPS),)
@@ -67,9 +69,9 @@ bench-lammps:
 	@echo "bench-lammps: no LAMMPS executable (lmp) found. Install it (Debian 12: apt-get install -y lammps)"
 	@echo "or pass LAMMPS=/path/to/lmp; skipping."
 else
-bench-lammps: $(BENCH_PACKING) | $(BENCH_DIR)/dem-bench.txt
+bench-lammps: $(BENCH_PACKING) | $(BENCH_TAG)-dem-bench.txt
 	$(BENCH_PYTHON) tests/bench/lammps_bench.py $(BENCH_PACKING) --lmp $(LAMMPS) --steps $(BENCH_STEPS) \
-	  --warmup $(BENCH_WARMUP) --ours $(BENCH_DIR)/dem-bench.txt --out $(BENCH_DIR)/lammps-bench.txt
+	  --warmup $(BENCH_WARMUP) --ours $(BENCH_TAG)-dem-bench.txt --out $(BENCH_TAG)-lammps-bench.txt
 endif
 
 -include $(BENCH_OBJ:.o=.d)

@@ -1,7 +1,7 @@
 # LAMMPS counterpart of dem-bench (pipelines/bench.mk, `make bench-lammps`):
 #
 #   python3 tests/bench/lammps_bench.py STATE.h5 [--lmp lmp] [--steps K] [--warmup W]
-#           [--ours out/bench/dem-bench.txt] [--out FILE]
+#           [--ours out/bench/packing-10k-dem-bench.txt] [--out FILE]
 #
 # Writes the spheres of STATE (diameters, density, positions, velocities,
 # angular velocities) as a LAMMPS data file and runs pair gran/hooke/history

@@ -1,7 +1,7 @@
 # YADE counterpart of dem-bench (pipelines/bench.mk, `make bench-yade`):
 #
 #   yade -j1 -n -x tests/bench/yade_bench.py STATE.h5 [--steps K] [--warmup W]
-#        [--verlet F] [--ours out/bench/dem-bench.txt] [--out FILE]
+#        [--verlet F] [--ours out/bench/packing-10k-dem-bench.txt] [--out FILE]
 #
 # Builds the same problem as dem-bench: the spheres of STATE (radii, positions,
 # velocities, angular velocities, contact shear forces), six fixed frictionless
