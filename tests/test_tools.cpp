@@ -12,6 +12,8 @@
 #include <sstream>
 
 #include "dem/engine.hpp"
+#include "dem/loading.hpp"
+#include "dem/sample_prep.hpp"
 #include "dem/measures.hpp"
 #include "io/state_io.hpp"
 #include "test_helpers.hpp"
@@ -287,4 +289,62 @@ TEST_F(Tools, DensificationReachesTheVoidRatioAndRestoresFriction) {
   // Restoring the friction and re-equilibrating moves e by much less than the
   // densification did (from about 0.83 to 0.80).
   EXPECT_NEAR(void_ratio(s), 0.8, 0.01);
+}
+
+// A run interrupted right after a periodic checkpoint (as by a crash) and
+// resumed from it ends exactly where the uninterrupted run ends. The
+// checkpoint steps are multiples of the check interval, where the loading
+// programs also test equilibrium and record history.
+namespace {
+template <class Run>
+void expect_crash_resume_exact(State start, const std::string& ckpt, Run&& run_program) {
+  start.run_values.clear();  // a new run, as cli::start_state makes it
+  start.history = History{};
+  RunOptions with_ckpt;
+  with_ckpt.max_steps = 2500;
+  with_ckpt.checkpoint_every = 1000;
+  bool written = false;
+  with_ckpt.checkpoint = [&](const State& s) {
+    if (written) return;
+    write_state(ckpt, s, Provenance{"test", "", {}, 1, std::nullopt});
+    written = true;
+  };
+  State straight = start;
+  run_program(straight, with_ckpt);
+  ASSERT_TRUE(written);
+  State resumed = read_state(ckpt);
+  RunOptions plain;
+  plain.max_steps = 2500;
+  run_program(resumed, plain);
+  expect_same_particles(straight, resumed);
+  ASSERT_EQ(straight.history.rows(), resumed.history.rows());
+  for (const auto& col : straight.history.columns) EXPECT_EQ(col.values, *resumed.history.find(col.name)) << col.name;
+  EXPECT_EQ(straight.run_values, resumed.run_values);
+}
+}  // namespace
+
+TEST_F(Tools, TriaxialResumedAfterAPeriodicCheckpointIsExact) {
+  TriaxialSpec spec;
+  spec.strain_rate = 0.5;
+  spec.funb = 0.5;
+  spec.save_eta = {0.05};
+  expect_crash_resume_exact(read_state(path("sample.h5")), path("crash-tri.h5"), [&](State& s, const RunOptions& o) {
+    run_triaxial(s, spec, o, nullptr);
+  });
+}
+
+TEST_F(Tools, GenSampleResumedAfterAPeriodicCheckpointIsExact) {
+  SampleSpec spec;
+  spec.count = 150;
+  spec.seed = 12;
+  expect_crash_resume_exact(make_cloud(spec), path("crash-gen.h5"),
+                            [&](State& s, const RunOptions& o) { prepare_sample(s, spec, o); });
+}
+
+TEST_F(Tools, StabilizeResumedAfterAPeriodicCheckpointIsExact) {
+  StabilizeSpec spec;
+  spec.stress = {30e3, 30e3, 45e3};
+  spec.funb = 1e-9;  // never reached: the run goes to the step budget
+  expect_crash_resume_exact(read_state(path("sample.h5")), path("crash-stab.h5"),
+                            [&](State& s, const RunOptions& o) { run_stabilize(s, spec, o); });
 }

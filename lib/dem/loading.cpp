@@ -113,6 +113,7 @@ bool run_triaxial(State& s, const TriaxialSpec& spec, const RunOptions& options,
       }
     }
     s.run_values["phase"] = phase;
+    runner.end_of_step();
   }
   s.run_values["phase"] = phase;
   runner.sync();
@@ -138,11 +139,13 @@ bool run_stabilize(State& s, const StabilizeSpec& spec, const RunOptions& option
   bool done = false;
   double funb = engine.unbalanced_force();
   while (!done && runner.step()) {
-    if (!runner.check_due()) continue;
-    funb = engine.unbalanced_force();
-    record_history(s, engine);
-    runner.report(funb, -1.0);
-    done = stresses_reached(s, spec.stress, spec.stress_tolerance) && funb < spec.funb;
+    if (runner.check_due()) {
+      funb = engine.unbalanced_force();
+      record_history(s, engine);
+      runner.report(funb, -1.0);
+      done = stresses_reached(s, spec.stress, spec.stress_tolerance) && funb < spec.funb;
+    }
+    runner.end_of_step();
   }
   runner.sync();
   engine.export_contacts();

@@ -13,12 +13,15 @@ bool Runner::step() {
   if (budget_exhausted()) return false;
   e_.step();
   ++run_steps_;
+  return true;
+}
+
+void Runner::end_of_step() {
   if (options_.checkpoint_every > 0 && options_.checkpoint && run_steps_ % options_.checkpoint_every == 0) {
     sync();
     e_.export_contacts();
     options_.checkpoint(s_);
   }
-  return true;
 }
 
 void Runner::report(double funb, double fraction) const {

@@ -28,6 +28,11 @@ class Runner {
   // Advances one step and does the bookkeeping. Returns false, without
   // stepping, once the step budget is used up.
   bool step();
+  // Writes the periodic checkpoint when one is due. Called by the loading
+  // programs at the very end of each step, once everything the step decides
+  // (saves, phase changes, history rows) is in the state, so that a resumed
+  // run takes up exactly where the checkpoint was written.
+  void end_of_step();
   // True on steps where equilibrium tests and progress reports are due.
   bool check_due() const { return run_steps_ % options_.check_every == 0; }
   void report(double funb, double fraction) const;

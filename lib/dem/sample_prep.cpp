@@ -226,7 +226,10 @@ bool prepare_sample(State& s, const SampleSpec& spec, const RunOptions& options)
       engine.set_timestep(stable_timestep(s.material, s.particles.radius));
     }
     runner.step();
-    if (!runner.check_due()) continue;
+    if (!runner.check_due()) {
+      runner.end_of_step();
+      continue;
+    }
 
     coordination = 2.0 * engine.contact_count() / double(s.particles.size());
     s.run_values["coordination"] = coordination;
@@ -257,6 +260,7 @@ bool prepare_sample(State& s, const SampleSpec& spec, const RunOptions& options)
       phase = kDone;
     }
     s.run_values["phase"] = phase;
+    runner.end_of_step();
   }
 
   s.run_values["phase"] = phase;
