@@ -162,3 +162,29 @@ TEST(Energy, ElasticGasInClosedBoxConservesEnergy) {
   EXPECT_GT(collisions_seen, 50);
   EXPECT_LT(worst, 2e-3);
 }
+
+// A free sphere counts in the F_unb average over particles (as in YADE) and is
+// a rattler: resultants f, f, 2f, 0 over contacts f, 2f give (4f/4)/(3f/2).
+TEST(Measures, RattlerCountsInTheUnbalancedForceAndAsRattler) {
+  const double R = 1e-3, d = 1e-6;
+  State s = labtest::spheres({{0, 0, 0}, {2 * R - d, 0, 0}, {4 * R - 3 * d, 0, 0}, {0, 5 * R, 0}},
+                             {R, R, R, R}, 1.0);
+  Engine e(s);
+  e.refresh_forces();
+  EXPECT_NEAR(e.unbalanced_force(), 2.0 / 3.0, 1e-6);
+  EXPECT_EQ(e.rattler_count(), 1);
+}
+
+TEST_F(SlidingPair, SlidingIndexIsOneOnTheCapAndBelowBefore) {
+  s.particles.velocity[1] = {0, vt, 0};
+  Engine e(s);
+  e.run(5);
+  e.export_contacts();
+  const double elastic = sliding_index(s.contacts.normal_force[0], s.contacts.shear_force[0], s.material.friction_deg);
+  EXPECT_GT(elastic, 0.0);
+  EXPECT_LT(elastic, 0.1);
+  e.run(2000);  // past the cap, reached after tan(phi) F_n / (k_t v dt) = 1,670 steps
+  e.export_contacts();
+  EXPECT_NEAR(sliding_index(s.contacts.normal_force[0], s.contacts.shear_force[0], s.material.friction_deg), 1.0,
+              1e-12);
+}

@@ -36,6 +36,7 @@ void record_history(State& s, const Engine& engine) {
       {"eta", "1", "stress ratio q/p (eq. 4.2)"},
       {"void_ratio", "1", "(V_box - V_solid) / V_solid"},
       {"coordination", "1", "2 x particle-particle contacts / particles"},
+      {"rattler_fraction", "1", "fraction of particles without any contact"},
       {"funb", "1", "normalized unbalanced force (eq. 4.1)"},
       {"kinetic_energy", "J", "translational + rotational"},
   };
@@ -47,7 +48,8 @@ void record_history(State& s, const Engine& engine) {
   const double n = static_cast<double>(s.particles.size());
   const double values[] = {s.time, static_cast<double>(s.step), eps[0], eps[4], eps[8], eps[0] + eps[4] + eps[8],
                            sigma[0], sigma[4], sigma[8], inv.p, inv.q, inv.eta, void_ratio(s),
-                           n > 0 ? 2.0 * engine.contact_count() / n : 0.0, engine.unbalanced_force(),
+                           n > 0 ? 2.0 * engine.contact_count() / n : 0.0,
+                           n > 0 ? static_cast<double>(engine.rattler_count()) / n : 0.0, engine.unbalanced_force(),
                            engine.kinetic_energy()};
   for (size_t k = 0; k < std::size(kColumns); ++k) s.history.find(kColumns[k].name)->push_back(values[k]);
 }

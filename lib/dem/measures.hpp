@@ -23,7 +23,8 @@ Invariants invariants(const std::array<double, 9>& sigma);
 double axial_stress_for_eta(double sigma0, double eta);
 
 // Appends one row of the standard history columns (time, step, strains,
-// stresses, p, q, eta, void ratio, coordination, F_unb, kinetic energy).
+// stresses, p, q, eta, void ratio, coordination, rattler fraction, F_unb,
+// kinetic energy).
 void record_history(State& s, const Engine& engine);
 
 }  // namespace lab

@@ -232,6 +232,9 @@ void write_state(const std::string& path, const State& s, const Provenance& prov
   put("/contacts/shear_displacement", flatten(ct.shear_displacement), {c, 3});
   put("/contacts/normal_force", flatten(ct.normal_force), {c, 3});
   put("/contacts/shear_force", flatten(ct.shear_force), {c, 3});
+  std::vector<double> sliding(c);
+  for (size_t k = 0; k < c; ++k) sliding[k] = sliding_index(ct.normal_force[k], ct.shear_force[k], m.friction_deg);
+  put("/contacts/sliding_index", sliding, {c});
 
   std::vector<std::string> columns;
   for (const auto& col : s.history.columns) {

@@ -4,6 +4,7 @@
 // except the Vec3 value type; lib/io reads and writes it.
 #pragma once
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -138,6 +139,14 @@ inline std::array<double, 9> wall_strain(const Walls& w, const Vec3& reference_l
 }  // namespace lab
 
 namespace lab {
+
+// Sliding index of a contact, I_p = (|F_t| / |F_n|) / tan(phi) (eq. 4.6):
+// 1 on the Coulomb cap. 0 when tan(phi) or F_n is 0 (no friction can be
+// mobilized).
+inline double sliding_index(const Vec3& normal_force, const Vec3& shear_force, double friction_deg) {
+  const double cap = norm(normal_force) * std::tan(friction_deg * 3.14159265358979323846 / 180.0);
+  return cap > 0 ? norm(shear_force) / cap : 0.0;
+}
 
 // Sum of sphere volumes (overlaps and wall cuts ignored), m^3.
 inline double solid_volume(const State& s) {
