@@ -407,11 +407,12 @@ void Engine::compute_forces(double shear_dt) {
   auto sum_range = [&](int32_t lo, int32_t hi) {
     for (int32_t p = lo; p < hi; ++p) {  // pairs arriving from lower ranges
       Vec3 f{}, tq{};
-      for (int32_t k = aj_start[p]; k < aj_start[p + 1] && pi[aj[k]] < lo; ++k) {
-        const int32_t c = aj[k];
-        f += pr[c];
-        tq += pa[c];
-      }
+      if (lo > 0)
+        for (int32_t k = aj_start[p]; k < aj_start[p + 1] && pi[aj[k]] < lo; ++k) {
+          const int32_t c = aj[k];
+          f += pr[c];
+          tq += pa[c];
+        }
       F[p] = f;
       T[p] = tq;
     }
