@@ -441,32 +441,32 @@ std::vector<T> read_all(const H5Reader& r, const std::string& where, hid_t obj, 
 
 }  // namespace
 
-std::vector<double> H5Reader::read_doubles(const std::string& path) const {
+template <class T>
+std::vector<T> H5Reader::read_checked(const std::string& path, const std::vector<int64_t>* expected, hid_t mem_type,
+                                      H5TypeInfo::Class cls) const {
   H5Id ds = open_dataset(path);
+  if (expected) {
+    H5Id space(H5Dget_space(ds.get()));
+    check_shape(path, space_shape(space.get()), *expected);
+  }
   std::vector<size_t> s;
-  return read_all<double>(*this, path, ds.get(), false, H5T_NATIVE_DOUBLE, H5TypeInfo::Float, &s);
+  return read_all<T>(*this, path, ds.get(), false, mem_type, cls, &s);
+}
+
+std::vector<double> H5Reader::read_doubles(const std::string& path) const {
+  return read_checked<double>(path, nullptr, H5T_NATIVE_DOUBLE, H5TypeInfo::Float);
 }
 
 std::vector<double> H5Reader::read_doubles(const std::string& path, const std::vector<int64_t>& expected) const {
-  H5Id ds = open_dataset(path);
-  H5Id space(H5Dget_space(ds.get()));
-  check_shape(path, space_shape(space.get()), expected);
-  std::vector<size_t> s;
-  return read_all<double>(*this, path, ds.get(), false, H5T_NATIVE_DOUBLE, H5TypeInfo::Float, &s);
+  return read_checked<double>(path, &expected, H5T_NATIVE_DOUBLE, H5TypeInfo::Float);
 }
 
 std::vector<int64_t> H5Reader::read_int64(const std::string& path) const {
-  H5Id ds = open_dataset(path);
-  std::vector<size_t> s;
-  return read_all<int64_t>(*this, path, ds.get(), false, H5T_NATIVE_INT64, H5TypeInfo::Integer, &s);
+  return read_checked<int64_t>(path, nullptr, H5T_NATIVE_INT64, H5TypeInfo::Integer);
 }
 
 std::vector<int64_t> H5Reader::read_int64(const std::string& path, const std::vector<int64_t>& expected) const {
-  H5Id ds = open_dataset(path);
-  H5Id space(H5Dget_space(ds.get()));
-  check_shape(path, space_shape(space.get()), expected);
-  std::vector<size_t> s;
-  return read_all<int64_t>(*this, path, ds.get(), false, H5T_NATIVE_INT64, H5TypeInfo::Integer, &s);
+  return read_checked<int64_t>(path, &expected, H5T_NATIVE_INT64, H5TypeInfo::Integer);
 }
 
 std::vector<double> H5Reader::attr_doubles(const std::string& object, const std::string& name) const {

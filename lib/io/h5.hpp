@@ -144,6 +144,10 @@ class H5Reader {
 
  private:
   H5Id open_dataset(const std::string& path) const;
+  // Reads a whole dataset; checks its shape first when `expected` is given.
+  template <class T>
+  std::vector<T> read_checked(const std::string& path, const std::vector<int64_t>* expected, hid_t mem_type,
+                              H5TypeInfo::Class cls) const;
   H5Id open_attr(const std::string& object, const std::string& name) const;
   void check_shape(const std::string& object, const std::vector<size_t>& shape,
                    const std::vector<int64_t>& expected) const;

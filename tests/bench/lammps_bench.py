@@ -24,8 +24,6 @@ import subprocess
 import sys
 import tempfile
 
-import h5py
-import numpy as np
 
 ap = argparse.ArgumentParser(prog="lammps_bench.py")
 ap.add_argument("state")
@@ -37,20 +35,16 @@ ap.add_argument("--out", default="")
 ap.add_argument("--keep", action="store_true", help="keep the LAMMPS input/log directory")
 args = ap.parse_args()
 
-with h5py.File(args.state, "r") as f:
-    radius = f["particles/radius"][...]
-    pos = f["particles/position"][...]
-    vel = f["particles/velocity"][...]
-    angvel = f["particles/angular_velocity"][...]
-    walls = f["walls/position"][...]
-    mat = {k: float(f["material"][k][()]) for k in f["material"].keys()}
-    dt = float(f.attrs["timestep"])
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from packing import load_packing  # noqa: E402
+
+pk = load_packing(args.state)
+radius, pos, vel, angvel = pk["radius"], pk["position"], pk["velocity"], pk["angular_velocity"]
+walls, mat, dt = pk["walls"], pk["material"], pk["dt"]
 
 n = len(radius)
 rmin, rmean, rmax = float(radius.min()), float(radius.mean()), float(radius.max())
 E = mat["young_modulus"]
-if dt <= 0:
-    dt = mat.get("timestep_safety", 0.6) * rmin * math.sqrt(mat["density"] / E)
 kn = E * rmean
 kt = mat["stiffness_ratio"] * kn
 mu = math.tan(math.radians(mat["friction_angle"]))

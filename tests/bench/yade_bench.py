@@ -24,8 +24,6 @@ import os
 import sys
 import time
 
-import h5py
-import numpy as np
 
 from yade import *  # noqa: F401,F403  (O, engines, functors)
 from yade import utils
@@ -41,21 +39,16 @@ ap.add_argument("--ours", default="", help="dem-bench output to compare with")
 ap.add_argument("--out", default="", help="also write the report to this file")
 args = ap.parse_args(sys.argv[1:])
 
-with h5py.File(args.state, "r") as f:
-    radius = f["particles/radius"][...]
-    pos = f["particles/position"][...]
-    vel = f["particles/velocity"][...]
-    angvel = f["particles/angular_velocity"][...]
-    walls = f["walls/position"][...]
-    mat = {k: float(f["material"][k][()]) for k in f["material"].keys()}
-    dt = float(f.attrs["timestep"])
-    cpair = f["contacts/pair"][...] if "contacts/pair" in f else np.zeros((0, 2), dtype=np.int64)
-    cshear = f["contacts/shear_force"][...] if "contacts/shear_force" in f else np.zeros((0, 3))
+sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))  # under yade, __file__ is yade itself
+from packing import load_packing  # noqa: E402
+
+pk = load_packing(args.state)
+radius, pos, vel, angvel = pk["radius"], pk["position"], pk["velocity"], pk["angular_velocity"]
+walls, mat, dt = pk["walls"], pk["material"], pk["dt"]
+cpair, cshear = pk["contact_pair"], pk["contact_shear_force"]
 
 n = len(radius)
 rmin = float(radius.min())
-if dt <= 0:
-    dt = mat.get("timestep_safety", 0.6) * rmin * math.sqrt(mat["density"] / mat["young_modulus"])
 
 E = mat["young_modulus"]
 sphere_mat = O.materials.append(FrictMat(young=E, poisson=mat["stiffness_ratio"],

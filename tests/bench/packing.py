@@ -1,0 +1,23 @@
+"""Reads a granular-lab state file for the benchmark scripts (YADE, LAMMPS)."""
+import math
+
+import h5py
+import numpy as np
+
+
+def load_packing(path):
+    """Particles, walls, material, time step and contact shear forces of a state file.
+
+    dt is the file's time step, or the critical estimate of eq. 2.26 when the
+    file has none (0)."""
+    with h5py.File(path, "r") as f:
+        p = {name: f["particles/" + name][...] for name in ("radius", "position", "velocity", "angular_velocity")}
+        p["walls"] = f["walls/position"][...]
+        p["material"] = {k: float(f["material"][k][()]) for k in f["material"].keys()}
+        p["dt"] = float(f.attrs["timestep"])
+        p["contact_pair"] = f["contacts/pair"][...] if "contacts/pair" in f else np.zeros((0, 2), dtype=np.int64)
+        p["contact_shear_force"] = f["contacts/shear_force"][...] if "contacts/shear_force" in f else np.zeros((0, 3))
+    if p["dt"] <= 0:
+        m = p["material"]
+        p["dt"] = m.get("timestep_safety", 0.6) * float(p["radius"].min()) * math.sqrt(m["density"] / m["young_modulus"])
+    return p
