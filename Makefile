@@ -40,13 +40,14 @@ VERSION := $(shell git describe --always --dirty --tags 2>/dev/null || echo unkn
 HDF5_CFLAGS := $(shell pkg-config --cflags hdf5 2>/dev/null || echo -I/usr/include/hdf5/serial)
 HDF5_LIBS := $(shell pkg-config --libs hdf5 2>/dev/null || echo -L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5)
 
-CPPFLAGS += -Ilib -I$(OBJDIR)/gen $(HDF5_CFLAGS)
+CPPFLAGS += -Ilib -I$(OBJDIR)/gen -I/usr/include/suitesparse -I/usr/include/eigen3 $(HDF5_CFLAGS)
 # No FMA contraction: the same formula must give the same bits wherever it is
 # inlined (saved-and-reloaded runs continue exactly). No errno from sqrt: it
 # lets sqrt be a single instruction (IEEE results are unchanged).
 CXXFLAGS += -std=c++17 -fopenmp -ffp-contract=off -fno-math-errno -Wall -Wextra -Wno-unused-parameter $(OPT) -MMD -MP
 LDFLAGS += -fopenmp $(filter -fsanitize=%,$(OPT))
-LDLIBS += $(HDF5_LIBS)
+# CHOLMOD for the pressure system (seep); GMP/MPFR behind CGAL's exact predicates.
+LDLIBS += $(HDF5_LIBS) -lcholmod -lgmp -lmpfr
 
 LIB_SRC := $(shell find lib -name '*.cpp' | sort)
 LIB_OBJ := $(LIB_SRC:%.cpp=$(OBJDIR)/%.o) $(OBJDIR)/gen/version.o
