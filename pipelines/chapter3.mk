@@ -1,0 +1,104 @@
+# make chapter3 [SCALE=ci|demo|thesis] [RUN=...] [-j N]: thesis chapter 3
+# (SPEC sec. 6), written under out/chapter3/<scale>/:
+#
+#   sample_e<e>.h5                 gen-sample densified to void ratio e (3.1.1)
+#   triaxial_e<e>.h5               drained triaxial to 20 % (3.1.2, Fig. 3.2-3.3)
+#   states/e<e>_strain<s>.h5       states at eps_zz = s
+#   chains/e<e>_strain<s>.h5       force chains (3.2.1, Fig. 3.5-3.7)
+#   autocorr/e<e>_strain<s>_<phase>.h5   two-point autocorrelation (3.2.2, Fig. 3.10-3.12)
+#   porenet/e<e>_strain<s>.h5      pores and constrictions (3.3.1-3.3.2, Fig. 3.13-3.14)
+#   transport/e<e>_strain<s>.h5    travel distances, linear pressure (3.3.3, Fig. 3.15-3.17)
+#   seep/oneway_I<I>.h5            PFV pressure field of the dense sample (3.4, Fig. 3.23)
+#   transport/pfv_I<I>.h5          transport in the PFV pressure field (Fig. 3.22)
+#   seep/coupled_I<I>.h5           DEM-PFV run: measured transport (Fig. 3.19-3.21)
+#   report.html
+#
+# Parts whose tool is not in this tree are skipped with a message.
+
+include $(dir $(lastword $(MAKEFILE_LIST)))common.mk
+
+CH3_SAMPLE_P := CH3_COUNT CH3_RADIUS_RATIO CH3_MEAN_RADIUS CH3_SEED CH3_SAMPLE_STRESS CH3_SAMPLE_FUNB
+CH3_TRIAX_P := CH3_CONFINING CH3_STRAIN_RATE CH3_AXIAL_STRAIN CH3_TRIAX_FUNB CH3_STRAINS
+# every (void ratio, strain) state
+CH3_KEYS := $(foreach e,$(CH3_VOID_RATIOS),$(foreach s,$(CH3_STRAINS),e$(e)_strain$(s)))
+CH3_DENSE := $(lastword $(CH3_VOID_RATIOS))
+CH3_FLOW_STATE := $(CH3_DIR)/states/e$(CH3_DENSE)_strain$(firstword $(CH3_STRAINS)).h5
+CH3_FLOW_THETA := $(if $(filter x,$(CH3_FLOW_DIRECTION)),0,$(if $(filter z,$(CH3_FLOW_DIRECTION)),90,$(error CH3_FLOW_DIRECTION must be x or z (the (x, z) plane of transport))))
+
+# The void ratio is part of the file name; the parameter stamps cover the rest.
+define ch3_sample
+$(CH3_DIR)/sample_e$(1).h5: $(call params,$(CH3_DIR),$(CH3_SAMPLE_P)) $(call uses,gen-sample)
+	@mkdir -p $$(@D)
+	$(call tool,gen-sample) --count $(CH3_COUNT) --radius-ratio $(CH3_RADIUS_RATIO) --mean-radius $(CH3_MEAN_RADIUS) \
+	  --void-ratio $(1) --stress $(CH3_SAMPLE_STRESS) --funb $(CH3_SAMPLE_FUNB) --seed $(CH3_SEED) $(DYN_FLAGS) -o $$@
+$(CH3_DIR)/triaxial_e$(1).h5 $(foreach s,$(CH3_STRAINS),$(CH3_DIR)/states/e$(1)_strain$(s).h5) &: $(CH3_DIR)/sample_e$(1).h5 $(call params,$(CH3_DIR),$(CH3_TRIAX_P)) $(call uses,triaxial)
+	@mkdir -p $(CH3_DIR)/states
+	$(call tool,triaxial) $$< --confining $(CH3_CONFINING) --strain-rate $(CH3_STRAIN_RATE) --axial-strain $(CH3_AXIAL_STRAIN) \
+	  --funb $(CH3_TRIAX_FUNB) --save-strain $(call csv,$(CH3_STRAINS)) --save-prefix $(CH3_DIR)/states/e$(1) $(DYN_FLAGS) -o $(CH3_DIR)/triaxial_e$(1).h5
+endef
+$(foreach e,$(CH3_VOID_RATIOS),$(eval $(call ch3_sample,$(e))))
+
+CH3_RESULTS := $(foreach e,$(CH3_VOID_RATIOS),$(CH3_DIR)/triaxial_e$(e).h5)
+
+ifneq ($(call have,chains),)
+$(CH3_DIR)/chains/%.h5: $(CH3_DIR)/states/%.h5 $(call uses,chains)
+	@mkdir -p $(@D)
+	$(call tool,chains) $< -o $@
+CH3_RESULTS += $(foreach k,$(CH3_KEYS),$(CH3_DIR)/chains/$(k).h5)
+ifneq ($(call have,autocorr),)
+define ch3_autocorr
+$(CH3_DIR)/autocorr/%_$(1).h5: $(CH3_DIR)/chains/%.h5 $(call uses,autocorr)
+	@mkdir -p $$(@D)
+	$(call tool,autocorr) $$< --phase $(1) -o $$@
+endef
+$(foreach p,$(CH3_PHASES),$(eval $(call ch3_autocorr,$(p))))
+CH3_RESULTS += $(foreach k,$(CH3_KEYS),$(foreach p,$(CH3_PHASES),$(CH3_DIR)/autocorr/$(k)_$(p).h5))
+endif
+endif
+
+ifneq ($(call have,porenet),)
+$(CH3_DIR)/porenet/%.h5: $(CH3_DIR)/states/%.h5 $(call uses,porenet)
+	@mkdir -p $(@D)
+	$(call tool,porenet) $< -o $@
+CH3_RESULTS += $(foreach k,$(CH3_KEYS),$(CH3_DIR)/porenet/$(k).h5)
+ifneq ($(call have,transport),)
+CH3_TRANSPORT_ARGS = $(if $(CH3_TRANSPORT_RADII),--radii $(call csv,$(CH3_TRANSPORT_RADII)))
+$(CH3_DIR)/transport/e%.h5: $(CH3_DIR)/porenet/e%.h5 $(call params,$(CH3_DIR),CH3_TRANSPORT_RADII CH3_FLOW_DIRECTION) $(call uses,transport)
+	@mkdir -p $(@D)
+	$(call tool,transport) $< --theta $(CH3_FLOW_THETA) $(CH3_TRANSPORT_ARGS) -o $@
+CH3_RESULTS += $(foreach k,$(CH3_KEYS),$(CH3_DIR)/transport/$(k).h5)
+endif
+endif
+
+ifneq ($(call have,seep),)
+# Flow along CH3_FLOW_DIRECTION through the densest sample at eps_zz = 0
+# (the isotropic state at sigma_0): pressure field alone, and coupled run.
+$(CH3_DIR)/seep/oneway_I%.h5: $(CH3_FLOW_STATE) $(call params,$(CH3_DIR),CH3_FLOW_DIRECTION) $(call uses,seep)
+	@mkdir -p $(@D)
+	$(call tool,seep) $< --gradient $* --direction $(CH3_FLOW_DIRECTION) --mode one-way -o $@
+$(CH3_DIR)/seep/coupled_I%.h5: $(CH3_FLOW_STATE) $(call params,$(CH3_DIR),CH3_FLOW_DIRECTION CH3_FLOW_DURATION) $(call uses,seep)
+	@mkdir -p $(@D)
+	$(call tool,seep) $< --gradient $* --direction $(CH3_FLOW_DIRECTION) --mode coupled --duration $(CH3_FLOW_DURATION) $(DYN_FLAGS) -o $@
+CH3_RESULTS += $(foreach i,$(CH3_FLOW_GRADIENTS),$(CH3_DIR)/seep/oneway_I$(i).h5 $(CH3_DIR)/seep/coupled_I$(i).h5)
+ifneq ($(and $(call have,porenet),$(call have,transport)),)
+$(CH3_DIR)/transport/pfv_I%.h5: $(CH3_DIR)/porenet/e$(CH3_DENSE)_strain$(firstword $(CH3_STRAINS)).h5 $(CH3_DIR)/seep/oneway_I%.h5 $(call params,$(CH3_DIR),CH3_TRANSPORT_RADII) $(call uses,transport)
+	@mkdir -p $(@D)
+	$(call tool,transport) $< --pressure $(word 2,$^) $(CH3_TRANSPORT_ARGS) -o $@
+CH3_RESULTS += $(foreach i,$(CH3_FLOW_GRADIENTS),$(CH3_DIR)/transport/pfv_I$(i).h5)
+endif
+endif
+
+$(CH3_DIR)/report.html: $(CH3_RESULTS) $(REPORT_PY)
+	$(call report,3,$(CH3_DIR))
+
+.PHONY: chapter3 chapter3-clean
+chapter3: $(CH3_DIR)/report.html
+	$(call skipped,chapter3,chains,force chain statistics)
+	$(call skipped,chapter3,autocorr,autocorrelation lengths)
+	$(call skipped,chapter3,porenet,pore and constriction pdfs)
+	$(call skipped,chapter3,transport,travel distances and tortuosity)
+	$(call skipped,chapter3,seep,flow through the dense sample)
+	@echo "chapter3: open $(CH3_DIR)/report.html"
+
+chapter3-clean:
+	rm -rf $(CH3_DIR)

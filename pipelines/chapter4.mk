@@ -1,0 +1,114 @@
+# make chapter4 [SCALE=ci|demo|thesis] [RUN=...] [-j N]: thesis chapter 4
+# (SPEC sec. 6), written under out/chapter4/<scale>/:
+#
+#   sample.h5                    gen-sample, loose, r_max = 3.5 r_min (4.1.1)
+#   triaxial.h5                  drained triaxial to 6 % (4.1.2, Fig. 4.1)
+#   states/triaxial_eta<v>.h5    states saved when eta = q/p crosses v
+#   stable/eta<v>.h5             stabilize: F_unb < tol at constant stress (4.2.1)
+#   chains/eta<v>.h5             chains: chained fraction, rattlers, sliding index (4.3)
+#   probe/eta<v>/theta<t>.h5     probe: one stress direction of Rendulic's plane (4.2.2)
+#   envelope/eta<v>.h5 (.svg)    w2env: normalized W2, instability cone (Fig. 4.5-4.6);
+#                                with elastic probes (friction 90 deg, elastic/...)
+#                                the elasto-plastic fit (4.4, eq. 4.10-4.18)
+#   envelope/sweep_m<M>.h5       probe-size sweep at CH4_SWEEP_ETA (Fig. 4.9)
+#   micro/probe.h5, chains.h5    one unstable probe with saved states (4.2.3-4.3)
+#   norattlers/eta<v>.h5         erode --remove-rattlers (4.6.1), then probes/envelope
+#   addrattlers/eta<v>.h5        erode --add-rattlers r_th (4.6.2), then probes/envelope
+#   report.html                  figures and headline numbers
+#
+# Parts whose tool is not in this tree are skipped with a message.
+
+include $(dir $(lastword $(MAKEFILE_LIST)))common.mk
+
+CH4_SAMPLE_P := CH4_COUNT CH4_RADIUS_RATIO CH4_MEAN_RADIUS CH4_VOID_RATIO CH4_SEED CH4_SAMPLE_STRESS CH4_SAMPLE_FUNB
+CH4_TRIAX_P := CH4_CONFINING CH4_STRAIN_RATE CH4_AXIAL_STRAIN CH4_TRIAX_FUNB CH4_ETAS
+CH4_PROBE_P := CH4_PROBE_MAGNITUDE CH4_PROBE_RATE CH4_PROBE_FUNB
+CH4_PROBE_ARGS = --magnitude $(CH4_PROBE_MAGNITUDE) --rate $(CH4_PROBE_RATE) --funb $(CH4_PROBE_FUNB)
+
+CH4_STATES := $(foreach e,$(CH4_ETAS),$(CH4_DIR)/states/triaxial_eta$(e).h5)
+CH4_STABLE := $(foreach e,$(CH4_ETAS),$(CH4_DIR)/stable/eta$(e).h5)
+
+$(CH4_DIR)/sample.h5: $(call params,$(CH4_DIR),$(CH4_SAMPLE_P)) $(call uses,gen-sample)
+	@mkdir -p $(@D)
+	$(call tool,gen-sample) --count $(CH4_COUNT) --radius-ratio $(CH4_RADIUS_RATIO) \
+	  --mean-radius $(CH4_MEAN_RADIUS) $(if $(CH4_VOID_RATIO),--void-ratio $(CH4_VOID_RATIO)) \
+	  --stress $(CH4_SAMPLE_STRESS) --funb $(CH4_SAMPLE_FUNB) --seed $(CH4_SEED) $(DYN_FLAGS) -o $@
+
+# The saved states are written by the same run (grouped target). A stress
+# ratio the test never reaches is an error that names the peak.
+$(CH4_DIR)/triaxial.h5 $(CH4_STATES) &: $(CH4_DIR)/sample.h5 $(call params,$(CH4_DIR),$(CH4_TRIAX_P)) $(call uses,triaxial)
+	@mkdir -p $(CH4_DIR)/states
+	$(call tool,triaxial) $< --confining $(CH4_CONFINING) --strain-rate $(CH4_STRAIN_RATE) \
+	  --axial-strain $(CH4_AXIAL_STRAIN) --funb $(CH4_TRIAX_FUNB) --save-eta $(call csv,$(CH4_ETAS)) \
+	  --save-prefix $(CH4_DIR)/states/triaxial $(DYN_FLAGS) -o $(CH4_DIR)/triaxial.h5
+	@for f in $(CH4_STATES); do [ -f $$f ] || { rm -f $(CH4_DIR)/triaxial.h5; \
+	  echo "error: chapter4: $$f not saved: the test never reached that eta (see the peak above); lower CH4_ETAS or raise CH4_AXIAL_STRAIN" >&2; exit 1; }; done
+
+$(CH4_DIR)/stable/eta%.h5: $(CH4_DIR)/states/triaxial_eta%.h5 $(call params,$(CH4_DIR),CH4_STABILIZE_FUNB) $(call uses,stabilize)
+	@mkdir -p $(@D)
+	$(call tool,stabilize) $< --funb $(CH4_STABILIZE_FUNB) $(DYN_FLAGS) -o $@
+
+CH4_RESULTS := $(CH4_DIR)/triaxial.h5 $(CH4_STABLE)
+
+ifneq ($(call have,chains),)
+$(CH4_DIR)/chains/eta%.h5: $(CH4_DIR)/stable/eta%.h5 $(call uses,chains)
+	@mkdir -p $(@D)
+	$(call tool,chains) $< -o $@
+CH4_RESULTS += $(foreach e,$(CH4_ETAS),$(CH4_DIR)/chains/eta$(e).h5)
+endif
+
+ifneq ($(and $(call have,probe),$(call have,w2env)),)
+# Directional analyses of every state; the elastic probes join the
+# envelopes of CH4_ELASTIC_ETAS for the elasto-plastic fit.
+ch4_elastic = $(if $(filter $(1),$(CH4_ELASTIC_ETAS)),$(foreach t,$(CH4_ELASTIC_THETAS),$(CH4_DIR)/probe/elastic_eta$(1)/theta$(t).h5))
+$(foreach e,$(CH4_ETAS),$(eval $(call directional,$(CH4_DIR),eta$(e),$(CH4_DIR)/stable/eta$(e).h5,$(CH4_PROBE_ARGS),$(CH4_PROBE_P) CH4_THETAS,$(CH4_THETAS),$(call ch4_elastic,$(e)))))
+$(foreach e,$(CH4_ELASTIC_ETAS),$(eval $(CH4_DIR)/probe/elastic_eta$(e)/theta%.h5: $(CH4_DIR)/stable/eta$(e).h5 $(call params,$(CH4_DIR),$(CH4_PROBE_P)) | $(BINDIR)/probe ; \
+  @mkdir -p $$(@D) && $(call tool,probe) $$< --theta $$* $(CH4_PROBE_ARGS) --friction 90 $(DYN_FLAGS) -o $$@))
+CH4_RESULTS += $(foreach e,$(CH4_ETAS),$(CH4_DIR)/envelope/eta$(e).h5)
+
+# Probe-size sweep (Fig. 4.9): the state's main analysis is the CH4_PROBE_MAGNITUDE point.
+$(foreach m,$(CH4_SWEEP_MAGNITUDES),$(eval $(call directional,$(CH4_DIR),sweep_m$(m),$(CH4_DIR)/stable/eta$(CH4_SWEEP_ETA).h5,--magnitude $(m) --rate $(CH4_PROBE_RATE) --funb $(CH4_PROBE_FUNB),CH4_PROBE_RATE CH4_PROBE_FUNB CH4_THETAS,$(CH4_THETAS),)))
+CH4_RESULTS += $(foreach m,$(CH4_SWEEP_MAGNITUDES),$(CH4_DIR)/envelope/sweep_m$(m).h5)
+
+# Micro-analysis of one probe (Fig. 4.10-4.17): intermediate states saved
+# (none when CH4_MICRO_ETA is empty).
+ifneq ($(CH4_MICRO_ETA),)
+$(CH4_DIR)/micro/probe.h5: $(CH4_DIR)/stable/eta$(CH4_MICRO_ETA).h5 $(call params,$(CH4_DIR),$(CH4_PROBE_P) CH4_MICRO_ETA CH4_MICRO_THETA CH4_MICRO_SAVE_EVERY) $(call uses,probe)
+	@mkdir -p $(@D)
+	$(call tool,probe) $< --theta $(CH4_MICRO_THETA) $(CH4_PROBE_ARGS) --save-every $(CH4_MICRO_SAVE_EVERY) $(DYN_FLAGS) -o $@
+CH4_RESULTS += $(CH4_DIR)/micro/probe.h5
+ifneq ($(call have,chains),)
+$(CH4_DIR)/micro/chains.h5: $(CH4_DIR)/stable/eta$(CH4_MICRO_ETA).h5 $(CH4_DIR)/micro/probe.h5 $(call uses,chains)
+	$(call tool,chains) $^ -o $@
+CH4_RESULTS += $(CH4_DIR)/micro/chains.h5
+endif
+endif
+
+# Rattlers removed and added (4.6): r_th = CH4_RTH_FACTOR r_min, with
+# r_min = 2 r_mean / (1 + r_max/r_min) for radii uniform by number.
+ifneq ($(call have,erode),)
+CH4_RTH = $$(awk 'BEGIN{printf "%.6g", $(CH4_RTH_FACTOR) * 2 * $(CH4_MEAN_RADIUS) / (1 + $(CH4_RADIUS_RATIO))}')
+$(CH4_DIR)/norattlers/eta%.h5: $(CH4_DIR)/stable/eta%.h5 $(call uses,erode)
+	@mkdir -p $(@D)
+	$(call tool,erode) $< --remove-rattlers -o $@
+$(CH4_DIR)/addrattlers/eta%.h5: $(CH4_DIR)/stable/eta%.h5 $(call params,$(CH4_DIR),CH4_RTH_FACTOR) $(call uses,erode)
+	@mkdir -p $(@D)
+	$(call tool,erode) $< --add-rattlers $(CH4_RTH) -o $@
+$(foreach v,norattlers addrattlers,$(foreach e,$(CH4_RATTLER_ETAS),$(eval $(call directional,$(CH4_DIR),$(v)_eta$(e),$(CH4_DIR)/$(v)/eta$(e).h5,$(CH4_PROBE_ARGS),$(CH4_PROBE_P) CH4_THETAS,$(CH4_THETAS),))))
+CH4_RESULTS += $(foreach v,norattlers addrattlers,$(foreach e,$(CH4_RATTLER_ETAS),$(CH4_DIR)/envelope/$(v)_eta$(e).h5))
+endif
+endif
+
+$(CH4_DIR)/report.html: $(CH4_RESULTS) $(REPORT_PY)
+	$(call report,4,$(CH4_DIR))
+
+.PHONY: chapter4 chapter4-clean
+chapter4: $(CH4_DIR)/report.html
+	$(call skipped,chapter4,chains,force chains and rattlers and sliding index of the states)
+	$(call skipped,chapter4,probe,directional analyses and probe-size sweep and micro-analysis)
+	$(call skipped,chapter4,w2env,W2 envelopes and the elasto-plastic fit)
+	$(call skipped,chapter4,erode,rattlers removed and added)
+	@echo "chapter4: open $(CH4_DIR)/report.html"
+
+chapter4-clean:
+	rm -rf $(CH4_DIR)

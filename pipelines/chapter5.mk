@@ -1,0 +1,106 @@
+# make chapter5 [SCALE=ci|demo|thesis] [RUN=...] [-j N]: thesis chapter 5
+# (SPEC sec. 6), written under out/chapter5/<scale>/:
+#
+# 5.1, the loose sample of chapter 4 at eta = CH5_LOOSE_ETA without rattlers
+# (out/chapter4/<scale>/norattlers/eta<v>.h5, built by chapter 4's rules):
+#   loose/flow_<d>.h5            seep coupled, gradient CH5_LOOSE_GRADIENT along d
+#                                (flow-induced collapse, Fig. 5.3-5.10)
+#   loose/chains_<d>.h5          chains before/after the flow (Fig. 5.11-5.16)
+# 5.2, a widely graded dense sample:
+#   graded/sample.h5             gen-sample (PSD table or radius ratio), Fig. 5.17
+#   graded/triaxial.h5           drained triaxial to 3 % (Fig. 5.18)
+#   graded/states/triaxial_eta<v>.h5
+#   graded/stable/eta<v>.h5      stabilize; eta0 is the sample at sigma_0
+#   graded/flow/eta<v>_I<I>_<d>.h5   seep coupled --extract: eroded mass (Fig. 5.19-5.24)
+#   graded/after/eta<v>_I<I>_<d>.h5  the eroded sample re-stabilized dry
+#   probe/..., envelope/...      directional analyses before and after flow (Fig. 5.25-5.27)
+#   report.html
+
+include $(dir $(lastword $(MAKEFILE_LIST)))common.mk
+
+CH5_G := $(CH5_DIR)/graded
+CH5_SAMPLE_P := CH5_COUNT CH5_PSD CH5_RADIUS_RATIO CH5_MEAN_RADIUS CH5_VOID_RATIO CH5_SEED CH5_SAMPLE_STRESS CH5_SAMPLE_FUNB
+CH5_TRIAX_P := CH5_CONFINING CH5_STRAIN_RATE CH5_AXIAL_STRAIN CH5_TRIAX_FUNB CH5_ETAS
+CH5_PROBE_P := CH5_PROBE_MAGNITUDE CH5_PROBE_RATE CH5_PROBE_FUNB
+CH5_PROBE_ARGS = --magnitude $(CH5_PROBE_MAGNITUDE) --rate $(CH5_PROBE_RATE) --funb $(CH5_PROBE_FUNB)
+CH5_STATES := $(foreach e,$(CH5_ETAS),$(CH5_G)/states/triaxial_eta$(e).h5)
+CH5_STABLE := $(foreach e,0 $(CH5_ETAS),$(CH5_G)/stable/eta$(e).h5)
+# (eta, gradient, direction) of every flow run
+CH5_FLOWS := $(foreach e,$(CH5_FLOW_ETAS),$(foreach i,$(CH5_FLOW_GRADIENTS),$(foreach d,$(CH5_FLOW_DIRECTIONS),eta$(e)_I$(i)_$(d))))
+ch5_word = $(word $(1),$(subst _, ,$(2)))
+
+$(CH5_G)/sample.h5: $(call params,$(CH5_DIR),$(CH5_SAMPLE_P)) $(CH5_PSD) $(call uses,gen-sample)
+	@mkdir -p $(@D)
+	$(call tool,gen-sample) --count $(CH5_COUNT) $(if $(CH5_PSD),--psd $(CH5_PSD),--radius-ratio $(CH5_RADIUS_RATIO)) \
+	  --mean-radius $(CH5_MEAN_RADIUS) $(if $(CH5_VOID_RATIO),--void-ratio $(CH5_VOID_RATIO)) \
+	  --stress $(CH5_SAMPLE_STRESS) --funb $(CH5_SAMPLE_FUNB) --seed $(CH5_SEED) $(DYN_FLAGS) -o $@
+
+$(CH5_G)/triaxial.h5 $(CH5_STATES) &: $(CH5_G)/sample.h5 $(call params,$(CH5_DIR),$(CH5_TRIAX_P)) $(call uses,triaxial)
+	@mkdir -p $(CH5_G)/states
+	$(call tool,triaxial) $< --confining $(CH5_CONFINING) --strain-rate $(CH5_STRAIN_RATE) \
+	  --axial-strain $(CH5_AXIAL_STRAIN) --funb $(CH5_TRIAX_FUNB) --save-eta $(call csv,$(CH5_ETAS)) \
+	  --save-prefix $(CH5_G)/states/triaxial $(DYN_FLAGS) -o $(CH5_G)/triaxial.h5
+	@for f in $(CH5_STATES); do [ -f $$f ] || { rm -f $(CH5_G)/triaxial.h5; \
+	  echo "error: chapter5: $$f not saved: the test never reached that eta (see the peak above); lower CH5_ETAS or raise CH5_AXIAL_STRAIN" >&2; exit 1; }; done
+
+# eta = 0: the sample brought to sigma_0 isotropically.
+$(CH5_G)/stable/eta0.h5: $(CH5_G)/sample.h5 $(call params,$(CH5_DIR),CH5_CONFINING CH5_STABILIZE_FUNB) $(call uses,stabilize)
+	@mkdir -p $(@D)
+	$(call tool,stabilize) $< --eta 0 --confining $(CH5_CONFINING) --funb $(CH5_STABILIZE_FUNB) $(DYN_FLAGS) -o $@
+$(CH5_G)/stable/eta%.h5: $(CH5_G)/states/triaxial_eta%.h5 $(call params,$(CH5_DIR),CH5_STABILIZE_FUNB) $(call uses,stabilize)
+	@mkdir -p $(@D)
+	$(call tool,stabilize) $< --funb $(CH5_STABILIZE_FUNB) $(DYN_FLAGS) -o $@
+
+CH5_RESULTS := $(CH5_G)/triaxial.h5 $(CH5_STABLE)
+
+ifneq ($(call have,seep),)
+ifneq ($(call have,erode),)
+CH5_LOOSE_IN := $(CH4_DIR)/norattlers/eta$(CH5_LOOSE_ETA).h5
+$(CH5_DIR)/loose/flow_%.h5: $(CH5_LOOSE_IN) $(call params,$(CH5_DIR),CH5_LOOSE_ETA CH5_LOOSE_GRADIENT CH5_LOOSE_DURATION) $(call uses,seep)
+	@mkdir -p $(@D)
+	$(call tool,seep) $< --gradient $(CH5_LOOSE_GRADIENT) --direction $* --mode coupled --duration $(CH5_LOOSE_DURATION) $(DYN_FLAGS) -o $@
+CH5_RESULTS += $(foreach d,$(CH5_LOOSE_DIRECTIONS),$(CH5_DIR)/loose/flow_$(d).h5)
+ifneq ($(call have,chains),)
+$(CH5_DIR)/loose/chains_%.h5: $(CH5_LOOSE_IN) $(CH5_DIR)/loose/flow_%.h5 $(call uses,chains)
+	$(call tool,chains) $^ -o $@
+CH5_RESULTS += $(foreach d,$(CH5_LOOSE_DIRECTIONS),$(CH5_DIR)/loose/chains_$(d).h5)
+endif
+endif
+
+# Flow with extraction of the particles reaching the downstream wall (5.2.3).
+define ch5_flow
+$(CH5_G)/flow/$(1).h5: $(CH5_G)/stable/$(call ch5_word,1,$(1)).h5 $(call params,$(CH5_DIR),CH5_FLOW_DURATION) $(call uses,seep)
+	@mkdir -p $$(@D)
+	$(call tool,seep) $$< --gradient $(patsubst I%,%,$(call ch5_word,2,$(1))) --direction $(call ch5_word,3,$(1)) \
+	  --mode coupled --duration $(CH5_FLOW_DURATION) --extract $(DYN_FLAGS) -o $$@
+$(CH5_G)/after/$(1).h5: $(CH5_G)/flow/$(1).h5 $(call params,$(CH5_DIR),CH5_STABILIZE_FUNB) $(call uses,stabilize)
+	@mkdir -p $$(@D)
+	$(call tool,stabilize) $$< --funb $(CH5_STABILIZE_FUNB) $(DYN_FLAGS) -o $$@
+endef
+$(foreach f,$(CH5_FLOWS),$(eval $(call ch5_flow,$(f))))
+CH5_RESULTS += $(foreach f,$(CH5_FLOWS),$(CH5_G)/after/$(f).h5)
+endif
+
+ifneq ($(and $(call have,probe),$(call have,w2env)),)
+# Before flow: every stabilized state; after flow: every eroded sample.
+$(foreach e,0 $(CH5_ETAS),$(eval $(call directional,$(CH5_DIR),eta$(e),$(CH5_G)/stable/eta$(e).h5,$(CH5_PROBE_ARGS),$(CH5_PROBE_P) CH5_THETAS,$(CH5_THETAS),)))
+CH5_RESULTS += $(foreach e,0 $(CH5_ETAS),$(CH5_DIR)/envelope/eta$(e).h5)
+ifneq ($(call have,seep),)
+$(foreach f,$(CH5_FLOWS),$(eval $(call directional,$(CH5_DIR),after_$(f),$(CH5_G)/after/$(f).h5,$(CH5_PROBE_ARGS),$(CH5_PROBE_P) CH5_THETAS,$(CH5_THETAS),)))
+CH5_RESULTS += $(foreach f,$(CH5_FLOWS),$(CH5_DIR)/envelope/after_$(f).h5)
+endif
+endif
+
+$(CH5_DIR)/report.html: $(CH5_RESULTS) $(REPORT_PY)
+	$(call report,5,$(CH5_DIR))
+
+.PHONY: chapter5 chapter5-clean
+chapter5: $(CH5_DIR)/report.html
+	$(call skipped,chapter5,seep,flow-induced collapse and eroded mass)
+	$(call skipped,chapter5,erode,the chapter 4 sample without rattlers)
+	$(call skipped,chapter5,probe,directional analyses before and after flow)
+	$(call skipped,chapter5,w2env,W2 envelopes)
+	@echo "chapter5: open $(CH5_DIR)/report.html"
+
+chapter5-clean:
+	rm -rf $(CH5_DIR)

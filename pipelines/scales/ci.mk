@@ -1,0 +1,98 @@
+# SCALE=ci: the three chapters at a few hundred spheres, few directions, in
+# minutes on 2 cores (`make all-chapters SCALE=ci`; `make test-chapters`).
+# Copy this file (or demo.mk, thesis.mk) to run the studies on your own soil:
+#   cp pipelines/scales/ci.mk my-soil.mk; edit; make chapter4 SCALE=my-soil SCALE_FILE=my-soil.mk
+# Values are plain Make variables: numbers in SI units (m, Pa, 1/s, s, deg),
+# lists separated by spaces. Write stress ratios and strains the way C's %g
+# prints them (0.2, not 0.20): the tools name saved states that way.
+#
+# What ci changes against the thesis (thesis.mk): far fewer spheres, F_unb
+# tolerances of 1e-3 instead of 1e-5, faster strain rates at the same inertial
+# number range (I = rate d sqrt(rho/p) < 1e-3, still quasi-static), radius
+# ratio 4 instead of 10 (r_min sets the time step), void ratios that a
+# 400-sphere box can reach (walls limit densification), short flow durations.
+
+# ---- Chapter 3: three samples, triaxial to 20 %, micro-analyses, flow ----
+CH3_COUNT := 400
+CH3_RADIUS_RATIO := 4
+CH3_MEAN_RADIUS := 1e-3
+CH3_VOID_RATIOS := 0.8 0.77 0.74
+CH3_SEED := 3
+CH3_SAMPLE_STRESS := 20e3
+CH3_SAMPLE_FUNB := 1e-3
+CH3_CONFINING := 100e3
+CH3_STRAIN_RATE := 1.0
+CH3_AXIAL_STRAIN := 0.2
+CH3_TRIAX_FUNB := 1e-3
+CH3_STRAINS := 0 0.05 0.1 0.2
+CH3_PHASES := chained free all
+# transport: particle radii (m); empty = the tool's default range
+CH3_TRANSPORT_RADII := 0.05e-3 0.1e-3 0.2e-3 0.3e-3 0.4e-3
+# flow on the densest sample (the last of CH3_VOID_RATIOS) at eps_zz = 0
+CH3_FLOW_GRADIENTS := 1 2 3
+CH3_FLOW_DIRECTION := x
+CH3_FLOW_DURATION := 0.005
+
+# ---- Chapter 4: loose sample, states, directional analyses ----
+# r_mean 4.5 mm, r_max = 3.5 r_min -> r_min = 2 mm, dt = 3.5e-6 s: the step
+# that chapter 4's probe ramp implies (5 kPa at 142 kPa/s in 10,000 steps).
+CH4_COUNT := 500
+CH4_RADIUS_RATIO := 3.5
+CH4_MEAN_RADIUS := 4.5e-3
+CH4_VOID_RATIO :=
+CH4_SEED := 1
+CH4_SAMPLE_STRESS := 20e3
+CH4_SAMPLE_FUNB := 1e-3
+CH4_CONFINING := 100e3
+CH4_STRAIN_RATE := 0.05
+CH4_AXIAL_STRAIN := 0.06
+CH4_TRIAX_FUNB := 1e-3
+CH4_ETAS := 0.2 0.35 0.45 0.6
+CH4_STABILIZE_FUNB := 1e-3
+CH4_THETAS := 0 45 90 135 180 225 270 315
+CH4_PROBE_MAGNITUDE := 5e3
+CH4_PROBE_RATE := 142e3
+CH4_PROBE_FUNB := 1e-3
+# probe-size sweep at one state (the main magnitude is added by the pipeline)
+CH4_SWEEP_ETA := 0.45
+CH4_SWEEP_MAGNITUDES := 1e3 10e3
+# elastic probes (friction 90 deg) and the elasto-plastic fit
+CH4_ELASTIC_ETAS := 0.45
+CH4_ELASTIC_THETAS := $(CH4_THETAS)
+# micro-analysis of one probe, intermediate states every K steps
+CH4_MICRO_ETA := 0.45
+CH4_MICRO_THETA := 210.5
+CH4_MICRO_SAVE_EVERY := 2000
+# rattlers removed and added (r_th = factor x r_min)
+CH4_RATTLER_ETAS := 0.35 0.45
+CH4_RTH_FACTOR := 0.5
+
+# ---- Chapter 5: flow on the chapter 4 sample; widely graded sample ----
+CH5_LOOSE_ETA := 0.35
+CH5_LOOSE_GRADIENT := 0.1
+CH5_LOOSE_DIRECTIONS := z x
+CH5_LOOSE_DURATION := 0.01
+CH5_COUNT := 400
+CH5_PSD :=
+CH5_RADIUS_RATIO := 4
+# 1 mm instead of the thesis 0.2 mm: 5x the time step, a ci-sized run
+CH5_MEAN_RADIUS := 1e-3
+CH5_VOID_RATIO := 0.74
+CH5_SEED := 5
+CH5_SAMPLE_STRESS := 20e3
+CH5_SAMPLE_FUNB := 1e-2
+CH5_CONFINING := 100e3
+CH5_STRAIN_RATE := 0.2
+CH5_AXIAL_STRAIN := 0.03
+CH5_TRIAX_FUNB := 1e-3
+# eta = 0 (isotropic) is the stabilized sample at CH5_CONFINING; then these
+CH5_ETAS := 0.3 0.6
+CH5_STABILIZE_FUNB := 1e-3
+CH5_FLOW_ETAS := 0.6
+CH5_FLOW_GRADIENTS := 1
+CH5_FLOW_DIRECTIONS := z
+CH5_FLOW_DURATION := 0.002
+CH5_THETAS := 0 90 180 270
+CH5_PROBE_MAGNITUDE := 5e3
+CH5_PROBE_RATE := 1558e3
+CH5_PROBE_FUNB := 1e-3

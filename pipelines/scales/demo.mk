@@ -1,0 +1,43 @@
+# SCALE=demo: the three chapters on a laptop in under an hour (2 cores):
+# 1,000-2,000 spheres, 12 probe directions, F_unb 1e-4, shorter flows.
+# Sizes follow the thesis scale (see thesis.mk for the time steps), except
+# chapter 5's graded sample (uniform radii, ratio 5, r_mean 1 mm: a 5x
+# larger time step than the PSD at 0.2 mm).
+include pipelines/scales/ci.mk
+
+CH3_COUNT := 1000
+CH3_RADIUS_RATIO := 5
+CH3_VOID_RATIOS := 0.8 0.75 0.7
+CH3_SAMPLE_FUNB := 1e-4
+CH3_STRAIN_RATE := 0.2
+CH3_TRIAX_FUNB := 1e-4
+CH3_TRANSPORT_RADII :=
+CH3_FLOW_DURATION := 0.05
+
+CH4_COUNT := 2000
+CH4_SAMPLE_FUNB := 1e-4
+CH4_STRAIN_RATE := 0.02
+CH4_TRIAX_FUNB := 1e-4
+CH4_ETAS := 0.2 0.35 0.45 0.55 0.6
+CH4_STABILIZE_FUNB := 1e-4
+CH4_THETAS := 0.5 30.5 60.5 90.5 120.5 150.5 180.5 210.5 240.5 270.5 300.5 330.5
+CH4_PROBE_FUNB := 1e-4
+CH4_SWEEP_MAGNITUDES := 1e3 2.5e3 10e3
+CH4_ELASTIC_THETAS := $(CH4_THETAS)
+CH4_MICRO_SAVE_EVERY := 1000
+
+CH5_LOOSE_DURATION := 0.1
+CH5_COUNT := 1000
+CH5_RADIUS_RATIO := 5
+CH5_VOID_RATIO := 0.7
+CH5_SAMPLE_FUNB := 1e-2
+CH5_STRAIN_RATE := 0.05
+CH5_TRIAX_FUNB := 1e-4
+CH5_ETAS := 0.3 0.5 0.7
+CH5_STABILIZE_FUNB := 1e-4
+CH5_FLOW_ETAS := 0.7
+CH5_FLOW_GRADIENTS := 0.1 1
+CH5_FLOW_DIRECTIONS := z x
+CH5_FLOW_DURATION := 0.05
+CH5_THETAS := $(CH4_THETAS)
+CH5_PROBE_FUNB := 1e-4

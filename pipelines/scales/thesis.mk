@@ -1,0 +1,109 @@
+# SCALE=thesis: the parameters of the thesis (Wautier 2018), chapter by
+# chapter. Runs of hours to days: use a cluster (README, "Clusters"):
+#   make -j 300 chapter4 SCALE=thesis RUN='srun -n1 -c4' THREADS=4
+# Every dynamic tool checkpoints and resumes, so rerunning the same make
+# after an interruption continues where it stopped.
+DYN_FLAGS := --checkpoint-every 200000 --resume
+#
+# Time steps (SPEC sec. 6). Our step is dt = 0.6 r_min sqrt(rho/E) with
+# rho = 3000 kg/m3, E = 356 MPa (Table 2.1), i.e. dt = 1.742e-3 s/m x r_min.
+# - Chapter 4 states no particle size, but its probe ramp (5 kPa at
+#   142 kPa/s in 10,000 steps) implies dt = 3.52e-6 s, i.e. r_min = 2.02 mm:
+#   r_mean = 4.5 mm with r_max = 3.5 r_min (r_min = 2 mm, dt = 3.48e-6 s;
+#   the ramp takes 10,100 steps).
+# - Chapter 3 states r_mean = 1 mm for its coupled runs; with r_max = 10 r_min,
+#   r_min = 0.182 mm and dt = 3.17e-7 s. It is used for the whole chapter
+#   (the dry results depend on the size only through dt).
+# - Chapter 5.2 states r_mean = 0.2 mm and a ramp of 5 kPa at 1,558 kPa/s in
+#   10,000 steps (dt = 3.2e-7 s, i.e. r_min = 0.184 mm). Both cannot hold
+#   with a PSD of range 10 and Cu = 1.98: the number-mean radius of such a
+#   PSD is about 2.14 r_min (pipelines/scales/psd-chapter5.txt, mass spread
+#   uniformly in r within each segment), so r_mean = 0.2 mm gives
+#   r_min = 0.093 mm and dt = 1.62e-7 s. We keep the
+#   stated r_mean (fluid forces scale with r^2 against contact forces with r,
+#   so the flow results depend on it) and keep the ramp at 10,000 steps by
+#   raising the stress rate in proportion: 1,558 kPa/s x 3.21e-7/1.62e-7 =
+#   3,090 kPa/s. To match dt instead, set CH5_MEAN_RADIUS := 3.95e-4 and
+#   CH5_PROBE_RATE := 1558e3.
+# - Probe magnitudes and rates of chapter 4 are the thesis values.
+
+# ---- Chapter 3 (3.1-3.4) ----
+CH3_COUNT := 10000
+CH3_RADIUS_RATIO := 10
+CH3_MEAN_RADIUS := 1e-3
+CH3_VOID_RATIOS := 0.8 0.7 0.6
+CH3_SEED := 3
+CH3_SAMPLE_STRESS := 20e3
+CH3_SAMPLE_FUNB := 1e-5
+CH3_CONFINING := 100e3
+CH3_STRAIN_RATE := 0.01
+CH3_AXIAL_STRAIN := 0.2
+CH3_TRIAX_FUNB := 1e-5
+CH3_STRAINS := 0 0.05 0.1 0.2
+CH3_PHASES := chained free all
+CH3_TRANSPORT_RADII :=
+CH3_FLOW_GRADIENTS := 1 2 3
+CH3_FLOW_DIRECTION := x
+# Fig. 3.20: filtration is over after about 0.8 s
+CH3_FLOW_DURATION := 1.0
+
+# ---- Chapter 4 (4.1-4.6) ----
+CH4_COUNT := 10000
+CH4_RADIUS_RATIO := 3.5
+CH4_MEAN_RADIUS := 4.5e-3
+# as deposited at 20 kPa with 35 deg friction (thesis: e about 0.73)
+CH4_VOID_RATIO :=
+CH4_SEED := 1
+CH4_SAMPLE_STRESS := 20e3
+CH4_SAMPLE_FUNB := 1e-5
+CH4_CONFINING := 100e3
+CH4_STRAIN_RATE := 0.01
+CH4_AXIAL_STRAIN := 0.06
+CH4_TRIAX_FUNB := 1e-5
+CH4_ETAS := 0.01 0.2 0.3 0.35 0.45 0.5 0.55 0.6 0.65
+CH4_STABILIZE_FUNB := 1e-5
+# 36 directions 10 deg apart, through 30.5 and 210.5 deg (Fig. 4.4-4.5)
+CH4_THETAS := 0.5 10.5 20.5 30.5 40.5 50.5 60.5 70.5 80.5 90.5 100.5 110.5 120.5 130.5 140.5 150.5 160.5 170.5 \
+  180.5 190.5 200.5 210.5 220.5 230.5 240.5 250.5 260.5 270.5 280.5 290.5 300.5 310.5 320.5 330.5 340.5 350.5
+CH4_PROBE_MAGNITUDE := 5e3
+CH4_PROBE_RATE := 142e3
+CH4_PROBE_FUNB := 1e-5
+CH4_SWEEP_ETA := 0.45
+CH4_SWEEP_MAGNITUDES := 0.5e3 1e3 2.5e3 7e3 10e3
+CH4_ELASTIC_ETAS := 0.45
+CH4_ELASTIC_THETAS := $(CH4_THETAS)
+CH4_MICRO_ETA := 0.45
+CH4_MICRO_THETA := 210.5
+CH4_MICRO_SAVE_EVERY := 1000
+CH4_RATTLER_ETAS := 0.35 0.45
+CH4_RTH_FACTOR := 0.5
+
+# ---- Chapter 5 (5.1-5.2) ----
+CH5_LOOSE_ETA := 0.35
+CH5_LOOSE_GRADIENT := 0.1
+CH5_LOOSE_DIRECTIONS := z x
+# Fig. 5.3: the collapse happens within about 1 s
+CH5_LOOSE_DURATION := 1.5
+CH5_COUNT := 5000
+CH5_PSD := pipelines/scales/psd-chapter5.txt
+CH5_RADIUS_RATIO := 10
+CH5_MEAN_RADIUS := 2e-4
+# dense as deposited with 35 deg friction (thesis e = 0.55); F_unb 1.5e-2
+CH5_VOID_RATIO :=
+CH5_SEED := 5
+CH5_SAMPLE_STRESS := 20e3
+CH5_SAMPLE_FUNB := 1.5e-2
+CH5_CONFINING := 100e3
+CH5_STRAIN_RATE := 0.01
+CH5_AXIAL_STRAIN := 0.03
+CH5_TRIAX_FUNB := 1e-4
+CH5_ETAS := 0.1 0.2 0.3 0.4 0.5 0.6 0.7 0.8 0.9
+CH5_STABILIZE_FUNB := 1e-5
+CH5_FLOW_ETAS := 0.7 0.9
+CH5_FLOW_GRADIENTS := 0.1 1
+CH5_FLOW_DIRECTIONS := z x
+CH5_FLOW_DURATION := 1.0
+CH5_THETAS := $(CH4_THETAS)
+CH5_PROBE_MAGNITUDE := 5e3
+CH5_PROBE_RATE := 3090e3
+CH5_PROBE_FUNB := 1e-5
