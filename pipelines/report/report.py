@@ -106,6 +106,14 @@ class Report:
         h.append("</ul>")
         if self.notes:
             h.append("<h2>Notes</h2><ul>" + "".join(f"<li>{e(n)}</li>" for n in self.notes) + "</ul>")
+        # After loading, the page states how many figures loaded (what the
+        # headless-browser test of tests/pipelines/chapters_ci.sh reads).
+        h.append("<p id='image-check'>checking figures...</p><script>window.addEventListener('load',function(){"
+                 "var im=document.images,ok=0,bad=[];for(var i=0;i<im.length;i++){"
+                 "if(im[i].complete&&im[i].naturalWidth>0)ok++;else bad.push(im[i].getAttribute('src'));}"
+                 "var p=document.getElementById('image-check');p.setAttribute('data-loaded',ok);"
+                 "p.setAttribute('data-failed',bad.length);"
+                 "p.textContent=ok+' of '+im.length+' figures loaded'+(bad.length?'; failed: '+bad.join(', '):'');});</script>")
         h.append("</body></html>")
         with open(out + ".tmp", "w") as fh:
             fh.write("\n".join(h) + "\n")

@@ -41,7 +41,7 @@ chmod 700 "$S/munge"
 dd if=/dev/urandom of="$S/munge/munge.key" bs=1024 count=1 status=none
 chmod 400 "$S/munge/munge.key"
 munged --foreground --force --key-file="$S/munge/munge.key" --socket="$S/munge/socket" \
-  --pid-file="$S/munge/munged.pid" --log-file="$S/munge/munged.log" --seed-file="$S/munge/seed" &
+  --pid-file="$S/munge/munged.pid" --log-file="$S/munge/munged.log" --seed-file="$S/munge/seed" > "$S/munge/out" 2>&1 &
 pids+=($!)
 for _ in $(seq 50); do [ -S "$S/munge/socket" ] && break; sleep 0.1; done
 [ -S "$S/munge/socket" ] || { cat "$S/munge/munged.log" >&2; echo "error: munged did not start" >&2; exit 1; }
@@ -79,9 +79,9 @@ NodeName=labnode NodeHostname=$host NodeAddr=127.0.0.1 CPUs=$cpus RealMemory=$me
 PartitionName=lab Nodes=labnode Default=YES MaxTime=INFINITE State=UP
 EOF
 export SLURM_CONF=$S/slurm.conf
-slurmctld -D -i &
+slurmctld -D -i > "$S/slurmctld.out" 2>&1 &
 pids+=($!)
-slurmd -D -N labnode &
+slurmd -D -N labnode > "$S/slurmd.out" 2>&1 &
 pids+=($!)
 up=0
 for _ in $(seq 120); do
@@ -122,7 +122,11 @@ def items(f):
 def attrs(o):
     return {k: o.attrs[k] for k in o.attrs}
 def same(x, y):
+    if isinstance(x, (str, bytes)) or isinstance(y, (str, bytes)):
+        return type(x) is type(y) and x == y
     x, y = np.asarray(x), np.asarray(y)
+    if x.dtype == object or y.dtype == object:  # variable-length strings
+        return x.shape == y.shape and x.tolist() == y.tolist()
     return x.shape == y.shape and x.dtype == y.dtype and x.tobytes() == y.tobytes()
 files = sorted(os.path.relpath(os.path.join(r, n), a_root) for r, _, ns in os.walk(a_root) for n in ns if n.endswith(".h5"))
 bad = []
