@@ -152,7 +152,8 @@ std::string utc_now() {
   return buf;
 }
 
-void write_state(const std::string& path, const State& s, const Provenance& prov) {
+void write_state(const std::string& path, const State& s, const Provenance& prov,
+                 const std::function<void(H5Writer&)>& extra) {
   check_consistent(s);
   const std::string xmf = xdmf_path(path);
   if (xmf == path) throw std::invalid_argument("write_state: " + path + ": a state file must not end in .xmf");
@@ -246,6 +247,8 @@ void write_state(const std::string& path, const State& s, const Provenance& prov
   w.group("/run");
   for (const auto& kv : s.run_values) w.attr("/run", kv.first, kv.second);
   for (const auto& kv : s.run_text) w.attr("/run", kv.first, kv.second);
+
+  if (extra) extra(w);
 
   put_attr("/provenance@tool", prov.tool);
   put_attr("/provenance@version", std::string(kVersion));
