@@ -40,7 +40,7 @@ VERSION := $(shell git describe --always --dirty --tags 2>/dev/null || echo unkn
 HDF5_CFLAGS := $(shell pkg-config --cflags hdf5 2>/dev/null || echo -I/usr/include/hdf5/serial)
 HDF5_LIBS := $(shell pkg-config --libs hdf5 2>/dev/null || echo -L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5)
 
-CPPFLAGS += -Ilib -I$(OBJDIR)/gen -I/usr/include/suitesparse -I/usr/include/eigen3 $(HDF5_CFLAGS)
+CPPFLAGS += -Ilib -I$(OBJDIR)/gen -isystem /usr/include/suitesparse -isystem /usr/include/eigen3 $(HDF5_CFLAGS)
 # No FMA contraction: the same formula must give the same bits wherever it is
 # inlined (saved-and-reloaded runs continue exactly). No errno from sqrt: it
 # lets sqrt be a single instruction (IEEE results are unchanged).
