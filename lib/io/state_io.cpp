@@ -152,15 +152,25 @@ std::string utc_now() {
   return buf;
 }
 
+void write_provenance(H5Writer& w, const Provenance& prov) {
+  std::vector<std::string> hashes;
+  for (const auto& in : prov.inputs) hashes.push_back(sha256_file(in));
+  const std::string g = "/provenance";
+  w.attr(g, "tool", prov.tool);
+  w.attr(g, "version", std::string(kVersion));
+  w.attr(g, "command_line", prov.command_line);
+  w.attr(g, "created_utc", utc_now());
+  w.attr(g, "threads", static_cast<int64_t>(prov.threads));
+  if (prov.seed) w.attr(g, "seed", *prov.seed);
+  w.attr(g, "input_files", prov.inputs);
+  w.attr(g, "input_sha256", hashes);
+}
+
 void write_state(const std::string& path, const State& s, const Provenance& prov,
                  const std::function<void(H5Writer&)>& extra) {
   check_consistent(s);
   const std::string xmf = xdmf_path(path);
   if (xmf == path) throw std::invalid_argument("write_state: " + path + ": a state file must not end in .xmf");
-  // Hash the inputs before anything is created, so a missing input leaves no output.
-  std::vector<std::string> hashes;
-  for (const auto& in : prov.inputs) hashes.push_back(sha256_file(in));
-
   const Schema& sc = schema(kStateSchemaName);
   H5Writer w(path);
   // Units and descriptions come from the schema, so files match its documentation.
@@ -250,14 +260,7 @@ void write_state(const std::string& path, const State& s, const Provenance& prov
 
   if (extra) extra(w);
 
-  put_attr("/provenance@tool", prov.tool);
-  put_attr("/provenance@version", std::string(kVersion));
-  put_attr("/provenance@command_line", prov.command_line);
-  put_attr("/provenance@created_utc", utc_now());
-  put_attr("/provenance@threads", static_cast<int64_t>(prov.threads));
-  if (prov.seed) put_attr("/provenance@seed", *prov.seed);
-  put_attr("/provenance@input_files", prov.inputs);
-  put_attr("/provenance@input_sha256", hashes);
+  write_provenance(w, prov);
 
   // The .xmf goes to its own temporary first; if that fails the .h5 temporary
   // is dropped with the writer and nothing is replaced.

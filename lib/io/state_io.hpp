@@ -23,6 +23,13 @@ struct Provenance {
   std::optional<int64_t> seed;
 };
 
+class H5Writer;
+
+// Writes /provenance (the group documented in data-schema/state-v1.schema,
+// the same in every output file): tool, version, command line, creation time,
+// threads, seed and the SHA-256 of every input. Every tool's output uses it.
+void write_provenance(H5Writer& w, const Provenance& provenance);
+
 // Validates `path` against the state schema and loads it. Throws
 // lab::InputError "<file>: <object>: <what is wrong>". The derived root
 // attributes (stress, strain, void_ratio) are not read back.
@@ -35,7 +42,6 @@ State read_state(const std::string& path);
 // neither file is left behind (an existing file is kept unchanged).
 // `extra`, when given, adds a tool's own results (root attributes, groups)
 // to the same file before it is committed.
-class H5Writer;
 void write_state(const std::string& path, const State& state, const Provenance& provenance,
                  const std::function<void(H5Writer&)>& extra = {});
 
