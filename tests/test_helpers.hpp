@@ -1,8 +1,18 @@
 // Small builders shared by the tests.
 #pragma once
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <sstream>
 #include <string>
 
+#include "dem/runner.hpp"
+#include "io/state_io.hpp"
 #include "state/state.hpp"
 
 namespace labtest {
@@ -28,6 +38,74 @@ inline lab::State spheres(const std::vector<lab::Vec3>& x, const std::vector<dou
 inline std::string bin(const std::string& tool) {
   const char* d = std::getenv("LAB_BIN");
   return std::string(d ? d : "bin") + "/" + tool;
+}
+
+// Runs a shell command; its exit code and stderr.
+struct Result {
+  int exit_code = -1;
+  std::string err;
+};
+
+inline Result run(const std::string& args) {
+  static int counter = 0;
+  const std::string err_file = (std::filesystem::temp_directory_path() / ("lab-test-err-" + std::to_string(getpid()) + "-" +
+                                                             std::to_string(counter++))).string();
+  const int status = std::system((args + " > /dev/null 2> " + err_file).c_str());
+  std::ifstream in(err_file);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::filesystem::remove(err_file);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
+}
+
+inline void expect_same_particles(const lab::State& a, const lab::State& b) {
+  ASSERT_EQ(a.particles.size(), b.particles.size());
+  for (size_t p = 0; p < a.particles.size(); ++p) {
+    ASSERT_EQ(a.particles.radius[p], b.particles.radius[p]) << p;
+    for (int c = 0; c < 3; ++c) {
+      ASSERT_EQ(a.particles.position[p][c], b.particles.position[p][c]) << p;
+      ASSERT_EQ(a.particles.velocity[p][c], b.particles.velocity[p][c]) << p;
+      ASSERT_EQ(a.particles.angular_velocity[p][c], b.particles.angular_velocity[p][c]) << p;
+      ASSERT_EQ(a.particles.force[p][c], b.particles.force[p][c]) << p;
+    }
+  }
+  ASSERT_EQ(a.contacts.size(), b.contacts.size());
+  for (size_t c = 0; c < a.contacts.size(); ++c)
+    for (int k = 0; k < 3; ++k) ASSERT_EQ(a.contacts.shear_displacement[c][k], b.contacts.shear_displacement[c][k]);
+  for (int w = 0; w < 6; ++w) ASSERT_EQ(a.walls.position[w], b.walls.position[w]);
+  EXPECT_EQ(a.step, b.step);
+  EXPECT_EQ(a.time, b.time);
+}
+
+
+// A run interrupted right after a periodic checkpoint (as by a crash) and
+// resumed from it ends exactly where the uninterrupted run ends. The
+// checkpoint steps are multiples of the check interval, where the loading
+// programs also test equilibrium and record history.
+template <class Run>
+void expect_crash_resume_exact(lab::State start, const std::string& ckpt, Run&& run_program) {
+  start.run_values.clear();  // a new run, as cli::start_state makes it
+  start.history = lab::History{};
+  lab::RunOptions with_ckpt;
+  with_ckpt.max_steps = 2500;
+  with_ckpt.checkpoint_every = 1000;
+  bool written = false;
+  with_ckpt.checkpoint = [&](const lab::State& s) {
+    if (written) return;
+    lab::write_state(ckpt, s, lab::Provenance{"test", "", {}, 1, std::nullopt});
+    written = true;
+  };
+  lab::State straight = start;
+  run_program(straight, with_ckpt);
+  ASSERT_TRUE(written);
+  lab::State resumed = lab::read_state(ckpt);
+  lab::RunOptions plain;
+  plain.max_steps = 2500;
+  run_program(resumed, plain);
+  expect_same_particles(straight, resumed);
+  ASSERT_EQ(straight.history.rows(), resumed.history.rows());
+  for (const auto& col : straight.history.columns) EXPECT_EQ(col.values, *resumed.history.find(col.name)) << col.name;
+  EXPECT_EQ(straight.run_values, resumed.run_values);
 }
 
 }  // namespace labtest

@@ -19,45 +19,13 @@
 #include "test_helpers.hpp"
 
 using namespace lab;
+using labtest::expect_crash_resume_exact;
+using labtest::expect_same_particles;
+using labtest::Result;
+using labtest::run;
 namespace fs = std::filesystem;
 
 namespace {
-
-struct Result {
-  int exit_code = -1;
-  std::string err;
-};
-
-Result run(const std::string& args) {
-  static int counter = 0;
-  const std::string err_file = (fs::temp_directory_path() / ("lab-test-err-" + std::to_string(getpid()) + "-" +
-                                                             std::to_string(counter++))).string();
-  const int status = std::system((args + " > /dev/null 2> " + err_file).c_str());
-  std::ifstream in(err_file);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  fs::remove(err_file);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
-}
-
-void expect_same_particles(const State& a, const State& b) {
-  ASSERT_EQ(a.particles.size(), b.particles.size());
-  for (size_t p = 0; p < a.particles.size(); ++p) {
-    ASSERT_EQ(a.particles.radius[p], b.particles.radius[p]) << p;
-    for (int c = 0; c < 3; ++c) {
-      ASSERT_EQ(a.particles.position[p][c], b.particles.position[p][c]) << p;
-      ASSERT_EQ(a.particles.velocity[p][c], b.particles.velocity[p][c]) << p;
-      ASSERT_EQ(a.particles.angular_velocity[p][c], b.particles.angular_velocity[p][c]) << p;
-      ASSERT_EQ(a.particles.force[p][c], b.particles.force[p][c]) << p;
-    }
-  }
-  ASSERT_EQ(a.contacts.size(), b.contacts.size());
-  for (size_t c = 0; c < a.contacts.size(); ++c)
-    for (int k = 0; k < 3; ++k) ASSERT_EQ(a.contacts.shear_displacement[c][k], b.contacts.shear_displacement[c][k]);
-  for (int w = 0; w < 6; ++w) ASSERT_EQ(a.walls.position[w], b.walls.position[w]);
-  EXPECT_EQ(a.step, b.step);
-  EXPECT_EQ(a.time, b.time);
-}
 
 // One small jammed sample shared by the tests of this file.
 class Tools : public testing::Test {
@@ -290,38 +258,6 @@ TEST_F(Tools, DensificationReachesTheVoidRatioAndRestoresFriction) {
   // densification did (from about 0.83 to 0.80).
   EXPECT_NEAR(void_ratio(s), 0.8, 0.01);
 }
-
-// A run interrupted right after a periodic checkpoint (as by a crash) and
-// resumed from it ends exactly where the uninterrupted run ends. The
-// checkpoint steps are multiples of the check interval, where the loading
-// programs also test equilibrium and record history.
-namespace {
-template <class Run>
-void expect_crash_resume_exact(State start, const std::string& ckpt, Run&& run_program) {
-  start.run_values.clear();  // a new run, as cli::start_state makes it
-  start.history = History{};
-  RunOptions with_ckpt;
-  with_ckpt.max_steps = 2500;
-  with_ckpt.checkpoint_every = 1000;
-  bool written = false;
-  with_ckpt.checkpoint = [&](const State& s) {
-    if (written) return;
-    write_state(ckpt, s, Provenance{"test", "", {}, 1, std::nullopt});
-    written = true;
-  };
-  State straight = start;
-  run_program(straight, with_ckpt);
-  ASSERT_TRUE(written);
-  State resumed = read_state(ckpt);
-  RunOptions plain;
-  plain.max_steps = 2500;
-  run_program(resumed, plain);
-  expect_same_particles(straight, resumed);
-  ASSERT_EQ(straight.history.rows(), resumed.history.rows());
-  for (const auto& col : straight.history.columns) EXPECT_EQ(col.values, *resumed.history.find(col.name)) << col.name;
-  EXPECT_EQ(straight.run_values, resumed.run_values);
-}
-}  // namespace
 
 TEST_F(Tools, TriaxialResumedAfterAPeriodicCheckpointIsExact) {
   TriaxialSpec spec;
