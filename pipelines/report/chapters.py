@@ -385,7 +385,7 @@ def chapter4(r):
         ax = fig.add_subplot(1, 1, 1)
         eta = _sweep_eta(d)
         base = sliding_fraction(r.path("stable", f"eta{eta}.h5"))
-        groups = [(m, files(d, f"probe/sweep_m{m:g}/theta*.h5")) for m, _ in sweep]
+        groups = [(m, files(d, f"probe/{os.path.basename(p)[:-3]}/theta*.h5")) for m, p in sweep]
         groups.append((None, files(d, f"probe/eta{eta}/theta*.h5")))
         for m, ps in groups:
             if not ps:

@@ -1,0 +1,167 @@
+#!/usr/bin/env python3
+"""Builds, from the state files of a tiny chapter 4 run, files with the
+output contracts of the tools that may not be in the tree yet (probe, w2env,
+chains, autocorr, porenet, transport, seep, erode: SPEC sec. 7 and issues
+3-6), laid out as chapter{3,4,5}.mk lay them out, so that every figure of
+the reports is drawn in a test. The W2 envelopes have a known cone.
+
+  synth_outputs.py TINY_CHAPTER4_DIR OUT_ROOT
+"""
+import os
+import shutil
+import sys
+
+import h5py
+import numpy as np
+
+src, root = sys.argv[1:3]
+rng = np.random.default_rng(7)
+THETAS = [0.0, 45.0, 90.0, 135.0, 180.0, 225.0, 270.0, 315.0]
+
+
+def cp(a, b):
+    os.makedirs(os.path.dirname(b), exist_ok=True)
+    shutil.copy(a, b)
+    return b
+
+
+def w2n_curve(eta):
+    # negative for theta in [180, 270] only when eta >= 0.3: a known cone
+    return [(-0.2 if (eta >= 0.3 and 180 <= t <= 270) else 0.5 + 0.1 * np.cos(np.radians(t))) for t in THETAS]
+
+
+def envelope(path, eta, elastic=False):
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    w = w2n_curve(eta)
+    with h5py.File(path, "w") as f:
+        g = f.create_group("envelope")
+        g["theta"] = np.array(THETAS)
+        g["w2"] = np.array(w) * 25.0
+        g["w2_normalized"] = np.array(w)
+        f.attrs["unstable"] = int(min(w) < 0)
+        if elastic:
+            for k, v in dict(E_h=80e6, E_v=95e6, nu=0.2, phi_deg=40.0, dphi_deg=5.0, eps_p=1e-4).items():
+                f.attrs[k] = v
+
+
+def probe(state, path, theta, mag):
+    cp(state, path)
+    with h5py.File(path, "r+") as f:
+        f.attrs["theta"], f.attrs["magnitude"] = theta, mag
+        f.attrs["w2"], f.attrs["w2_normalized"], f.attrs["converged"] = 1.0, 0.5, 1
+        ip = f["contacts/sliding_index"]
+        ip[...] = np.clip(ip[()] * rng.uniform(0.5, 1.0, ip.shape), 0, 1)
+        f.attrs["strain"] = np.asarray(f.attrs["strain"]) + 1e-4 * np.diag([np.cos(np.radians(theta)), np.cos(np.radians(theta)), np.sin(np.radians(theta))])
+
+
+def chains(state, path, series=1):
+    with h5py.File(state, "r") as s:
+        n = len(s["particles/radius"])
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    with h5py.File(path, "w") as f:
+        f["particles/chained"] = (rng.uniform(size=n) < 0.27).astype(np.uint8)
+        f["particles/stress"] = np.zeros((n, 3, 3))
+        f["chains/length"] = rng.integers(3, 9, size=12).astype(float)
+        for k, v in dict(chained_fraction=0.27, chain_count=12, mean_chain_length=4.5, rattler_fraction=0.3,
+                         sliding_fraction_0_9=0.05).items():
+            f.attrs[k] = v
+        if series > 1:
+            f["series/n_born"] = np.arange(series) * 3.0
+            f["series/n_died"] = np.arange(series) * 2.0
+
+
+def main():
+    st = {e: os.path.join(src, "stable", f"eta{e}.h5") for e in ("0.2", "0.3")}
+    # ---- chapter 4 (the tiny scale's two states)
+    d4 = os.path.join(root, "chapter4", "synth")
+    for f in ("sample.h5", "triaxial.h5", "stable/eta0.2.h5", "stable/eta0.3.h5"):
+        cp(os.path.join(src, f), os.path.join(d4, f))
+    os.makedirs(os.path.join(d4, ".params"), exist_ok=True)
+    open(os.path.join(d4, ".params", "CH4_SWEEP_ETA.param"), "w").write("0.3\n")
+    for e, s in st.items():
+        chains(s, os.path.join(d4, "chains", f"eta{e}.h5"))
+        for t in THETAS:
+            probe(s, os.path.join(d4, "probe", f"eta{e}", f"theta{t:g}.h5"), t, 5e3)
+        envelope(os.path.join(d4, "envelope", f"eta{e}.h5"), float(e), elastic=(e == "0.3"))
+        for kind in ("norattlers", "addrattlers"):
+            envelope(os.path.join(d4, "envelope", f"{kind}_eta{e}.h5"), float(e) + (0.1 if kind == "norattlers" else -0.2))
+    for m in ("1e3", "10e3"):
+        for t in THETAS:
+            probe(st["0.3"], os.path.join(d4, "probe", f"sweep_m{m}", f"theta{t:g}.h5"), t, float(m))
+        envelope(os.path.join(d4, "envelope", f"sweep_m{m}.h5"), 0.3)
+    cp(os.path.join(src, "stable", "eta0.3.h5"), os.path.join(d4, "micro", "probe.h5"))
+    chains(st["0.3"], os.path.join(d4, "micro", "chains.h5"), series=4)
+
+    # ---- chapter 3: two "samples" from the tiny states
+    d3 = os.path.join(root, "chapter3", "synth")
+    for e in ("0.8", "0.7"):
+        cp(os.path.join(src, "sample.h5"), os.path.join(d3, f"sample_e{e}.h5"))
+        cp(os.path.join(src, "triaxial.h5"), os.path.join(d3, f"triaxial_e{e}.h5"))
+        for s, stf in (("0", st["0.2"]), ("0.05", st["0.3"])):
+            key = f"e{e}_strain{s}"
+            cp(stf, os.path.join(d3, "states", key + ".h5"))
+            chains(stf, os.path.join(d3, "chains", key + ".h5"))
+            with h5py.File(stf, "r") as f:
+                rm = float(np.mean(f["particles/radius"][()]))
+            for ph in ("chained", "free", "all"):
+                p = os.path.join(d3, "autocorr", f"{key}_{ph}.h5")
+                os.makedirs(os.path.dirname(p), exist_ok=True)
+                with h5py.File(p, "w") as f:
+                    h = np.linspace(0, 10 * rm, 30)
+                    for ax, L in zip("xyz", (3, 3, 4)):
+                        f[f"axis_{ax}/h"] = h
+                        f[f"axis_{ax}/c_normalized"] = np.exp(-h / (L * rm))
+                        f.attrs[f"L_{ax}"] = L * rm
+                    f.attrs["volume_fraction"] = 0.3
+            p = os.path.join(d3, "porenet", key + ".h5")
+            os.makedirs(os.path.dirname(p), exist_ok=True)
+            with h5py.File(p, "w") as f:
+                f["pores/radius"] = rng.gamma(4, 0.1 * rm, 500)
+                f["pores/center"] = rng.uniform(size=(500, 3))
+                f["pores/vertices"] = rng.integers(0, 100, size=(500, 4))
+                f["constrictions/radius"] = rng.gamma(5, 0.05 * rm, 900)
+                f["constrictions/pair"] = rng.integers(0, 500, size=(900, 2))
+            p = os.path.join(d3, "transport", key + ".h5")
+            os.makedirs(os.path.dirname(p), exist_ok=True)
+            with h5py.File(p, "w") as f:
+                r = np.linspace(0.05, 0.5, 6) * rm
+                f["mean/radius"], f["mean/d_true"] = r, 40 * rm * np.exp(-r / (0.1 * rm))
+                f["mean/d_short"], f["mean/tortuosity"] = 30 * rm * np.exp(-r / (0.1 * rm)), 1.2 + r / rm
+    for i in ("1", "2"):
+        p = os.path.join(d3, "seep", f"oneway_I{i}.h5")
+        os.makedirs(os.path.dirname(p), exist_ok=True)
+        with h5py.File(p, "w") as f:
+            c = rng.uniform(size=(800, 3)) * 0.05
+            f["flow/pore_center"], f["flow/pore_pressure"] = c, float(i) * 1000 * 9.81 * 0.05 * (1 - c[:, 0] / 0.05)
+            f.attrs["permeability"], f.attrs["flux_in"], f.attrs["flux_out"] = 1e-9, 1e-6, 1e-6
+        p = cp(os.path.join(src, "stable", "eta0.2.h5"), os.path.join(d3, "seep", f"coupled_I{i}.h5"))
+        with h5py.File(p, "r+") as f:
+            n = len(f["history/time"])
+            f["history/transportable"] = np.linspace(50, 10, n)
+            f["history/clogged"] = np.linspace(5, 20, n)
+            m = len(f["particles/radius"])
+            f["tracking/radius"], f["tracking/d_short"] = f["particles/radius"][()], rng.uniform(0, 0.01, m)
+        t = cp(os.path.join(d3, "transport", "e0.7_strain0.h5"), os.path.join(d3, "transport", f"pfv_I{i}.h5"))
+
+    # ---- chapter 5
+    d5 = os.path.join(root, "chapter5", "synth")
+    for dr in ("z", "x"):
+        p = cp(os.path.join(src, "triaxial.h5"), os.path.join(d5, "loose", f"flow_{dr}.h5"))
+        with h5py.File(p, "r+") as f:
+            f["history/core_pore_pressure"] = np.linspace(500, 250, len(f["history/time"]))
+        chains(st["0.3"], os.path.join(d5, "loose", f"chains_{dr}.h5"), series=3)
+    g = os.path.join(d5, "graded")
+    cp(os.path.join(src, "sample.h5"), os.path.join(g, "sample.h5"))
+    cp(os.path.join(src, "triaxial.h5"), os.path.join(g, "triaxial.h5"))
+    for e in ("0", "0.3"):
+        cp(st["0.3"], os.path.join(g, "stable", f"eta{e}.h5"))
+        envelope(os.path.join(d5, "envelope", f"eta{e}.h5"), float(e))
+    key = "eta0.3_I1_z"
+    p = cp(os.path.join(src, "triaxial.h5"), os.path.join(g, "flow", key + ".h5"))
+    with h5py.File(p, "r+") as f:
+        f["history/eroded_mass"] = np.linspace(0, 2e-6, len(f["history/time"]))
+    cp(st["0.3"], os.path.join(g, "after", key + ".h5"))
+    envelope(os.path.join(d5, "envelope", f"after_{key}.h5"), 0.5)
+
+
+main()

@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# The report generator on files with the output contracts of every tool
+# (tests/pipelines/synth_outputs.py, from a tiny chapter 4 run): each report
+# draws all its figures with no failure, and the headline table finds the
+# instability cone that the synthetic envelopes have (W2 < 0 for theta in
+# 180-270 deg from eta = 0.3 on) at the right eta. A report whose inputs are
+# missing lists the figures as not computed instead of failing.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+out=$(mktemp -d "${TMPDIR:-/tmp}/lab-report.XXXXXX")
+trap 'rm -rf "$out"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+PY=${PYTHON:-/usr/bin/python3}
+
+make --no-print-directory "$out/chapter4/tiny/stable/eta0.3.h5" "$out/chapter4/tiny/stable/eta0.2.h5" \
+  SCALE=tiny SCALE_FILE=tests/pipelines/tiny.mk OUT_ROOT="$out" THREADS=1 -j2 > "$out/log" 2>&1 \
+  || { cat "$out/log"; fail "tiny chapter 4 states"; }
+$PY tests/pipelines/synth_outputs.py "$out/chapter4/tiny" "$out"
+for ch in 3 4 5; do
+  d="$out/chapter$ch/synth"
+  msg=$($PY pipelines/report/report.py --chapter $ch --scale synth --dir "$d") || fail "chapter $ch report failed: $msg"
+  echo "$msg"
+  grep -q ' 0 not computed, 0 failed' <<<"$msg" || fail "chapter $ch: not every figure drawn: $msg"
+  n=$(grep -c "<img " "$d/report.html")
+  [ "$n" = "$(ls "$d/figures" | grep -c '\.svg$')" ] || fail "chapter $ch: figures on disk and in the page differ"
+done
+rep4="$out/chapter4/synth/report.html"
+grep -q '<td>first eta with a cone</td><td>0.3</td>' "$rep4" || fail "chapter 4: first eta with a cone is not 0.3"
+grep -q '<td>cone range at that eta</td><td>180-270 deg</td>' "$rep4" || fail "chapter 4: cone range is not 180-270 deg"
+grep -q '<td>0.3</td><td>80</td><td>95</td><td>0.2</td>' "$rep4" || fail "chapter 4: elasto-plastic fit table"
+# cone(): a range across 0 deg is one range, not two
+$PY - <<'EOF' || fail "cone() ranges"
+import sys
+sys.path.insert(0, "pipelines/report")
+from h5util import cone
+assert cone([0, 90, 180, 270], [1, 1, 1, 1]) == []
+assert cone([0, 90, 180, 270], [-1, 1, 1, -1]) == [(270.0, 0.0)], cone([0, 90, 180, 270], [-1, 1, 1, -1])
+assert cone([0, 90, 180, 270], [1, -1, 1, -1]) == [(90.0, 90.0), (270.0, 270.0)]
+assert cone([0, 90, 180, 270], [-1, -1, -1, -1]) == [(0.0, 360.0)]
+EOF
+# missing inputs: listed, not failed
+mkdir -p "$out/empty"
+msg=$($PY pipelines/report/report.py --chapter 4 --scale x --dir "$out/empty") || fail "report of an empty directory failed"
+grep -q ' 0 figures, .* not computed, 0 failed' <<<"$msg" || fail "empty directory: $msg"
+echo "test_report: all checks passed"
