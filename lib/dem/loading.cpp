@@ -18,17 +18,6 @@ double run_value(const State& s, const char* key, double dflt) {
   return it == s.run_values.end() ? dflt : it->second;
 }
 
-// Stress servo on each wall: target stress and a speed cap given as a strain
-// rate of the current box.
-void servo_walls(State& s, const std::array<double, 3>& stress, double max_strain_rate) {
-  double lmin = std::min({s.walls.length(0), s.walls.length(1), s.walls.length(2)});
-  s.walls.servo_max_speed = 0.5 * max_strain_rate * lmin;
-  for (int w = 0; w < 6; ++w) {
-    s.walls.mode[w] = WallMode::Stress;
-    s.walls.target[w] = stress[Walls::axis(w)];
-  }
-}
-
 bool stresses_reached(const State& s, const std::array<double, 3>& target, double tol) {
   const auto sigma = wall_stress(s.walls);
   for (int ax = 0; ax < 3; ++ax)
@@ -43,6 +32,15 @@ std::string label(const char* what, double v) {
 }
 
 }  // namespace
+
+void servo_walls(State& s, const std::array<double, 3>& stress, double max_strain_rate) {
+  double lmin = std::min({s.walls.length(0), s.walls.length(1), s.walls.length(2)});
+  s.walls.servo_max_speed = 0.5 * max_strain_rate * lmin;
+  for (int w = 0; w < 6; ++w) {
+    s.walls.mode[w] = WallMode::Stress;
+    s.walls.target[w] = stress[Walls::axis(w)];
+  }
+}
 
 bool run_triaxial(State& s, const TriaxialSpec& spec, const RunOptions& options, const SaveState& save) {
   Engine engine(s);

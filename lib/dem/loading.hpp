@@ -13,6 +13,10 @@
 
 namespace lab {
 
+// Puts every wall under stress control at the given target (sigma_xx,
+// sigma_yy, sigma_zz, Pa) with a speed cap given as a strain rate of the box.
+void servo_walls(State& s, const std::array<double, 3>& stress, double max_strain_rate);
+
 struct TriaxialSpec {
   double confining = 100e3;      // Pa, sigma_0
   double strain_rate = 0.01;     // 1/s, axial (compression positive)

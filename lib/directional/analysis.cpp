@@ -1,0 +1,68 @@
+#include "directional/analysis.hpp"
+
+#include <cmath>
+
+#include "core/error.hpp"
+
+namespace lab {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+void check_same_state(const ProbeResult& ref, const ProbeResult& p) {
+  const double scale = frobenius(ref.initial_stress);
+  for (int k = 0; k < 9; ++k)
+    if (std::abs(p.initial_stress[k] - ref.initial_stress[k]) > 1e-6 * scale)
+      throw InputError(p.source + ": /@initial_stress: differs from that of " + ref.source +
+                       " (probes of different states cannot share an envelope)");
+}
+
+}  // namespace
+
+DirectionalAnalysis analyze_directions(const std::vector<ProbeResult>& probes, const std::vector<ProbeResult>& elastic) {
+  if (probes.empty()) throw InputError("no probe files");
+  for (const auto& p : probes) check_same_state(probes.front(), p);
+  for (const auto& p : elastic) check_same_state(probes.front(), p);
+  DirectionalAnalysis a;
+  a.envelope = build_envelope(probes);
+  a.initial_stress = probes.front().initial_stress;
+  for (const auto& p : a.envelope.probes) {
+    a.magnitude += p.magnitude / static_cast<double>(probes.size());
+    a.stress_rendulic.push_back(rendulic(p.dsigma));
+    a.strain_rendulic.push_back(rendulic(p.dstrain));
+  }
+  a.mohr_coulomb = mohr_coulomb_range(0.5 * (a.initial_stress[0] + a.initial_stress[4]), a.initial_stress[8]);
+  if (elastic.empty()) return a;
+
+  ModelFit m;
+  std::vector<Rendulic> eds, ede;
+  for (const auto& p : elastic) eds.push_back(rendulic(p.dsigma)), ede.push_back(rendulic(p.dstrain));
+  m.elastic = fit_elastic(eds, ede, &m.elastic_fit);
+  std::vector<double> theta;
+  for (size_t k = 0; k < a.envelope.probes.size(); ++k) {
+    const ProbeResult& p = a.envelope.probes[k];
+    Rendulic el = elastic_strain(m.elastic, a.stress_rendulic[k]);
+    for (const auto& e : elastic)
+      if (std::abs(wrap_degrees(e.theta_deg) - p.theta_deg) < 1e-9) el = rendulic(e.dstrain);
+    m.elastic_strain.push_back(el);
+    m.plastic_strain.push_back({a.strain_rendulic[k].h - el.h, a.strain_rendulic[k].v - el.v});
+    theta.push_back(p.theta_deg * kPi / 180.0);
+  }
+  if (theta.size() >= 3) m.plastic = fit_plastic(theta, m.plastic_strain, &m.plastic_fit);
+  m.coefficients = w2_coefficients(m.elastic, m.plastic, a.magnitude);
+  m.tilt = ellipse_tilt(m.elastic);
+  m.poisson = admissible_poisson(m.elastic.E_v / m.elastic.E_h);
+  for (int k = 0; k < 720; ++k) {
+    const double t = 0.5 * k;
+    m.theta_deg.push_back(t);
+    m.w2.push_back(model_w2(m.elastic, m.plastic, t * kPi / 180.0, a.magnitude));
+    m.w2_normalized.push_back(model_w2_normalized(m.elastic, m.plastic, t * kPi / 180.0, a.magnitude));
+    m.strain.push_back(model_strain(m.elastic, m.plastic, t * kPi / 180.0, a.magnitude));
+  }
+  m.cones = negative_ranges(m.theta_deg, m.w2);
+  a.model = std::move(m);
+  return a;
+}
+
+}  // namespace lab

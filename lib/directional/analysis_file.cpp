@@ -1,0 +1,113 @@
+#include "directional/analysis_file.hpp"
+
+#include <cmath>
+
+#include "io/h5.hpp"
+#include "io/schema.hpp"
+
+namespace lab {
+
+namespace {
+
+constexpr double kDeg = 180.0 / 3.14159265358979323846;
+
+std::vector<double> flat2(const std::vector<Rendulic>& v) {
+  std::vector<double> out;
+  for (const auto& r : v) out.push_back(r.h), out.push_back(r.v);
+  return out;
+}
+
+}  // namespace
+
+void write_directional_analysis(const std::string& path, const DirectionalAnalysis& a, const Provenance& prov) {
+  const Schema& sc = schema(kW2envSchemaName);
+  H5Writer w(path);
+  auto put = [&](const std::string& p, const std::vector<double>& data, const std::vector<size_t>& dims) {
+    const SchemaEntry& e = sc.at(p);
+    w.write(p, data, dims, e.unit, e.description);
+  };
+  auto attr = [&](const std::string& name, double v) {
+    const SchemaEntry& e = sc.at("/@" + name);
+    w.attr("/", name, v);
+    if (e.unit != "-") w.attr("/", name + "_unit", e.unit);
+  };
+  auto flag = [&](const std::string& name, bool v) { w.attr("/", name, int64_t{v ? 1 : 0}); };
+
+  const Envelope& env = a.envelope;
+  const size_t P = env.theta_deg.size();
+  w.attr("/", "schema", "granular-lab/w2env");
+  w.attr("/", "schema_version", int64_t{1});
+  w.attr("/", "probe_count", static_cast<int64_t>(P));
+  flag("unstable", env.unstable());
+  w.attr("/", "cone_count", static_cast<int64_t>(env.cones.size()));
+  attr("w2n_min", env.w2n_min);
+  attr("theta_w2n_min", env.theta_min_deg);
+  attr("magnitude", a.magnitude);
+  w.attr("/", "initial_stress", std::vector<double>(a.initial_stress.begin(), a.initial_stress.end()), {3, 3});
+  w.attr("/", "initial_stress_unit", "Pa");
+  attr("material_friction_deg", a.mohr_coulomb.phi_m * kDeg);
+  attr("plastic_range_start", wrap_degrees(a.mohr_coulomb.start * kDeg));
+  attr("plastic_range_end", wrap_degrees(a.mohr_coulomb.end * kDeg));
+  bool all = true;
+  for (const auto& p : env.probes) all = all && p.converged;
+  flag("all_converged", all);
+
+  std::vector<double> mag, ds, de;
+  std::vector<int64_t> conv;
+  for (const auto& p : env.probes) {
+    mag.push_back(p.magnitude);
+    ds.insert(ds.end(), p.dsigma.begin(), p.dsigma.end());
+    de.insert(de.end(), p.dstrain.begin(), p.dstrain.end());
+    conv.push_back(p.converged ? 1 : 0);
+  }
+  put("/envelope/theta", env.theta_deg, {P});
+  put("/envelope/w2", env.w2, {P});
+  put("/envelope/w2_normalized", env.w2_normalized, {P});
+  put("/envelope/magnitude", mag, {P});
+  put("/envelope/dsigma", ds, {P, 3, 3});
+  put("/envelope/dstrain", de, {P, 3, 3});
+  put("/envelope/stress_rendulic", flat2(a.stress_rendulic), {P, 2});
+  put("/envelope/strain_rendulic", flat2(a.strain_rendulic), {P, 2});
+  w.write("/envelope/converged", conv, {P}, "-", sc.at("/envelope/converged").description);
+  std::vector<double> cs, ce;
+  for (const auto& c : env.cones) cs.push_back(c.start_deg), ce.push_back(c.end_deg);
+  put("/cones/start", cs, {cs.size()});
+  put("/cones/end", ce, {ce.size()});
+
+  if (a.model) {
+    const ModelFit& m = *a.model;
+    attr("E_h", m.elastic.E_h);
+    attr("E_v", m.elastic.E_v);
+    attr("nu", m.elastic.nu);
+    attr("elastic_rms", m.elastic_fit.rms);
+    attr("phi_deg", m.plastic.phi * kDeg);
+    attr("dphi_deg", m.plastic.dphi * kDeg);
+    attr("eps_p", m.plastic.eps_p);
+    attr("plastic_rms", m.plastic_fit.rms);
+    attr("tilt_theta_deg", m.tilt.theta_major * kDeg);
+    attr("tilt_axis_deg", m.tilt.axis_angle * kDeg);
+    attr("alpha", m.coefficients.alpha);
+    attr("beta", m.coefficients.beta);
+    attr("gamma", m.coefficients.gamma);
+    flag("cone_possible", cone_possible(m.coefficients));
+    flag("elastically_admissible", elastically_admissible(m.elastic));
+    attr("nu_admissible_min", m.poisson.lo);
+    attr("nu_admissible_max", m.poisson.hi);
+    flag("model_unstable", !m.cones.empty());
+    put("/split/elastic_strain_rendulic", flat2(m.elastic_strain), {P, 2});
+    put("/split/plastic_strain_rendulic", flat2(m.plastic_strain), {P, 2});
+    const size_t M = m.theta_deg.size();
+    put("/model/theta", m.theta_deg, {M});
+    put("/model/w2", m.w2, {M});
+    put("/model/w2_normalized", m.w2_normalized, {M});
+    put("/model/strain_rendulic", flat2(m.strain), {M, 2});
+    std::vector<double> ms, me;
+    for (const auto& c : m.cones) ms.push_back(c.start_deg), me.push_back(c.end_deg);
+    put("/model/cone_start", ms, {ms.size()});
+    put("/model/cone_end", me, {me.size()});
+  }
+  write_provenance(w, prov);
+  w.commit();
+}
+
+}  // namespace lab

@@ -1,0 +1,14 @@
+// The w2env output file (data-schema/w2env-v1.schema), written atomically.
+#pragma once
+#include <string>
+
+#include "directional/analysis.hpp"
+#include "io/state_io.hpp"
+
+namespace lab {
+
+constexpr const char* kW2envSchemaName = "w2env-v1";
+
+void write_directional_analysis(const std::string& path, const DirectionalAnalysis& a, const Provenance& prov);
+
+}  // namespace lab

@@ -1,0 +1,172 @@
+#include "directional/elastoplastic.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace lab {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+const double kSqrt2 = std::sqrt(2.0);
+
+// Compliances of eq. 4.10: a = (1 - nu)/E_h, b = sqrt(2) nu / E_h, c = 1/E_v (eq. 4.12).
+struct Compliance {
+  double a, b, c;
+};
+Compliance compliance(const ElasticParams& e) { return {(1 - e.nu) / e.E_h, kSqrt2 * e.nu / e.E_h, 1 / e.E_v}; }
+
+}  // namespace
+
+Rendulic elastic_strain(const ElasticParams& e, const Rendulic& ds) {
+  const Compliance k = compliance(e);
+  return {k.a * ds.h - k.b * ds.v, -k.b * ds.h + k.c * ds.v};
+}
+
+Rendulic plastic_strain(const PlasticParams& p, double theta) {
+  const double g = p.eps_p * std::max(0.0, std::cos(theta - p.phi - p.dphi));
+  return {g * std::cos(p.phi), g * std::sin(p.phi)};
+}
+
+Rendulic model_strain(const ElasticParams& e, const PlasticParams& p, double theta, double magnitude) {
+  const Rendulic el = elastic_strain(e, {magnitude * std::cos(theta), magnitude * std::sin(theta)});
+  const Rendulic pl = plastic_strain(p, theta);
+  return {el.h + pl.h, el.v + pl.v};
+}
+
+double model_w2(const ElasticParams& e, const PlasticParams& p, double theta, double magnitude) {
+  const Rendulic d = model_strain(e, p, theta, magnitude);
+  return magnitude * (std::cos(theta) * d.h + std::sin(theta) * d.v);
+}
+
+double model_w2_normalized(const ElasticParams& e, const PlasticParams& p, double theta, double magnitude) {
+  const Rendulic d = model_strain(e, p, theta, magnitude);
+  const double n = std::hypot(d.h, d.v);
+  return n > 0 ? (std::cos(theta) * d.h + std::sin(theta) * d.v) / n : 0.0;
+}
+
+W2Coefficients w2_coefficients(const ElasticParams& e, const PlasticParams& p, double s) {
+  const Compliance k = compliance(e);
+  W2Coefficients c;
+  // ds : C ds = s^2 [(a + c)/2 + (a - c)/2 cos 2t - b sin 2t]; the plastic term
+  // s eps_p cos(t - phi - dphi) cos(t - phi) expands with 2t - 2 phi - dphi.
+  c.alpha = 0.5 * s * (k.a + k.c) + 0.5 * p.eps_p * std::cos(p.dphi);
+  c.beta = 0.5 * s * (k.a - k.c) + 0.5 * p.eps_p * std::cos(2 * p.phi + p.dphi);
+  c.gamma = -s * k.b + 0.5 * p.eps_p * std::sin(2 * p.phi + p.dphi);
+  c.phi0 = std::atan2(c.gamma, c.beta);
+  return c;
+}
+
+bool cone_possible(const W2Coefficients& c) { return c.alpha * c.alpha <= c.beta * c.beta + c.gamma * c.gamma; }
+
+PoissonBounds admissible_poisson(double r) {
+  // a c - b^2 > 0  <=>  (1 - nu) E_h > 2 nu^2 E_v  <=>  2 r nu^2 + nu - 1 < 0.
+  const double root = std::sqrt(1 + 8 * r);
+  return {(-1 - root) / (4 * r), (-1 + root) / (4 * r)};
+}
+
+bool elastically_admissible(const ElasticParams& e) {
+  if (!(e.E_h > 0 && e.E_v > 0)) return false;
+  const PoissonBounds b = admissible_poisson(e.E_v / e.E_h);
+  return e.nu > b.lo && e.nu < b.hi;
+}
+
+Tilt ellipse_tilt(const ElasticParams& e) {
+  const Compliance k = compliance(e);
+  // eq. 4.14: r^2/|ds|^2 has derivative -K cos(2 theta + theta~) (eq. 4.15); the
+  // maximum is where 2 theta + theta~ = -pi/2 (eq. 4.16, the - sign).
+  const double tilde = std::atan2(k.c * k.c - k.a * k.a, 2 * k.b * (k.a + k.c));
+  Tilt t;
+  t.theta_major = -0.5 * tilde - 0.25 * kPi;
+  const Rendulic d = elastic_strain(e, {std::cos(t.theta_major), std::sin(t.theta_major)});
+  t.axis_angle = std::atan2(d.v, d.h);
+  return t;
+}
+
+MohrCoulombRange mohr_coulomb_range(double sxx, double szz) {
+  const double s1 = std::max(sxx, szz), s3 = std::min(sxx, szz);
+  if (!(s3 > 0)) throw std::invalid_argument("mohr_coulomb_range: stresses must be compressive");
+  MohrCoulombRange m;
+  const double sn = (s1 - s3) / (s1 + s3);  // eq. 4.19 with d = 0
+  m.phi_m = std::asin(sn);
+  const double theta0 = std::atan2(kSqrt2 * (1 - sn), 1 + sn);  // eq. 4.22
+  m.start = 0.5 * kPi - theta0;
+  m.end = 1.5 * kPi - theta0;
+  return m;
+}
+
+ElasticParams fit_elastic(const std::vector<Rendulic>& ds, const std::vector<Rendulic>& de, FitResult* fit) {
+  const size_t n = ds.size();
+  if (n < 2 || de.size() != n) throw std::invalid_argument("fit_elastic: need at least 2 probes");
+  // Unknowns (a, b, c): e_h = a s_h - b s_v, e_v = -b s_h + c s_v.
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(2 * n, 3);
+  Eigen::VectorXd y(2 * n);
+  for (size_t k = 0; k < n; ++k) {
+    A(2 * k, 0) = ds[k].h;
+    A(2 * k, 1) = -ds[k].v;
+    A(2 * k + 1, 1) = -ds[k].h;
+    A(2 * k + 1, 2) = ds[k].v;
+    y(2 * k) = de[k].h;
+    y(2 * k + 1) = de[k].v;
+  }
+  const Eigen::Vector3d x = A.colPivHouseholderQr().solve(y);
+  ElasticParams e;
+  e.E_h = 1 / (x(0) + x(1) / kSqrt2);  // a + b/sqrt(2) = 1/E_h
+  e.nu = x(1) * e.E_h / kSqrt2;
+  e.E_v = 1 / x(2);
+  if (fit) fit->rms = std::sqrt((A * x - y).squaredNorm() / static_cast<double>(2 * n));
+  return e;
+}
+
+PlasticParams fit_plastic(const std::vector<double>& theta, const std::vector<Rendulic>& pl, FitResult* fit) {
+  const size_t n = theta.size();
+  if (n < 3 || pl.size() != n) throw std::invalid_argument("fit_plastic: need at least 3 probes");
+  // For a loading normal psi the model is g_k(psi) u with g = max(0, cos(theta - psi)):
+  // u = sum g p / sum g^2, and the residual is a function of psi alone.
+  auto solve = [&](double psi, double& uh, double& uv) {
+    double gg = 0, gh = 0, gv = 0;
+    for (size_t k = 0; k < n; ++k) {
+      const double g = std::max(0.0, std::cos(theta[k] - psi));
+      gg += g * g;
+      gh += g * pl[k].h;
+      gv += g * pl[k].v;
+    }
+    uh = gg > 0 ? gh / gg : 0;
+    uv = gg > 0 ? gv / gg : 0;
+    double r = 0;
+    for (size_t k = 0; k < n; ++k) {
+      const double g = std::max(0.0, std::cos(theta[k] - psi));
+      r += std::pow(pl[k].h - g * uh, 2) + std::pow(pl[k].v - g * uv, 2);
+    }
+    return r;
+  };
+  double uh, uv, best = 0, best_r = INFINITY;
+  const int scan = 1440;  // 0.25 degree
+  for (int k = 0; k < scan; ++k) {
+    const double psi = 2 * kPi * k / scan;
+    const double r = solve(psi, uh, uv);
+    if (r < best_r) best_r = r, best = psi;
+  }
+  // Golden-section refinement within one scan interval either side.
+  double lo = best - 2 * kPi / scan, hi = best + 2 * kPi / scan;
+  const double g = 0.5 * (std::sqrt(5.0) - 1);
+  double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
+  double f1 = solve(x1, uh, uv), f2 = solve(x2, uh, uv);
+  for (int it = 0; it < 80; ++it) {
+    if (f1 < f2) hi = x2, x2 = x1, f2 = f1, x1 = hi - g * (hi - lo), f1 = solve(x1, uh, uv);
+    else lo = x1, x1 = x2, f1 = f2, x2 = lo + g * (hi - lo), f2 = solve(x2, uh, uv);
+  }
+  const double psi = 0.5 * (lo + hi);
+  const double r = solve(psi, uh, uv);
+  PlasticParams p;
+  p.eps_p = std::hypot(uh, uv);
+  p.phi = std::atan2(uv, uh);
+  if (p.phi < 0) p.phi += 2 * kPi;
+  p.dphi = std::remainder(psi - p.phi, 2 * kPi);
+  if (fit) fit->rms = std::sqrt(r / static_cast<double>(2 * n));
+  return p;
+}
+
+}  // namespace lab

@@ -1,0 +1,213 @@
+#include "directional/stress_probe.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "dem/engine.hpp"
+#include "dem/measures.hpp"
+
+namespace lab {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+enum Phase { kStiffness = 0, kRamp = 1, kHold = 2, kDone = 3 };
+
+const struct {
+  const char *name, *unit, *description;
+} kColumns[] = {
+    {"time", "s", "simulated time"},
+    {"step", "1", "DEM step"},
+    {"probe_time", "s", "time since the start of the ramp (negative during stiffness stages)"},
+    {"stiffness_scale", "1", "k_n^new / k_n in force"},
+    {"imposed_dsigma_xx", "Pa", "imposed stress increment, compression positive"},
+    {"imposed_dsigma_yy", "Pa", "imposed stress increment"},
+    {"imposed_dsigma_zz", "Pa", "imposed stress increment"},
+    {"dsigma_xx", "Pa", "measured wall stress increment since the first equilibrium"},
+    {"dsigma_yy", "Pa", "measured wall stress increment"},
+    {"dsigma_zz", "Pa", "measured wall stress increment"},
+    {"dstrain_xx", "1", "strain increment since the first equilibrium, contraction positive"},
+    {"dstrain_yy", "1", "strain increment"},
+    {"dstrain_zz", "1", "strain increment"},
+    {"w2_ext", "Pa", "external second-order work d sigma : d eps (sec. 4.2.3)"},
+    {"w2n_ext", "1", "normalized external second-order work (eq. 4.5, Fig. 4.5)"},
+    {"kinetic_energy", "J", "translational + rotational"},
+    {"funb", "1", "normalized unbalanced force (eq. 4.1)"},
+    {"coordination", "1", "2 x particle-particle contacts / particles"},
+};
+
+double value(const State& s, const std::string& key) { return s.run_values.at(key); }
+
+struct ProbeFrame {
+  Tensor3 initial{}, increment{};
+  Vec3 length{};
+  double start_time = 0;
+};
+
+ProbeFrame frame(const State& s, const ProbeSpec& spec) {
+  ProbeFrame f;
+  for (int ax = 0; ax < 3; ++ax) {
+    f.initial[4 * ax] = value(s, std::string("probe_initial_stress_") + "xyz"[ax]);
+    f.length[ax] = value(s, std::string("probe_initial_length_") + "xyz"[ax]);
+  }
+  f.start_time = value(s, "probe_start_time");
+  f.increment = probe_increment(spec.theta_deg * kPi / 180.0, spec.magnitude);
+  return f;
+}
+
+Tensor3 strain_since(const State& s, const Vec3& length) {
+  const auto e = wall_strain(s.walls, length);
+  return {e[0], 0, 0, 0, e[4], 0, 0, 0, e[8]};
+}
+
+Tensor3 stress_since(const State& s, const Tensor3& initial) {
+  const auto sigma = wall_stress(s.walls);
+  Tensor3 d{};
+  for (int k = 0; k < 9; ++k) d[k] = sigma[k] - initial[k];
+  return d;
+}
+
+void set_targets(State& s, const Tensor3& target) {
+  for (int w = 0; w < 6; ++w) s.walls.target[w] = target[4 * Walls::axis(w)];
+}
+
+bool on_target(const State& s, const Tensor3& target, double tol) {
+  const auto sigma = wall_stress(s.walls);
+  for (int ax = 0; ax < 3; ++ax)
+    if (std::abs(sigma[4 * ax] - target[4 * ax]) > tol) return false;
+  return true;
+}
+
+}  // namespace
+
+bool run_probe(State& s, const ProbeSpec& spec, const RunOptions& options, const SaveState& save, ProbeRecord& record) {
+  const bool fresh = !s.run_values.count("run_steps");
+  if (fresh) {
+    s.run_values["original_friction_angle"] = s.material.friction_deg;
+    s.run_values["original_young_modulus"] = s.material.young;
+    s.run_values["original_timestep"] = s.timestep;
+    if (spec.friction_deg >= 0) s.material.friction_deg = spec.friction_deg;
+    s.run_values["probe_phase"] = spec.stiffness_scale != 1.0 ? kStiffness : kRamp;
+    s.run_values["stiffness_stage"] = 0;
+  }
+  Engine engine(s);
+  Runner runner(s, engine, options);
+  const double young0 = value(s, "original_young_modulus"), dt0 = value(s, "original_timestep");
+  const int stages = static_cast<int>(std::ceil(std::abs(spec.stiffness_scale - 1.0) / spec.stiffness_step - 1e-12));
+  const double tol_stress = spec.stress_tolerance * spec.magnitude;
+  if (s.history.columns.empty())
+    for (const auto& c : kColumns) s.history.define(c.name, c.unit, c.description);
+
+  // Holds the current stress during the stiffness stages; the probe frame is
+  // fixed when the ramp starts.
+  auto begin_stage = [&](int stage) {
+    const double scale = 1.0 + (spec.stiffness_scale - 1.0) * stage / stages;
+    s.material.young = young0 * scale;
+    // Same safety on the critical step (eq. 2.26): dt scales as k^-1/2.
+    engine.set_timestep(dt0 / std::sqrt(std::max(1.0, scale)));
+    s.run_values["stiffness_stage"] = stage;
+  };
+  auto begin_ramp = [&]() {
+    const auto sigma = wall_stress(s.walls);
+    for (int ax = 0; ax < 3; ++ax) {
+      s.run_values[std::string("probe_initial_stress_") + "xyz"[ax]] = sigma[4 * ax];
+      s.run_values[std::string("probe_initial_length_") + "xyz"[ax]] = s.walls.length(ax);
+    }
+    s.run_values["probe_start_time"] = s.time;
+    s.run_values["probe_phase"] = kRamp;
+  };
+  if (fresh) {
+    const auto sigma = wall_stress(s.walls);
+    servo_walls(s, {sigma[0], sigma[4], sigma[8]}, spec.max_strain_rate);
+    for (int ax = 0; ax < 3; ++ax) s.run_values[std::string("hold_stress_") + "xyz"[ax]] = sigma[4 * ax];
+    if (value(s, "probe_phase") == kStiffness) begin_stage(1);
+    else begin_ramp();
+  }
+
+  auto add_row = [&](const ProbeFrame* f, const Tensor3& imposed) {
+    const Tensor3 ds = f ? stress_since(s, f->initial) : Tensor3{};
+    const Tensor3 de = f ? strain_since(s, f->length) : Tensor3{};
+    const double n = static_cast<double>(s.particles.size());
+    const double row[] = {s.time, static_cast<double>(s.step), f ? s.time - f->start_time : -1.0,
+                          s.material.young / young0, imposed[0], imposed[4], imposed[8], ds[0], ds[4], ds[8],
+                          de[0], de[4], de[8], second_order_work(ds, de), normalized_second_order_work(ds, de),
+                          engine.kinetic_energy(), engine.unbalanced_force(), 2.0 * engine.contact_count() / n};
+    for (size_t k = 0; k < std::size(kColumns); ++k) s.history.find(kColumns[k].name)->push_back(row[k]);
+  };
+
+  int phase = static_cast<int>(value(s, "probe_phase"));
+  ProbeFrame f;
+  if (phase != kStiffness) f = frame(s, spec);
+  const double ramp_time = spec.magnitude / spec.rate;
+  while (phase != kDone && runner.step()) {
+    const bool check = runner.check_due();
+    if (phase == kStiffness) {
+      if (check) {
+        const double funb = engine.unbalanced_force();
+        add_row(nullptr, Tensor3{});
+        runner.report(funb, -1.0);
+        const Tensor3 hold{value(s, "hold_stress_x"), 0, 0, 0, value(s, "hold_stress_y"), 0, 0, 0, value(s, "hold_stress_z")};
+        if (funb < spec.funb && on_target(s, hold, tol_stress)) {
+          const int stage = static_cast<int>(value(s, "stiffness_stage"));
+          if (stage < stages) begin_stage(stage + 1);
+          else {
+            begin_ramp();
+            f = frame(s, spec);
+            phase = kRamp;
+          }
+        }
+      }
+    } else {
+      const double frac = std::min(1.0, (s.time - f.start_time) / ramp_time);
+      Tensor3 imposed{}, target{};
+      for (int k = 0; k < 9; ++k) imposed[k] = frac * f.increment[k], target[k] = f.initial[k] + imposed[k];
+      set_targets(s, target);
+      if (phase == kRamp && frac >= 1.0) phase = kHold;
+      if (runner.run_steps() % spec.history_every == 0) add_row(&f, imposed);
+      if (check) {
+        const double funb = engine.unbalanced_force();
+        runner.report(funb, std::min(1.0, frac));
+        if (phase == kHold && funb < spec.funb && on_target(s, target, tol_stress)) {
+          if (runner.run_steps() % spec.history_every != 0) add_row(&f, imposed);
+          phase = kDone;
+        }
+      }
+    }
+    if (spec.save_every > 0 && runner.run_steps() % spec.save_every == 0 && save) {
+      s.run_values["probe_phase"] = phase;
+      engine.export_contacts();
+      runner.sync();
+      char label[32];
+      std::snprintf(label, sizeof label, "step%09lld", static_cast<long long>(runner.run_steps()));
+      save(label, s);
+    }
+    s.run_values["probe_phase"] = phase;
+    runner.end_of_step();
+  }
+  runner.sync();
+  engine.export_contacts();
+  s.run_values["probe_phase"] = phase;
+  if (phase == kStiffness) {  // budget ended before the ramp: the frame is the current state
+    begin_ramp();
+    s.run_values["probe_phase"] = kStiffness;
+    f = frame(s, spec);
+  }
+  ProbeResult& r = record.result;
+  r.theta_deg = spec.theta_deg;
+  r.magnitude = spec.magnitude;
+  r.friction_deg = s.material.friction_deg;
+  r.initial_stress = f.initial;
+  r.dsigma = stress_since(s, f.initial);
+  r.dstrain = strain_since(s, f.length);
+  r.converged = phase == kDone;
+  record.rate = spec.rate;
+  record.stiffness_scale = s.material.young / young0;
+  record.funb_tolerance = spec.funb;
+  record.funb = engine.unbalanced_force();
+  s.run_values["funb"] = record.funb;
+  s.run_values["target_reached"] = r.converged ? 1.0 : 0.0;
+  return r.converged;
+}
+
+}  // namespace lab

@@ -1,0 +1,150 @@
+// probe end to end on a small stabilized sample (sec. 4.2.2-4.2.4, 4.4.1).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "directional/probe_file.hpp"
+#include "directional/stress_probe.hpp"
+#include "io/h5.hpp"
+#include "io/state_io.hpp"
+#include "test_helpers.hpp"
+
+using namespace lab;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// 300 spheres at sigma_xx = sigma_yy = 100 kPa, eta = q/p = 0.3, F_unb < 1e-4.
+class Probe : public testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(fs::temp_directory_path() / ("lab-probe-" + std::to_string(getpid())));
+    fs::create_directories(*dir_);
+    auto r = labtest::run(labtest::bin("gen-sample") + " --count 300 --radius-ratio 3.5 --funb 2e-2 --seed 5 -o " +
+                          path("sample.h5"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    r = labtest::run(labtest::bin("stabilize") + " " + path("sample.h5") +
+                     " --eta 0.3 --confining 100e3 --funb 1e-4 -o " + path("stable.h5"));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+  }
+  static std::string path(const std::string& name) { return (*dir_ / name).string(); }
+  static std::string probe(const std::string& in, const std::string& args, const std::string& out) {
+    return labtest::bin("probe") + " " + path(in) + " --funb 1e-4 " + args + " -o " + path(out);
+  }
+  static fs::path* dir_;
+};
+fs::path* Probe::dir_ = nullptr;
+
+Tensor3 attr_tensor(const H5Reader& h, const char* name) {
+  const auto v = h.attr_doubles("/", name);
+  Tensor3 t{};
+  std::copy(v.begin(), v.end(), t.begin());
+  return t;
+}
+
+}  // namespace
+
+TEST_F(Probe, StableDirectionFollowsTheRampAndReachesEquilibrium) {
+  const double S = 5e3, rate = 142e3;
+  const auto r = labtest::run(probe("stable.h5", "--theta 30", "p30.h5"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  H5Reader h(path("p30.h5"));
+  EXPECT_EQ(h.attr_int64("/", "converged"), 1);
+  EXPECT_GT(h.attr_double("/", "w2"), 0.0);
+  EXPECT_LT(h.attr_double("/", "funb"), 1e-4);
+  // Final stresses within the 1 % of |ds| the hold phase requires.
+  const Tensor3 ds = attr_tensor(h, "dsigma"), target = probe_increment(30 * kPi / 180, S);
+  for (int k : {0, 4, 8}) EXPECT_NEAR(ds[k], target[k], 0.01 * S) << k;
+  // At the end of the ramp the measured increment follows the imposed one within 2 % of |ds|.
+  const auto t = h.read_doubles("/history/probe_time");
+  size_t end = 0;
+  for (size_t k = 0; k < t.size(); ++k)
+    if (t[k] <= S / rate) end = k;
+  ASSERT_GT(t[end], 0.9 * S / rate);
+  double err2 = 0;
+  for (const char* c : {"xx", "yy", "zz"}) {
+    const double imposed = h.read_doubles(std::string("/history/imposed_dsigma_") + c)[end];
+    const double measured = h.read_doubles(std::string("/history/dsigma_") + c)[end];
+    err2 += std::pow(measured - imposed, 2);
+  }
+  EXPECT_LT(std::sqrt(err2), 0.02 * S);
+  // The normalized W2 attribute is that of the stored increments.
+  EXPECT_NEAR(h.attr_double("/", "w2_normalized"), normalized_second_order_work(ds, attr_tensor(h, "dstrain")), 1e-12);
+}
+
+TEST_F(Probe, ElasticProbeAndItsReverseReturnTheStrainToItsStart) {
+  auto r = labtest::run(probe("stable.h5", "--theta 30 --friction 90", "e30.h5"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = labtest::run(probe("e30.h5", "--theta 210 --friction 90", "e30back.h5"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const ProbeRecord a = read_probe_record(path("e30.h5")), b = read_probe_record(path("e30back.h5"));
+  EXPECT_EQ(a.result.friction_deg, 90.0);
+  Tensor3 sum{};
+  for (int k = 0; k < 9; ++k) sum[k] = a.result.dstrain[k] + b.result.dstrain[k];
+  EXPECT_LT(frobenius(sum), 0.05 * frobenius(a.result.dstrain));
+  EXPECT_GT(frobenius(a.result.dstrain), 0.0);
+}
+
+TEST_F(Probe, RefusesAStateNotAtEquilibriumUnlessForced) {
+  State s = read_state(path("stable.h5"));
+  ASSERT_GT(s.contacts.size(), 0u);
+  // Push one particle 20 % of its radius into a neighbour.
+  const auto pair = s.contacts.pair[0];
+  const Vec3 d = s.particles.position[pair[1]] - s.particles.position[pair[0]];
+  s.particles.position[pair[0]] += d * (0.2 * s.particles.radius[pair[0]] / norm(d));
+  write_state(path("pushed.h5"), s, Provenance{"test", "", {}, 1, std::nullopt});
+  auto r = labtest::run(probe("pushed.h5", "--theta 30", "x.h5"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find("not at equilibrium"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(path("x.h5")));
+  r = labtest::run(probe("pushed.h5", "--theta 30 --force --max-steps 200", "x.h5"));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  H5Reader h(path("x.h5"));
+  EXPECT_EQ(h.attr_int64("/", "converged"), 0);
+}
+
+TEST_F(Probe, StiffnessChangeAndIntermediateStates) {
+  const auto r = labtest::run(probe("stable.h5", "--theta 120 --stiffness-scale 0.98 --stiffness-step 0.01 "
+                                    "--save-every 5000 --max-steps 60000", "k.h5"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const State s = read_state(path("k.h5")), in = read_state(path("stable.h5"));
+  H5Reader h(path("k.h5"));
+  // Two stages of 0.01 reach k_n^new / k_n = 0.98 before the ramp.
+  EXPECT_NEAR(s.material.young / in.material.young, 0.98, 1e-12);
+  EXPECT_NEAR(h.attr_double("/", "stiffness_scale"), 0.98, 1e-12);
+  EXPECT_EQ(h.attr_int64("/", "converged"), 1);
+  // The history shows both stages before the ramp (Fig. 4.10).
+  const auto scale = h.read_doubles("/history/stiffness_scale");
+  EXPECT_NEAR(scale.front(), 0.99, 1e-12);
+  EXPECT_NEAR(scale.back(), 0.98, 1e-12);
+  EXPECT_TRUE(fs::exists(path("k_step000005000.h5")));
+  EXPECT_TRUE(fs::exists(path("k_step000010000.h5")));
+  EXPECT_EQ(read_state(path("k_step000010000.h5")).particles.size(), s.particles.size());
+}
+
+TEST_F(Probe, ResumedAfterAPeriodicCheckpointIsExact) {
+  ProbeSpec spec;
+  spec.theta_deg = 210.5;
+  spec.rate = 1e6;  // ramp within the 2,500 steps of the check
+  spec.funb = 1e-12;
+  labtest::expect_crash_resume_exact(read_state(path("stable.h5")), path("crash-probe.h5"),
+                                     [&](State& st, const RunOptions& o) {
+                                       ProbeRecord rec;
+                                       run_probe(st, spec, o, nullptr, rec);
+                                     });
+}
+
+TEST(ProbeHelp, ProbeAndW2envHaveHelpAndVersion) {
+  for (const char* tool : {"probe", "w2env"}) {
+    EXPECT_EQ(labtest::run(labtest::bin(tool) + " --help").exit_code, 0) << tool;
+    EXPECT_EQ(labtest::run(labtest::bin(tool) + " --version").exit_code, 0) << tool;
+  }
+}

@@ -1,0 +1,93 @@
+// w2env: gathers the probes of one state into a directional analysis
+// (sec. 2.2.4, 4.2.2, 4.4): normalized W2 envelope, instability cones, strain
+// response envelope and, with elastic probes, the elasto-plastic fit.
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "cli/cli.hpp"
+#include "core/error.hpp"
+#include "directional/analysis_file.hpp"
+#include "directional/probe_file.hpp"
+
+namespace {
+
+// pipelines/plots/plot_w2env.py of the source tree the executable was built in.
+std::string plot_script() {
+  namespace fs = std::filesystem;
+  fs::path dir = fs::read_symlink("/proc/self/exe").parent_path();
+  for (int up = 0; up < 5 && !dir.empty(); ++up, dir = dir.parent_path()) {
+    const fs::path s = dir / "pipelines" / "plots" / "plot_w2env.py";
+    if (fs::exists(s)) return s.string();
+  }
+  throw lab::InputError("--plot: pipelines/plots/plot_w2env.py not found beside the executable");
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace lab;
+  CLI::App app{
+      "w2env: directional analysis of the probes of one state (probe outputs of different\n"
+      "directions). Writes per direction theta, d sigma, d eps, W2 = d sigma : d eps and the\n"
+      "normalized W2 (eq. 4.5), the instability cones (theta ranges with W2 < 0, interpolated),\n"
+      "the strain response envelope (sqrt(2) d eps_xx, d eps_zz), and with --elastic probes\n"
+      "(probe --friction 90, same directions) the elastic/plastic split, the fit of E_h, E_v, nu\n"
+      "(eq. 4.10) and phi, dphi, eps_p (eq. 4.18), the analytic envelope (eq. 4.23-4.24) and\n"
+      "the conditions 4.25-4.26 (data-schema/w2env-v1.schema). Compression positive.\n"
+      "--plot draws the envelope with pipelines/plots/plot_w2env.py (which also overlays\n"
+      "several w2env files).",
+      "w2env"};
+  cli::Common c;
+  std::vector<std::string> inputs, elastic_inputs;
+  std::string plot;
+  app.add_option("probes", inputs, "probe output files of one state")->required()->check(CLI::ExistingFile);
+  app.add_option("--elastic", elastic_inputs, "elastic probes (friction 90 deg) of the same state")
+      ->check(CLI::ExistingFile);
+  app.add_option("--plot", plot, "also write the figure (.svg or .png)");
+  cli::add_common(app, c, cli::Kind::Static, false);
+
+  return cli::run_tool(app, c, argc, argv, [&]() {
+    std::vector<ProbeResult> probes, elastic;
+    for (const auto& f : inputs) probes.push_back(read_probe_record(f).result);
+    for (const auto& f : elastic_inputs) {
+      elastic.push_back(read_probe_record(f).result);
+      if (elastic.back().friction_deg != 90.0)
+        throw InputError(f + ": /material/friction_angle: an elastic probe needs friction 90 deg (probe --friction 90)");
+    }
+    const DirectionalAnalysis a = analyze_directions(probes, elastic);
+    std::vector<std::string> all = inputs;
+    all.insert(all.end(), elastic_inputs.begin(), elastic_inputs.end());
+    write_directional_analysis(c.out, a, Provenance{"w2env", cli::command_line(argc, argv), all, cli::thread_count(), std::nullopt});
+    const Envelope& e = a.envelope;
+    std::printf("%s: %zu directions, W2n min %.4f at %.1f deg, %s", c.out.c_str(), e.theta_deg.size(), e.w2n_min,
+                e.theta_min_deg, e.unstable() ? "unstable, cones" : "stable");
+    for (const auto& k : e.cones) std::printf(" [%.1f, %.1f]", k.start_deg, k.end_deg);
+    if (a.model)
+      std::printf("; E_h %.4g Pa, E_v %.4g Pa, nu %.3f, phi %.1f deg, dphi %.1f deg, eps_p %.3g", a.model->elastic.E_h,
+                  a.model->elastic.E_v, a.model->elastic.nu, a.model->plastic.phi * 180 / M_PI,
+                  a.model->plastic.dphi * 180 / M_PI, a.model->plastic.eps_p);
+    std::printf("\n");
+    if (!plot.empty()) {
+      const std::filesystem::path p(plot);
+      const std::string tmp = (p.parent_path() / (p.stem().string() + ".tmp." + std::to_string(getpid()))).string() +
+                              p.extension().string();
+      const std::string py = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+      const std::string cmd = py + " " + shell_quote(plot_script()) + " " + shell_quote(c.out) + " -o " + shell_quote(tmp);
+      if (std::system(cmd.c_str()) != 0) {
+        std::remove(tmp.c_str());
+        throw InputError(plot + ": the plotting script failed (" + cmd + ")");
+      }
+      std::filesystem::rename(tmp, plot);
+    }
+    return 0;
+  });
+}
