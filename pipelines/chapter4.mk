@@ -11,7 +11,7 @@
 #                                with elastic probes (friction 90 deg, elastic/...)
 #                                the elasto-plastic fit (4.4, eq. 4.10-4.18)
 #   envelope/sweep_m<M>.h5       probe-size sweep at CH4_SWEEP_ETA (Fig. 4.9)
-#   micro/probe.h5, chains.h5    one unstable probe with saved states (4.2.3-4.3)
+#   micro/probe.h5, chains.h5    one unstable probe, states saved in micro/states/ (4.2.3-4.3)
 #   norattlers/eta<v>.h5         erode --remove-rattlers (4.6.1), then probes/envelope
 #   addrattlers/eta<v>.h5        erode --add-rattlers r_th (4.6.2), then probes/envelope
 #   report.html                  figures and headline numbers
@@ -74,12 +74,14 @@ CH4_RESULTS += $(foreach m,$(CH4_SWEEP_MAGNITUDES),$(CH4_DIR)/envelope/sweep_m$(
 # (none when CH4_MICRO_ETA is empty).
 ifneq ($(CH4_MICRO_ETA),)
 $(CH4_DIR)/micro/probe.h5: $(CH4_DIR)/stable/eta$(CH4_MICRO_ETA).h5 $(call params,$(CH4_DIR),$(CH4_PROBE_P) CH4_MICRO_ETA CH4_MICRO_THETA CH4_MICRO_SAVE_EVERY) $(call uses,probe)
-	@mkdir -p $(@D)
-	$(call tool,probe) $< --theta $(CH4_MICRO_THETA) $(CH4_PROBE_ARGS) --save-every $(CH4_MICRO_SAVE_EVERY) $(DYN_FLAGS) -o $@
+	@rm -rf $(@D)/states; mkdir -p $(@D)/states
+	$(call tool,probe) $< --theta $(CH4_MICRO_THETA) $(CH4_PROBE_ARGS) --save-every $(CH4_MICRO_SAVE_EVERY) \
+	  --save-prefix $(@D)/states/probe $(DYN_FLAGS) -o $@
 CH4_RESULTS += $(CH4_DIR)/micro/probe.h5
 ifneq ($(call have,chains),)
+# the series: the state before, the saved states (probe_step<K>.h5), the end
 $(CH4_DIR)/micro/chains.h5: $(CH4_DIR)/stable/eta$(CH4_MICRO_ETA).h5 $(CH4_DIR)/micro/probe.h5 $(call uses,chains)
-	$(call tool,chains) $^ -o $@
+	$(call tool,chains) $< $$(ls $(@D)/states/probe_step*.h5 2>/dev/null) $(word 2,$^) -o $@
 CH4_RESULTS += $(CH4_DIR)/micro/chains.h5
 endif
 endif

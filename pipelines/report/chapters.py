@@ -6,7 +6,7 @@ import os
 import h5py
 import numpy as np
 
-from h5util import attr, cone, dataset, envelope, files, history, number, run_attr, sorted_by
+from h5util import attr, cone, cones_of, dataset, envelope, files, history, number, run_attr, sorted_by
 
 RHO_F, G = 1000.0, 9.81  # eq. 3.17
 
@@ -86,14 +86,14 @@ def polar_envelopes(fig, curves, title=None):
 
 
 def cone_text(ranges):
-    return ", ".join(f"{lo:g}-{hi:g} deg" for lo, hi in ranges) if ranges else "none"
+    return ", ".join(f"{lo:.4g}-{hi:.4g} deg" for lo, hi in ranges) if ranges else "none"
 
 
 def envelope_rows(paths, label):
     rows, first = [], None
     for v, path in paths:
         e, a = envelope(path)
-        r = cone(e["theta"], e["w2_normalized"])
+        r = cones_of(e, a)
         if r and first is None:
             first = (v, r)
         rows.append([label(v), fmt(float(np.min(e["w2_normalized"]))), cone_text(r),
@@ -403,7 +403,13 @@ def chapter4(r):
     # incremental strain response (Fig. 4.20)
     def draw_strain(fig):
         ax = fig.add_subplot(1, 1, 1)
-        for v, _ in envs:
+        for v, env in envs:
+            e, _a = envelope(env)
+            if "strain_rendulic" in e:  # w2env's (sqrt(2) d eps_xx, d eps_zz), ascending theta
+                pts = [tuple(p) for p in e["strain_rendulic"]]
+                pts.append(pts[0])
+                ax.plot(*zip(*pts), ".-", label=f"eta = {v:g}")
+                continue
             ps = files(d, f"probe/eta{v:g}/theta*.h5")
             e0, _s = strain_stress(r.path("stable", f"eta{v:g}.h5"))
             pts = []
@@ -427,6 +433,20 @@ def chapter4(r):
             ["eta", "E_h (MPa)", "E_v (MPa)", "nu", "phi (deg)", "dphi (deg)", "eps_p"],
             [[f"{v:g}"] + [fmt(a.get(k) / 1e6 if a.get(k) is not None else None) for k in ("E_h", "E_v")]
              + [fmt(a.get(k)) for k in ("nu", "phi_deg", "dphi_deg", "eps_p")] for v, p in fit for a in [envelope(p)[1]]])
+
+    model = [(v, p) for v, p in envs if "model_theta" in envelope(p)[0]]
+    def draw_model(fig):
+        ax = fig.add_subplot(1, 1, 1)
+        for v, p in model:
+            e, _ = envelope(p)
+            l, = ax.plot(e["model_theta"], e["model_w2_normalized"], "-", label=f"eq. 4.23, eta = {v:g}")
+            ax.plot(e["theta"], e["w2_normalized"], "o", color=l.get_color(), label=f"probes, eta = {v:g}")
+        ax.axhline(0, color="r", ls="--", lw=1)
+        ax.set_xlabel(r"$\theta$ (deg)"), ax.set_ylabel("normalized $W_2$"), ax.legend(fontsize=7)
+    r.figure("fig4_24", "Fig. 4.24: analytical and numerical second-order work",
+             "Normalized W2 of the fitted non-associated elasto-plastic model (eq. 4.23-4.24, from the elastic probes and the "
+             "fit of E_h, E_v, nu, phi, dphi, eps_p) against the probes' values. Thesis: the model reproduces the cone.",
+             [([p for _, p in model], "envelope/eta*.h5 with elastic probes (probe --friction 90, w2env --elastic)")], draw_model)
 
     # micro-analysis: kinetic energy burst and chain renewal (Fig. 4.13, 4.18)
     micro = r.path("micro", "probe.h5")
@@ -486,8 +506,8 @@ def chapter4(r):
     for v, k in sorted(rat.items()):
         for kind in ("norattlers_eta", "addrattlers_eta"):
             if kind in k:
-                e, _ = envelope(k[kind])
-                head.append([f"cone at eta = {v:g}, {kind.split('_')[0]}", cone_text(cone(e["theta"], e["w2_normalized"])),
+                e, a = envelope(k[kind])
+                head.append([f"cone at eta = {v:g}, {kind.split('_')[0]}", cone_text(cones_of(e, a)),
                              "wider" if kind.startswith("no") else "narrower"])
     r.table("Headline numbers", ["quantity", "this run", "thesis"], head)
 

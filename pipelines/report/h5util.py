@@ -66,7 +66,18 @@ def envelope(path):
     with h5py.File(path, "r") as f:
         e = {k: f["envelope"][k][()] for k in f["envelope"]} if "envelope" in f else {}
         a = {k: attr(f, k) for k in f.attrs}
+        # w2env's interpolated cones (end < start wraps through 0)
+        if "cones/start" in f:
+            a["cones"] = list(zip(f["cones/start"][()].tolist(), f["cones/end"][()].tolist()))
+        if "model/theta" in f:
+            e["model_theta"], e["model_w2_normalized"] = f["model/theta"][()], f["model/w2_normalized"][()]
     return e, a
+
+
+def cones_of(e, a):
+    """Instability cones of an envelope: w2env's interpolated /cones when the
+    file has them, else the ranges of negative probe directions."""
+    return a["cones"] if "cones" in a else cone(e["theta"], e["w2_normalized"])
 
 
 def cone(theta, w2n):

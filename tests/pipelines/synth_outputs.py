@@ -39,7 +39,10 @@ def envelope(path, eta, elastic=False):
         g["w2"] = np.array(w) * 25.0
         g["w2_normalized"] = np.array(w)
         f.attrs["unstable"] = int(min(w) < 0)
+        g["strain_rendulic"] = np.array([[1e-4 * np.cos(np.radians(t)), 1e-4 * np.sin(np.radians(t))] for t in THETAS])
         if elastic:
+            f["model/theta"] = np.arange(0, 360, 0.5)
+            f["model/w2_normalized"] = 0.5 * np.cos(np.radians(f["model/theta"][()] - 45))
             for k, v in dict(E_h=80e6, E_v=95e6, nu=0.2, phi_deg=40.0, dphi_deg=5.0, eps_p=1e-4).items():
                 f.attrs[k] = v
 

@@ -4,8 +4,8 @@
 #  1. a first `make chapter4` builds the sample, the triaxial test, the states
 #     and the report;
 #  2. a second `make` with nothing changed runs no tool and touches no file;
-#  3. changing the stabilization tolerance reruns stabilize (and the report)
-#     but not gen-sample or triaxial;
+#  3. changing the stabilization tolerance reruns stabilize and what follows
+#     (probes, envelopes, report) but not gen-sample or triaxial;
 #  4. changing the strain rate reruns triaxial and stabilize, not gen-sample;
 #  5. the RUN prefix reaches every heavy command, and changing it alone
 #     reruns nothing;
@@ -38,20 +38,25 @@ sleep 1.1  # mtimes have a resolution of the file system; make compares them
 grep -q 'report.py' "$out/log2" && fail "a second make redrew the report"
 [ "$(snap)" = "$s1" ] || fail "a second make changed files: $(changed "$s1" "$(snap)")"
 
-echo "3. CH4_STABILIZE_FUNB reaches stabilize only"
+echo "3. CH4_STABILIZE_FUNB reaches stabilize and what follows, not gen-sample or triaxial"
 "${M[@]}" CH4_STABILIZE_FUNB=2e-2 > "$out/log3" 2>&1 || { cat "$out/log3"; fail "make with a new tolerance failed"; }
 s3=$(snap)
 c=$(changed "$s1" "$s3" | sort | tr '\n' ' ')
-[ "$c" = "report.html stable/eta0.2.h5 stable/eta0.3.h5 " ] || fail "CH4_STABILIZE_FUNB changed: '$c'"
+# the stabilized states, then (with probe/w2env) their probes and envelopes, then the report
+rest=$(changed "$s1" "$s3" | grep -Ev '^(stable/|probe/|envelope/|report.html$)' || true)
+[ -z "$rest" ] || fail "CH4_STABILIZE_FUNB changed more than stabilize and what follows: $rest"
+[ "$(changed "$s1" "$s3" | grep -c '^stable/')" = 2 ] && grep -q ' report.html ' <<<" $c" || fail "CH4_STABILIZE_FUNB changed: '$c'"
 grep -q -- '--funb 2e-2' "$out/log3" || fail "the new tolerance did not reach the command"
 # back to the scale file's value: the stamp changes again, stabilize reruns
 "${M[@]}" > "$out/log3b" 2>&1
-[ "$(tools_run "$out/log3b" | awk '{print $2}' | tr '\n' ' ')" = "bin/stabilize " ] || { cat "$out/log3b"; fail "restoring the tolerance ran $(tools_run "$out/log3b")"; }
+t=$(tools_run "$out/log3b" | awk '{print $2}' | tr '\n' ' ')
+grep -q 'bin/stabilize' <<<"$t" || { cat "$out/log3b"; fail "restoring the tolerance did not rerun stabilize"; }
+grep -Eq 'bin/(gen-sample|triaxial)' <<<"$t" && fail "restoring the tolerance ran $t"
 
 echo "4. CH4_STRAIN_RATE reaches triaxial and what follows, not gen-sample"
 s4a=$(snap)
 "${M[@]}" CH4_STRAIN_RATE=0.25 > "$out/log4" 2>&1 || { cat "$out/log4"; fail "make with a new strain rate failed"; }
-c=$(changed "$s4a" "$(snap)" | sort | tr '\n' ' ')
+c=$(changed "$s4a" "$(snap)" | grep -Ev '^(probe/|envelope/)' | sort | tr '\n' ' ')
 [ "$c" = "report.html stable/eta0.2.h5 stable/eta0.3.h5 states/triaxial_eta0.2.h5 states/triaxial_eta0.3.h5 triaxial.h5 " ] \
   || fail "CH4_STRAIN_RATE changed: '$c'"
 grep -q 'bin/gen-sample ' "$out/log4" && fail "CH4_STRAIN_RATE reran gen-sample"
@@ -63,6 +68,10 @@ s5=$(snap)
 "${M[@]}" CH4_STRAIN_RATE=0.25 CH4_STABILIZE_FUNB=3e-2 RUN='env LAB_VIA_RUN=1' > "$out/log5b" 2>&1 || { cat "$out/log5b"; fail "make with RUN failed"; }
 n=$(grep -c '^env LAB_VIA_RUN=1 bin/stabilize ' "$out/log5b" || true)
 [ "$n" = 2 ] || { cat "$out/log5b"; fail "RUN did not prefix the two stabilize commands ($n)"; }
+if [ -f tools/probe.cpp ]; then
+  n=$(grep -c '^env LAB_VIA_RUN=1 bin/probe ' "$out/log5b" || true)
+  [ "$n" = 8 ] || fail "RUN did not prefix the 8 probe commands ($n)"
+fi
 
 if [ -f tools/probe.cpp ] && [ -f tools/w2env.cpp ]; then
   echo "6. CH4_PROBE_MAGNITUDE reaches probes and envelopes only"
