@@ -57,9 +57,10 @@ endif
 endif
 
 ifneq ($(call have,porenet),)
-$(CH3_DIR)/porenet/%.h5: $(CH3_DIR)/states/%.h5 $(call uses,porenet)
+# with chains: also the pdfs of chained and non-chained grains (Fig. 3.14)
+$(CH3_DIR)/porenet/%.h5: $(CH3_DIR)/states/%.h5 $(if $(call have,chains),$(CH3_DIR)/chains/%.h5) $(call uses,porenet)
 	@mkdir -p $(@D)
-	$(call tool,porenet) $< -o $@
+	$(call tool,porenet) $< $(if $(call have,chains),--chains $(word 2,$^)) -o $@
 CH3_RESULTS += $(foreach k,$(CH3_KEYS),$(CH3_DIR)/porenet/$(k).h5)
 ifneq ($(call have,transport),)
 CH3_TRANSPORT_ARGS = $(if $(CH3_TRANSPORT_RADII),--radii $(call csv,$(CH3_TRANSPORT_RADII)))

@@ -5,7 +5,8 @@
 # (out/chapter4/<scale>/norattlers/eta<v>.h5, built by chapter 4's rules):
 #   loose/flow_<d>.h5            seep coupled, gradient CH5_LOOSE_GRADIENT along d
 #                                (flow-induced collapse, Fig. 5.3-5.10)
-#   loose/chains_<d>.h5          chains before/after the flow (Fig. 5.11-5.16)
+#   loose/chains_<d>.h5          chains over the states before, during (loose/states/) and after the flow
+#                                (Fig. 5.11-5.16)
 # 5.2, a widely graded dense sample:
 #   graded/sample.h5             gen-sample (PSD table or radius ratio), Fig. 5.17
 #   graded/triaxial.h5           drained triaxial to 3 % (Fig. 5.18)
@@ -56,13 +57,15 @@ CH5_RESULTS := $(CH5_G)/triaxial.h5 $(CH5_STABLE)
 ifneq ($(call have,seep),)
 ifneq ($(call have,erode),)
 CH5_LOOSE_IN := $(CH4_DIR)/norattlers/eta$(CH5_LOOSE_ETA).h5
-$(CH5_DIR)/loose/flow_%.h5: $(CH5_LOOSE_IN) $(call params,$(CH5_DIR),CH5_LOOSE_ETA CH5_LOOSE_GRADIENT CH5_LOOSE_DURATION) $(call uses,seep)
-	@mkdir -p $(@D)
-	$(call tool,seep) $< --gradient $(CH5_LOOSE_GRADIENT) --direction $* --mode coupled --duration $(CH5_LOOSE_DURATION) $(DYN_FLAGS) -o $@
+# states saved during the flow in loose/states/flow_<d>-t<s>.h5
+$(CH5_DIR)/loose/flow_%.h5: $(CH5_LOOSE_IN) $(call params,$(CH5_DIR),CH5_LOOSE_ETA CH5_LOOSE_GRADIENT CH5_LOOSE_DURATION CH5_LOOSE_SAVE_TIMES) $(call uses,seep)
+	@mkdir -p $(@D)/states; rm -f $(@D)/states/flow_$*-t*.h5 $(@D)/states/flow_$*-t*.xmf
+	$(call tool,seep) $< --gradient $(CH5_LOOSE_GRADIENT) --direction $* --mode coupled --duration $(CH5_LOOSE_DURATION) \
+	  $(if $(CH5_LOOSE_SAVE_TIMES),--save-times $(call csv,$(CH5_LOOSE_SAVE_TIMES)) --save-prefix $(@D)/states/flow_$*) $(DYN_FLAGS) -o $@
 CH5_RESULTS += $(foreach d,$(CH5_LOOSE_DIRECTIONS),$(CH5_DIR)/loose/flow_$(d).h5)
 ifneq ($(call have,chains),)
 $(CH5_DIR)/loose/chains_%.h5: $(CH5_LOOSE_IN) $(CH5_DIR)/loose/flow_%.h5 $(call uses,chains)
-	$(call tool,chains) $^ -o $@
+	$(call tool,chains) $< $(foreach t,$(CH5_LOOSE_SAVE_TIMES),$(@D)/states/flow_$*-t$(t).h5) $(word 2,$^) -o $@
 CH5_RESULTS += $(foreach d,$(CH5_LOOSE_DIRECTIONS),$(CH5_DIR)/loose/chains_$(d).h5)
 endif
 endif

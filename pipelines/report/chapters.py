@@ -213,13 +213,19 @@ def chapter3(r):
         net = os.path.join(d, "porenet", os.path.basename(first_strain))
         with h5py.File(net, "r") as f:
             pr, cr = f["pores/radius"][()] / r_mean_dense, f["constrictions/radius"][()] / r_mean_dense
+            grains = {k: f[f"pdf/{k}"][()] for k in ("grain", "non_chained_grain") if f"pdf/{k}" in f}
+            edges = f["pdf/bin_edges"][()] if "pdf/bin_edges" in f else None
         b = np.linspace(0, max(pr.max(), cr.max()), 40)
         ax.hist(pr, bins=b, density=True, histtype="step", ls="--", label="pores")
         ax.hist(cr, bins=b, density=True, histtype="step", label="constrictions")
+        for (k, v), ls in zip(grains.items(), (":", "-.")):  # porenet --chains (in r_mean)
+            if edges is not None and len(edges) == len(v) + 1:
+                ax.stairs(v, edges, ls=ls, label=k.replace("_", "-") + "s")
         ax.set_xlabel(r"$r / r_{mean}$"), ax.set_ylabel("probability density"), ax.legend()
     r.figure("fig3_14", "Fig. 3.14: pore and constriction radii, dense isotropic sample",
              "Probability densities of the inscribed pore radii (tetrahedra) and constriction radii (faces) of the "
-             "weighted Delaunay triangulation, in the central 0.8^3 core. Thesis: constriction mode about 0.2-0.25 r_mean.",
+             "weighted Delaunay triangulation in the central 0.8^3 core, and of the grain and non-chained grain radii. "
+             "Thesis: constriction mode about 0.2-0.25 r_mean.",
              [(nets, "porenet/*.h5 (porenet)")], draw_pores)
     prow = []
     for p in nets:
@@ -254,6 +260,12 @@ def chapter3(r):
         ax = fig.add_subplot(1, 1, 1)
         for p in seeps:
             with h5py.File(p, "r") as f:
+                if "flow/profile/mean" in f:  # seep's slab averages along the flow
+                    x, m, s = (f[f"flow/profile/{k}"][()] for k in ("position", "mean", "stddev"))
+                    lin, p0 = f["flow/profile/linear"][()], attr(f, "upstream_pressure") or float(np.max(f["flow/profile/linear"][()]))
+                    ax.errorbar((x - x.min()) / (x.max() - x.min()), (m - lin) / p0, yerr=s / p0, capsize=2,
+                                label=f"I = {number('oneway_I{}.h5', p):g}")
+                    continue
                 pp, c = f["flow/pore_pressure"][()], f["flow/pore_center"][()]
             axis = {"x": 0, "y": 1, "z": 2}.get(os.environ.get("CH3_FLOW_DIRECTION", "x"), 0)
             x = c[:, axis]
@@ -284,7 +296,7 @@ def chapter3(r):
                     ax.plot(f["mean/radius"][()] / r_mean_dense, f["mean/d_short"][()] / r_mean_dense, style, label=lab)
         for p in coupled:
             with h5py.File(p, "r") as f:
-                ds, rr = find(f, "d_short"), find(f, "radius")
+                ds, rr = ("tracking/d_short", "tracking/radius") if "tracking/d_short" in f else (find(f, "d_short"), find(f, "radius"))
                 if ds and rr and f[ds].shape == f[rr].shape:
                     ax.plot(f[rr][()] / r_mean_dense, f[ds][()] / r_mean_dense, ".", ms=2,
                             label=f"DEM-PFV, I = {number('coupled_I{}.h5', p):g}")

@@ -26,8 +26,9 @@ CH3_AXIAL_STRAIN := 0.2
 CH3_TRIAX_FUNB := 1e-3
 CH3_STRAINS := 0 0.05 0.1 0.2
 CH3_PHASES := chained free all
-# transport: particle radii (m); empty = the tool's default range
-CH3_TRANSPORT_RADII := 0.05e-3 0.1e-3 0.2e-3 0.3e-3 0.4e-3
+# transport: particle radii in units of r_mean; empty = the tool's default
+# (0 to 0.95 by 0.05)
+CH3_TRANSPORT_RADII := 0 0.1 0.2 0.3 0.4 0.5
 # flow on the densest sample (the last of CH3_VOID_RATIOS) at eps_zz = 0
 CH3_FLOW_GRADIENTS := 1 2 3
 CH3_FLOW_DIRECTION := x
@@ -72,6 +73,8 @@ CH5_LOOSE_ETA := 0.35
 CH5_LOOSE_GRADIENT := 0.1
 CH5_LOOSE_DIRECTIONS := z x
 CH5_LOOSE_DURATION := 0.01
+# states saved during the flow (s from its start) for the chains series
+CH5_LOOSE_SAVE_TIMES := 0.005
 CH5_COUNT := 400
 CH5_PSD :=
 CH5_RADIUS_RATIO := 4

@@ -84,6 +84,7 @@ CH5_LOOSE_GRADIENT := 0.1
 CH5_LOOSE_DIRECTIONS := z x
 # Fig. 5.3: the collapse happens within about 1 s
 CH5_LOOSE_DURATION := 1.5
+CH5_LOOSE_SAVE_TIMES := 0.25 0.5 0.75 1 1.25
 CH5_COUNT := 5000
 CH5_PSD := pipelines/scales/psd-chapter5.txt
 CH5_RADIUS_RATIO := 10

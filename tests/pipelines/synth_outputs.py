@@ -124,6 +124,8 @@ def main():
                 f["pores/vertices"] = rng.integers(0, 100, size=(500, 4))
                 f["constrictions/radius"] = rng.gamma(5, 0.05 * rm, 900)
                 f["constrictions/pair"] = rng.integers(0, 500, size=(900, 2))
+                f["pdf/bin_edges"] = np.linspace(0, 2, 21)
+                f["pdf/grain"], f["pdf/non_chained_grain"] = rng.uniform(0, 1, 20), rng.uniform(0, 1, 20)
             p = os.path.join(d3, "transport", key + ".h5")
             os.makedirs(os.path.dirname(p), exist_ok=True)
             with h5py.File(p, "w") as f:
@@ -137,6 +139,11 @@ def main():
             c = rng.uniform(size=(800, 3)) * 0.05
             f["flow/pore_center"], f["flow/pore_pressure"] = c, float(i) * 1000 * 9.81 * 0.05 * (1 - c[:, 0] / 0.05)
             f.attrs["permeability"], f.attrs["flux_in"], f.attrs["flux_out"] = 1e-9, 1e-6, 1e-6
+            if i == "1":  # seep's slab profile (the other file has only the pore values)
+                x = np.linspace(0.0025, 0.0475, 10)
+                f["flow/profile/position"], f["flow/profile/linear"] = x, 490.5 * (1 - x / 0.05)
+                f["flow/profile/mean"], f["flow/profile/stddev"] = 490.5 * (1 - x / 0.05) + 5, np.full(10, 3.0)
+                f.attrs["upstream_pressure"] = 490.5
         p = cp(os.path.join(src, "stable", "eta0.2.h5"), os.path.join(d3, "seep", f"coupled_I{i}.h5"))
         with h5py.File(p, "r+") as f:
             n = len(f["history/time"])
