@@ -97,7 +97,7 @@ $(CH4_DIR)/addrattlers/eta%.h5: $(CH4_DIR)/stable/eta%.h5 $(call params,$(CH4_DI
 	@mkdir -p $(@D)
 	$(call tool,erode) $< --add-rattlers $(CH4_RTH) -o $@
 $(foreach v,norattlers addrattlers,$(foreach e,$(CH4_RATTLER_ETAS),$(eval $(call directional,$(CH4_DIR),$(v)_eta$(e),$(CH4_DIR)/$(v)/eta$(e).h5,$(CH4_PROBE_ARGS),$(CH4_PROBE_P) CH4_THETAS,$(CH4_THETAS),))))
-CH4_RESULTS += $(foreach v,norattlers addrattlers,$(foreach e,$(CH4_RATTLER_ETAS),$(CH4_DIR)/envelope/$(v)_eta$(e).h5))
+CH4_RESULTS += $(foreach v,norattlers addrattlers,$(foreach e,$(CH4_RATTLER_ETAS),$(CH4_DIR)/$(v)/eta$(e).h5 $(CH4_DIR)/envelope/$(v)_eta$(e).h5))
 endif
 endif
 

@@ -64,8 +64,10 @@ uses = | $(foreach t,$(1),$(BINDIR)/$(t))
 # $(call params,DIR,NAME...): the stamp files of scale parameters NAME...
 params = $(foreach v,$(2),$(1)/.params/$(v).param)
 
-# Stamps named only by pattern rules would otherwise be deleted as intermediates.
-.PRECIOUS: $(OUT_ROOT)/%.param
+# Stamps and results named only by pattern rules would otherwise be deleted
+# as intermediates (the tools write atomically, so keeping them on an
+# interrupt is safe).
+.PRECIOUS: $(OUT_ROOT)/%.param $(OUT_ROOT)/%.h5
 $(OUT_ROOT)/%.param: FORCE
 	@mkdir -p $(@D); v='$($(notdir $*))'; \
 	if [ ! -f $@ ] || [ "$$(cat $@)" != "$$v" ]; then printf '%s\n' "$$v" > $@; fi

@@ -151,7 +151,7 @@ def chapter3(r):
         strains = [f"{100 * s:g} %" for s, _ in next(iter(per_sample(chains).values()))]
         r.table("Chained fraction, % (thesis: 23-31 %)", ["sample e"] + strains, crow)
 
-    dense = samples[-1] if samples else None
+    dense = samples[0] if samples else None  # the lowest void ratio
     dense_e = number("triaxial_e{}.h5", dense) if dense else None
     first_strain = None
     if dense:
@@ -187,20 +187,24 @@ def chapter3(r):
         ax = fig.add_subplot(1, 2, 2)
         series = sorted((number("_strain{}_", p), p) for p in files(d, f"autocorr/e{dense_e:g}_strain*_chained.h5"))
         for axis in "xyz":
-            ax.plot([100 * s for s, _ in series], [attr(h5py.File(p, "r"), f"L_{axis}") / r_mean_dense for _, p in series], "o-", label=f"L_{axis}")
-        ax.set_xlabel(r"$|\varepsilon_{zz}|$ (%)"), ax.set_ylabel(r"$L / r_{mean}$"), ax.legend()
+            vals = []
+            for _, p in series:
+                with h5py.File(p, "r") as f:  # L' of eq. 3.12 when autocorr gives it, else L of eq. 3.5
+                    vals.append((attr(f, f"Lp_{axis}") or attr(f, f"L_{axis}")) / r_mean_dense)
+            ax.plot([100 * s for s, _ in series], vals, "o-", label=f"L'_{axis}")
+        ax.set_xlabel(r"$|\varepsilon_{zz}|$ (%)"), ax.set_ylabel(r"$L' / r_{mean}$"), ax.legend()
         fig.tight_layout()
     r_mean_dense = mean_radius(first_strain) if first_strain else 1.0
     r.figure("fig3_10", "Fig. 3.10-3.11: autocorrelation of the chained phase, dense sample",
-             "Normalized two-point autocorrelation (eq. 3.4) along x, y, z at the first strains (left) and the fitted "
-             "lengths of eq. 3.5 against strain (right), in mean radii. Thesis: L' about (3, 3, 4) r_mean at critical "
+             "Normalized two-point autocorrelation (eq. 3.4) along x, y, z at the first strains (left) and the lengths "
+             "L' = 2 pi^(1/3) L of eq. 3.12 (L the fit of eq. 3.5) against strain (right), in mean radii. Thesis: L' about (3, 3, 4) r_mean at critical "
              "state, the z length growing with the load-induced anisotropy.",
              [(ac, "autocorr/*_chained.h5 (autocorr)")], draw_ac, size=(10, 3.6))
     lrow = []
     for p in sorted(ac):
         with h5py.File(p, "r") as f:
             rm = r_mean_dense
-            lp = [attr(f, k) for k in ("Lprime_x", "Lprime_y", "Lprime_z")]
+            lp = [attr(f, k) for k in ("Lp_x", "Lp_y", "Lp_z")]
             lrow.append([os.path.basename(p)[:-3]] + [fmt(attr(f, f"L_{a}") / rm, ".2f") for a in "xyz"]
                         + [fmt(v / rm if v is not None else None, ".2f") for v in lp] + [fmt(attr(f, "volume_fraction"), ".3f")])
     r.table("Autocorrelation lengths / r_mean (thesis L' about (3, 3, 4) at critical state)",
@@ -310,12 +314,30 @@ def chapter3(r):
         ax = fig.add_subplot(1, 1, 1)
         for p in coupled:
             with h5py.File(p, "r") as f:
-                t = f["history/time"][()] if "history/time" in f else None
+                t = f["history/time"][()] - f["history/time"][0] if "history/time" in f else None
                 for w, ls in (("transportable", "-"), ("clogged", "--")):
                     k = find(f, w)
                     if k is not None and t is not None and len(f[k]) == len(t):
                         ax.plot(t, f[k][()], ls, label=f"{w}, I = {number('coupled_I{}.h5', p):g}")
-        ax.set_xlabel("t (s)"), ax.set_ylabel("particles"), ax.legend(fontsize=7)
+        ax.set_xlabel("t (s) since the flow started"), ax.set_ylabel("particles"), ax.legend(fontsize=7)
+    # headline numbers (SPEC sec. 6)
+    head = [["void ratios after preparation", ", ".join(fmt(row[1], "") for row in rows), "0.8, 0.7, 0.6"]]
+    fr = [attr(h5py.File(p, "r"), "chained_fraction") for p in chains]
+    if fr:
+        head.append(["chained fraction, all states", f"{100 * min(fr):.1f}-{100 * max(fr):.1f} %", "23-31 %"])
+    if dense is not None:
+        last_ac = sorted_by(files(d, f"autocorr/e{dense_e:g}_strain*_chained.h5"), "_strain{}_")
+        if last_ac:
+            with h5py.File(last_ac[-1], "r") as f:
+                lp = [(attr(f, f"Lp_{a}") or float("nan")) / r_mean_dense for a in "xyz"]
+            head.append([f"L' / r_mean, dense, {os.path.basename(last_ac[-1]).split('_')[1]}, chained",
+                         "(" + ", ".join(fmt(v, ".2f") for v in lp) + ")", "about (3, 3, 4) at critical state"])
+    if prow:
+        dense_rows = [row for row in prow if dense is not None and row[0] == os.path.basename(first_strain)[:-3]]
+        for row in dense_rows:
+            head.append([f"constriction mode / r_mean, {row[0]}", row[1], "0.2-0.25"])
+    r.table("Headline numbers", ["quantity", "this run", "thesis"], head)
+
     r.figure("fig3_20", "Fig. 3.20: transportable and clogged particles against time",
              "Particles with Z_c < 3 (solid) and Z_c = 3 (dashed) during the coupled runs. Thesis: after about 0.8 s most "
              "initially transportable particles are blocked (filtration is faster at higher gradient).",
@@ -561,8 +583,9 @@ def chapter5(r):
             with h5py.File(p, "r") as f:
                 k = find(f, "history", "pressure")
                 if k is not None:
-                    ax.plot(f["history/time"][()], f[k][()] / 1e3, label=os.path.basename(p)[:-3])
-        ax.set_xlabel("t (s)"), ax.set_ylabel("core pore pressure (kPa)"), ax.legend(fontsize=7)
+                    t = f["history/time"][()]
+                    ax.plot(t - t[0], f[k][()] / 1e3, label=os.path.basename(p)[:-3])
+        ax.set_xlabel("t (s) since the flow started"), ax.set_ylabel("core pore pressure (kPa)"), ax.legend(fontsize=7)
     r.figure("fig5_10", "Fig. 5.10: pore pressure in the core during the collapse",
              "Average pore pressure in the core of the sample against time for both flow directions.",
              [(loose, "loose/flow_*.h5 (seep)")], draw_core)

@@ -114,7 +114,8 @@ def main():
                     for ax, L in zip("xyz", (3, 3, 4)):
                         f[f"axis_{ax}/h"] = h
                         f[f"axis_{ax}/c_normalized"] = np.exp(-h / (L * rm))
-                        f.attrs[f"L_{ax}"] = L * rm
+                        f.attrs[f"L_{ax}"] = L * rm / 2.93
+                        f.attrs[f"Lp_{ax}"] = L * rm
                     f.attrs["volume_fraction"] = 0.3
             p = os.path.join(d3, "porenet", key + ".h5")
             os.makedirs(os.path.dirname(p), exist_ok=True)
