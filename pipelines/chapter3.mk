@@ -47,9 +47,9 @@ $(CH3_DIR)/chains/%.h5: $(CH3_DIR)/states/%.h5 $(call uses,chains)
 CH3_RESULTS += $(foreach k,$(CH3_KEYS),$(CH3_DIR)/chains/$(k).h5)
 ifneq ($(call have,autocorr),)
 define ch3_autocorr
-$(CH3_DIR)/autocorr/%_$(1).h5: $(CH3_DIR)/chains/%.h5 $(call uses,autocorr)
+$(CH3_DIR)/autocorr/%_$(1).h5: $(CH3_DIR)/chains/%.h5 $(call params,$(CH3_DIR),CH3_AUTOCORR_WIDTH) $(call uses,autocorr)
 	@mkdir -p $$(@D)
-	$(call tool,autocorr) $$< --phase $(1) -o $$@
+	$(call tool,autocorr) $$< --phase $(1) $(if $(CH3_AUTOCORR_WIDTH),--width $(CH3_AUTOCORR_WIDTH)) -o $$@
 endef
 $(foreach p,$(CH3_PHASES),$(eval $(call ch3_autocorr,$(p))))
 CH3_RESULTS += $(foreach k,$(CH3_KEYS),$(foreach p,$(CH3_PHASES),$(CH3_DIR)/autocorr/$(k)_$(p).h5))

@@ -19,13 +19,16 @@ CH3_MEAN_RADIUS := 1e-3
 CH3_VOID_RATIOS := 0.8 0.77 0.74
 CH3_SEED := 3
 CH3_SAMPLE_STRESS := 20e3
-CH3_SAMPLE_FUNB := 1e-3
+# the triaxial test's isotropic stage re-equilibrates to CH3_TRIAX_FUNB
+CH3_SAMPLE_FUNB := 1e-2
 CH3_CONFINING := 100e3
-CH3_STRAIN_RATE := 1.0
+CH3_STRAIN_RATE := 2.0
 CH3_AXIAL_STRAIN := 0.2
 CH3_TRIAX_FUNB := 1e-3
 CH3_STRAINS := 0 0.05 0.1 0.2
 CH3_PHASES := chained free all
+# autocorr: width of the 95 % confidence interval of each C(h) (eq. 3.9-3.10)
+CH3_AUTOCORR_WIDTH := 0.02
 # transport: particle radii in units of r_mean; empty = the tool's default
 # (0 to 0.95 by 0.05)
 CH3_TRANSPORT_RADII := 0 0.1 0.2 0.3 0.4 0.5
