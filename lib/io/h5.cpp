@@ -259,6 +259,11 @@ void H5Writer::write(const std::string& path, const std::vector<int32_t>& data, 
   write_raw(path, H5T_STD_I32LE, H5T_NATIVE_INT32, data.data(), data.size(), dims, unit, description);
 }
 
+void H5Writer::write(const std::string& path, const std::vector<uint8_t>& data, const std::vector<size_t>& dims,
+                     const std::string& unit, const std::string& description) {
+  write_raw(path, H5T_STD_U8LE, H5T_NATIVE_UINT8, data.data(), data.size(), dims, unit, description);
+}
+
 void H5Writer::write_attr(const std::string& object, const std::string& name, hid_t file_type, hid_t mem_type,
                           const void* data, const std::vector<size_t>& dims) {
   H5Id obj = open_object(object);

@@ -71,6 +71,8 @@ class H5Writer {
              const std::string& unit, const std::string& description = "");
   void write(const std::string& path, const std::vector<int32_t>& data, const std::vector<size_t>& dims,
              const std::string& unit, const std::string& description = "");
+  void write(const std::string& path, const std::vector<uint8_t>& data, const std::vector<size_t>& dims,
+             const std::string& unit, const std::string& description = "");
 
   // Creates a group (and its parents) if missing.
   void group(const std::string& path);

@@ -151,7 +151,7 @@ Schema parse_schema(const std::string& name, const std::string& text) {
       if (type != "-" || shape != "-") bad("groups have type - and shape -");
     } else {
       for (const auto& t : split(type, '|')) {
-        if (t != "float64" && t != "int64" && t != "int32" && t != "string") bad("unknown type " + t);
+        if (t != "float64" && t != "int64" && t != "int32" && t != "uint8" && t != "string") bad("unknown type " + t);
         e.types.push_back(t);
       }
       if (shape == "scalar") {

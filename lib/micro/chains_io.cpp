@@ -1,0 +1,355 @@
+#include "micro/chains_io.hpp"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "core/version.hpp"
+#include "io/h5.hpp"
+#include "io/schema.hpp"
+#include "io/sha256.hpp"
+
+namespace lab::micro {
+
+namespace {
+
+std::vector<double> flat3(const std::vector<Vec3>& v) {
+  std::vector<double> out;
+  out.reserve(3 * v.size());
+  for (const auto& x : v) {
+    out.push_back(x.x);
+    out.push_back(x.y);
+    out.push_back(x.z);
+  }
+  return out;
+}
+
+std::vector<double> edges(double lo, double hi, size_t bins) {
+  std::vector<double> e(bins + 1);
+  for (size_t b = 0; b <= bins; ++b) e[b] = lo + (hi - lo) * static_cast<double>(b) / static_cast<double>(bins);
+  return e;
+}
+
+std::string snapshot_group(size_t k) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "/snapshots/%04zu", k);
+  return buf;
+}
+
+// Writes through the schema so units and descriptions match the documentation.
+class Out {
+ public:
+  Out(H5Writer& w, const Schema& sc) : w_(w), sc_(sc) {}
+  std::string prefix;  // "" for the root, "/snapshots/0001" ...
+
+  template <class T>
+  void put(const std::string& p, const std::vector<T>& data, const std::vector<size_t>& dims) {
+    const SchemaEntry& e = sc_.at(p);
+    w_.write(prefix + p, data, dims, e.unit, e.description);
+  }
+  template <class T>
+  void put_attr(const std::string& p, const T& value) {
+    const SchemaEntry& e = sc_.at(p);
+    const std::string obj = prefix.empty() ? e.object : prefix + (e.object == "/" ? "" : e.object);
+    w_.attr(obj, e.attribute, value);
+    if (e.unit != "-") w_.attr(obj, e.attribute + "_unit", e.unit);
+  }
+
+ private:
+  H5Writer& w_;
+  const Schema& sc_;
+};
+
+void write_snapshot(Out& o, const std::string& source, const State& s, const Snapshot& snap,
+                    const SnapshotOptions& opt) {
+  const size_t n = s.particles.size(), c = s.contacts.size();
+  o.put_attr("/@source", source);
+  o.put_attr("/@time", snap.time);
+  o.put_attr("/@strain", std::vector<double>(snap.strain.begin(), snap.strain.end()));
+  o.put_attr("/@particle_count", static_cast<int64_t>(n));
+  o.put_attr("/@contact_count", static_cast<int64_t>(c));
+  o.put_attr("/@stress_ratio", opt.chains.stress_ratio);
+  o.put_attr("/@theta_max", opt.chains.theta_max_deg);
+  o.put_attr("/@min_length", opt.chains.min_length);
+  o.put_attr("/@walls_included", static_cast<int64_t>(opt.walls ? 1 : 0));
+  o.put_attr("/@mean_sigma1", snap.chains.mean_sigma1);
+  o.put_attr("/@sigma1_threshold", snap.chains.threshold);
+  o.put_attr("/@chained_fraction", snap.all.chained_fraction);
+  o.put_attr("/@chain_count", snap.chain_count);
+  o.put_attr("/@mean_chain_length", snap.mean_chain_length);
+  o.put_attr("/@rattler_fraction", snap.all.rattler_fraction);
+  o.put_attr("/@sliding_fraction_0_9", snap.all.sliding_fraction_0_9);
+  o.put_attr("/@n_cc", snap.all.populations.cc);
+  o.put_attr("/@n_nc", snap.all.populations.nc);
+  o.put_attr("/@n_nn", snap.all.populations.nn);
+  o.put_attr("/@mean_coordination", snap.all.mean_coordination);
+  o.put_attr("/@mean_coordination_chained", snap.all.mean_coordination_chained);
+  o.put_attr("/@mean_kinetic_energy", snap.all.mean_kinetic_energy);
+  o.put_attr("/@fine_radius", snap.fine_radius);
+  o.put_attr("/@fine_count", snap.alpha.fine_count);
+  o.put_attr("/@porosity", snap.alpha.porosity);
+  o.put_attr("/@p_prime", snap.alpha.p_all);
+  o.put_attr("/@p_prime_fine", snap.alpha.p_fine);
+  o.put_attr("/@alpha", snap.alpha.alpha);
+  if (opt.box.active) {
+    const auto& b = opt.box;
+    o.put_attr("/@box", std::vector<double>{b.lo.x, b.hi.x, b.lo.y, b.hi.y, b.lo.z, b.hi.z});
+    o.put_attr("/@box_particles", snap.box.particles);
+    o.put_attr("/@box_chained_fraction", snap.box.chained_fraction);
+    o.put_attr("/@box_rattler_fraction", snap.box.rattler_fraction);
+    o.put_attr("/@box_sliding_fraction_0_9", snap.box.sliding_fraction_0_9);
+    o.put_attr("/@box_n_cc", snap.box.populations.cc);
+    o.put_attr("/@box_n_nc", snap.box.populations.nc);
+    o.put_attr("/@box_n_nn", snap.box.populations.nn);
+    o.put_attr("/@box_mean_coordination_chained", snap.box.mean_coordination_chained);
+    o.put_attr("/@box_mean_kinetic_energy", snap.box.mean_kinetic_energy);
+  }
+  o.put("/walls/position", std::vector<double>(s.walls.position.begin(), s.walls.position.end()), {6});
+  o.put("/particles/id", s.particles.id, {n});
+  o.put("/particles/position", flat3(s.particles.position), {n, 3});
+  o.put("/particles/radius", s.particles.radius, {n});
+  o.put("/particles/stress", snap.stress.tensor, {n, 3, 3});
+  o.put("/particles/principal_stress", snap.stress.principal, {n, 3});
+  o.put("/particles/principal_direction", snap.stress.direction, {n, 3, 3});
+  o.put("/particles/candidate", snap.chains.candidate, {n});
+  o.put("/particles/chained", snap.chains.chained, {n});
+  o.put("/particles/chain_id", snap.chains.chain_id, {n});
+  o.put("/particles/coordination", snap.coordination, {n});
+  o.put("/particles/kinetic_energy", snap.kinetic_energy, {n});
+  o.put("/particles/sliding_index", snap.particle_sliding_index, {n});
+  std::vector<int64_t> pair;
+  pair.reserve(2 * c);
+  for (const auto& pr : s.contacts.pair) {
+    pair.push_back(pr[0]);
+    pair.push_back(pr[1]);
+  }
+  o.put("/contacts/pair", pair, {c, 2});
+  o.put("/contacts/sliding_index", snap.sliding_index, {c});
+  o.put("/contacts/class", snap.contact_class, {c});
+  o.put("/chains/length", snap.chains.length, {snap.chains.length.size()});
+  o.put("/chains/offset", snap.chains.offset, {snap.chains.offset.size()});
+  o.put("/chains/members", snap.chains.members, {snap.chains.members.size()});
+  o.put("/statistics/radius_edges", edges(snap.radius_lo, snap.radius_hi, snap.radius_pdf_all.size()),
+        {snap.radius_pdf_all.size() + 1});
+  o.put("/statistics/radius_pdf_chained", snap.radius_pdf_chained, {snap.radius_pdf_chained.size()});
+  o.put("/statistics/radius_pdf_all", snap.radius_pdf_all, {snap.radius_pdf_all.size()});
+  o.put("/statistics/sliding_edges", edges(0.0, 1.0, snap.sliding_pdf.size()), {snap.sliding_pdf.size() + 1});
+  o.put("/statistics/sliding_pdf", snap.sliding_pdf, {snap.sliding_pdf.size()});
+}
+
+void write_series(Out& o, const std::vector<Snapshot>& snaps, const Series& se, const SnapshotOptions& opt) {
+  const size_t S = snaps.size();
+  auto col = [&](auto f) {
+    using T = decltype(f(snaps[0]));
+    std::vector<T> v;
+    for (const auto& s : snaps) v.push_back(f(s));
+    return v;
+  };
+  o.put("/series/time", se.time, {S});
+  std::vector<double> strain;
+  for (const auto& e : se.strain) strain.insert(strain.end(), e.begin(), e.end());
+  o.put("/series/strain", strain, {S, 3});
+  o.put("/series/chained_fraction", col([](const Snapshot& s) { return s.all.chained_fraction; }), {S});
+  o.put("/series/chain_count", col([](const Snapshot& s) { return s.chain_count; }), {S});
+  o.put("/series/mean_chain_length", col([](const Snapshot& s) { return s.mean_chain_length; }), {S});
+  o.put("/series/rattler_fraction", col([](const Snapshot& s) { return s.all.rattler_fraction; }), {S});
+  o.put("/series/sliding_fraction_0_9", col([](const Snapshot& s) { return s.all.sliding_fraction_0_9; }), {S});
+  o.put("/series/alpha", col([](const Snapshot& s) { return s.alpha.alpha; }), {S});
+  o.put("/series/n_chained", se.n_chained, {S});
+  o.put("/series/n_born", se.n_born, {S});
+  o.put("/series/n_died", se.n_died, {S});
+  o.put("/series/n_cc", col([](const Snapshot& s) { return s.all.populations.cc; }), {S});
+  o.put("/series/n_nc", col([](const Snapshot& s) { return s.all.populations.nc; }), {S});
+  o.put("/series/n_nn", col([](const Snapshot& s) { return s.all.populations.nn; }), {S});
+  o.put("/series/mean_coordination_chained", col([](const Snapshot& s) { return s.all.mean_coordination_chained; }),
+        {S});
+  o.put("/series/mean_kinetic_energy", col([](const Snapshot& s) { return s.all.mean_kinetic_energy; }), {S});
+  if (opt.box.active) {
+    o.put("/series/box_n_cc", col([](const Snapshot& s) { return s.box.populations.cc; }), {S});
+    o.put("/series/box_n_nc", col([](const Snapshot& s) { return s.box.populations.nc; }), {S});
+    o.put("/series/box_n_nn", col([](const Snapshot& s) { return s.box.populations.nn; }), {S});
+    o.put("/series/box_chained_fraction", col([](const Snapshot& s) { return s.box.chained_fraction; }), {S});
+    o.put("/series/box_mean_kinetic_energy", col([](const Snapshot& s) { return s.box.mean_kinetic_energy; }), {S});
+    o.put("/series/box_mean_bending_rate", se.box_mean_bending_rate, {S});
+  }
+  o.put("/series/group_count", se.group_count, {S});
+  o.put("/series/mean_bending_angle", se.mean_bending_angle, {S});
+  o.put("/series/mean_bending_rate", se.mean_bending_rate, {S});
+  const size_t lb = S ? se.lifespan_pdf.size() / S : 0;
+  o.put("/series/lifespan_pdf", se.lifespan_pdf, {S, lb});
+  o.put("/series/life_expectancy_pdf", se.life_expectancy_pdf, {S, lb});
+  o.put("/series/disappeared", se.disappeared, {S});
+  o.put("/series/cause_counts", se.cause_counts, {S, 3});
+  o.put("/series/future_cause_fraction", se.future_cause_fraction, {S, 3});
+  std::vector<int64_t> ids;
+  for (const auto& g : se.group_ids) ids.insert(ids.end(), g.begin(), g.end());
+  o.put("/series/group_ids", ids, {se.group_ids.size(), 3});
+  const size_t d = se.event_group.size();
+  o.put("/series/event_group", se.event_group, {d});
+  o.put("/series/event_state", se.event_state, {d});
+  o.put("/series/event_time", se.event_time, {d});
+  o.put("/series/event_cause", se.event_cause, {d});
+  o.put("/series/event_primary", se.event_primary, {d});
+  const size_t n0 = se.lifespan_time.size();
+  o.put("/series/lifespan_time", se.lifespan_time, {n0});
+  o.put("/series/lifespan_strain", se.lifespan_strain, {n0});
+  o.put("/series/radius_edges", se.radius_edges, {se.radius_edges.size()});
+  o.put("/series/mean_lifespan_strain", se.mean_lifespan_strain_by_radius, {se.mean_lifespan_strain_by_radius.size()});
+  o.put("/series/chained_by_radius", se.chained_by_radius, {se.chained_by_radius.size()});
+  o.put("/series/detachment_time", se.detachment_time, {n0});
+  o.put("/series/detachment_state", se.detachment_state, {n0});
+}
+
+std::string xml_escape(const std::string& s) {
+  std::string o;
+  for (char ch : s) {
+    switch (ch) {
+      case '&': o += "&amp;"; break;
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '"': o += "&quot;"; break;
+      default: o += ch;
+    }
+  }
+  return o;
+}
+
+std::string xdmf_text(const std::string& h5_name, const std::vector<Snapshot>& snaps, const std::vector<State>& states) {
+  std::ostringstream x;
+  x.precision(17);
+  const std::string file = xml_escape(h5_name);
+  x << "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n<Xdmf Version=\"3.0\">\n  <Domain>\n"
+    << "    <Grid Name=\"chains\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (size_t k = 0; k < snaps.size(); ++k) {
+    const std::string g = k == 0 ? "" : snapshot_group(k);
+    const std::string n = std::to_string(states[k].particles.size());
+    auto item = [&](const std::string& ds, const std::string& dims, const std::string& type, int precision) {
+      return "<DataItem Dimensions=\"" + dims + "\" NumberType=\"" + type + "\" Precision=\"" +
+             std::to_string(precision) + "\" Format=\"HDF\">" + file + ":" + g + ds + "</DataItem>";
+    };
+    auto attr = [&](const std::string& name, const std::string& kind, const std::string& dims, const std::string& type,
+                    int precision) {
+      x << "        <Attribute Name=\"" << name << "\" AttributeType=\"" << kind << "\" Center=\"Node\">\n          "
+        << item("/particles/" + name, dims, type, precision) << "\n        </Attribute>\n";
+    };
+    x << "      <Grid Name=\"snapshot" << k << "\" GridType=\"Uniform\">\n"
+      << "        <Time Value=\"" << snaps[k].time << "\"/>\n"
+      << "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\" NodesPerElement=\"1\"/>\n"
+      << "        <Geometry GeometryType=\"XYZ\">\n          " << item("/particles/position", n + " 3", "Float", 8)
+      << "\n        </Geometry>\n";
+    attr("radius", "Scalar", n, "Float", 8);
+    attr("id", "Scalar", n, "Int", 8);
+    attr("chain_id", "Scalar", n, "Int", 8);
+    attr("chained", "Scalar", n, "UChar", 1);
+    attr("candidate", "Scalar", n, "UChar", 1);
+    attr("principal_stress", "Vector", n + " 3", "Float", 8);
+    attr("stress", "Tensor", n + " 3 3", "Float", 8);
+    attr("sliding_index", "Scalar", n, "Float", 8);
+    attr("coordination", "Scalar", n, "Int", 8);
+    attr("kinetic_energy", "Scalar", n, "Float", 8);
+    x << "      </Grid>\n";
+  }
+  x << "    </Grid>\n  </Domain>\n</Xdmf>\n";
+  return x.str();
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) throw InputError(path + ": cannot create file");
+  bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  ok = std::fclose(f) == 0 && ok;
+  if (!ok) {
+    std::remove(path.c_str());
+    throw InputError(path + ": cannot write file");
+  }
+}
+
+}  // namespace
+
+void write_chains(const std::string& path, const std::vector<std::string>& sources, const std::vector<State>& states,
+                  const std::vector<Snapshot>& snaps, const Series& series, const SnapshotOptions& options,
+                  const Provenance& prov) {
+  const std::string xmf = xdmf_path(path);
+  if (xmf == path) throw InputError(path + ": the output must not end in .xmf");
+  std::vector<std::string> hashes;
+  for (const auto& in : prov.inputs) hashes.push_back(sha256_file(in));
+  const Schema& sc = schema(kChainsSchemaName);
+  H5Writer w(path);
+  Out o(w, sc);
+  o.put_attr("/@schema", std::string(kChainsSchemaId));
+  o.put_attr("/@schema_version", int64_t{1});
+  o.put_attr("/@snapshot_count", static_cast<int64_t>(snaps.size()));
+  for (size_t k = 0; k < snaps.size(); ++k) {
+    o.prefix = k == 0 ? "" : snapshot_group(k);
+    write_snapshot(o, sources[k], states[k], snaps[k], options);
+  }
+  o.prefix = "";
+  write_series(o, snaps, series, options);
+  o.put_attr("/provenance@tool", prov.tool);
+  o.put_attr("/provenance@version", std::string(kVersion));
+  o.put_attr("/provenance@command_line", prov.command_line);
+  o.put_attr("/provenance@created_utc", utc_now());
+  o.put_attr("/provenance@threads", static_cast<int64_t>(prov.threads));
+  o.put_attr("/provenance@input_files", prov.inputs);
+  o.put_attr("/provenance@input_sha256", hashes);
+
+  const std::string xmf_tmp = xmf + ".tmp." + std::to_string(static_cast<long>(getpid()));
+  write_text(xmf_tmp, xdmf_text(std::filesystem::path(path).filename().string(), snaps, states));
+  try {
+    w.commit();
+  } catch (...) {
+    std::remove(xmf_tmp.c_str());
+    throw;
+  }
+  if (std::rename(xmf_tmp.c_str(), xmf.c_str()) != 0) {
+    std::remove(xmf_tmp.c_str());
+    throw InputError(xmf + ": cannot write file");
+  }
+}
+
+SphereSample read_spheres(const std::string& path, int snapshot) {
+  SphereSample out;
+  std::string schema_id;
+  {
+    H5Reader r(path);
+    if (!r.has_attr("/", "schema")) r.fail("/@schema", "missing: not a granular-lab file");
+    schema_id = r.attr_string("/", "schema");
+  }
+  if (schema_id == kStateSchemaId) {
+    if (snapshot != 0) throw InputError(path + ": a state file has only snapshot 0");
+    State s = read_state(path);
+    out.position = s.particles.position;
+    out.radius = s.particles.radius;
+    for (int w = 0; w < 6; ++w) out.walls[w] = s.walls.position[w];
+    out.kind = "state";
+    return out;
+  }
+  H5Reader r(path);
+  validate_against_schema(r, kChainsSchemaName);
+  const int64_t count = r.attr_int64("/", "snapshot_count");
+  if (snapshot < 0 || snapshot >= count)
+    throw InputError(path + ": snapshot " + std::to_string(snapshot) + " out of range [0, " + std::to_string(count) +
+                     ")");
+  const std::string g = snapshot == 0 ? "" : snapshot_group(static_cast<size_t>(snapshot));
+  std::vector<double> x = r.read_doubles(g + "/particles/position", {-1, 3});
+  const int64_t n = static_cast<int64_t>(x.size() / 3);
+  out.radius = r.read_doubles(g + "/particles/radius", {n});
+  for (int64_t p = 0; p < n; ++p) out.position.push_back({x[3 * p], x[3 * p + 1], x[3 * p + 2]});
+  for (int64_t v : r.read_int64(g + "/particles/chained", {n})) {
+    if (v != 0 && v != 1) r.fail(g + "/particles/chained", "values must be 0 or 1");
+    out.chained.push_back(static_cast<uint8_t>(v));
+  }
+  std::vector<double> w = r.read_doubles(g + "/walls/position", {6});
+  for (int k = 0; k < 6; ++k) out.walls[k] = w[k];
+  for (int ax = 0; ax < 3; ++ax)
+    if (!(out.walls[2 * ax + 1] > out.walls[2 * ax])) r.fail(g + "/walls/position", "max plane not above min plane");
+  for (double rad : out.radius)
+    if (!(rad > 0)) r.fail(g + "/particles/radius", "radii must be positive");
+  out.kind = "chains";
+  return out;
+}
+
+}  // namespace lab::micro
