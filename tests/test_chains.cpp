@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -360,4 +361,111 @@ TEST_F(ChainsPacking, ToolWritesTheOutputContract) {
   EXPECT_FALSE(fs::exists(bad));
   EXPECT_FALSE(fs::exists(xdmf_path(bad)));
   EXPECT_EQ(run(labtest::bin("chains") + " --help"), 0);
+}
+
+namespace {
+
+// Three straight columns of 5 (A: particles 0-4, B: 5-9, C: 10-14) along z,
+// 20 rattlers. Each column's top group (2,3,4) disappears at its own state:
+// A loses contact 3-4 at state 1, B's top contact unloads to 1 % at state 2,
+// C's top particle swings to 75 deg with 70 % of the force at state 3 (the
+// middle particle's major direction turns by 21 deg, so contact 3-4 is 54 deg
+// off it: misaligned; the top particle keeps sigma_1 = 0.35 of an interior
+// one, above the threshold: not unloaded; still touching).
+struct Sequence {
+  std::vector<State> states;
+  std::vector<Snapshot> snaps;
+  SnapshotOptions options;
+};
+
+State columns(int stage) {
+  std::vector<Vec3> x;
+  for (int col = 0; col < 3; ++col) {
+    const std::vector<Vec3> c = path({10 * kR * col, 0, 0}, {{0, 0, 1}, {0, 0, 1}, {0, 0, 1}, {0, 0, 1}});
+    x.insert(x.end(), c.begin(), c.end());
+  }
+  if (stage >= 1) x[4] = x[4] + Vec3{0, 0, 0.5 * kR};  // A: top particle lifted off
+  if (stage >= 3) x[14] = x[13] + (2 * kR - kGap) * tilted(75);
+  State s = build(x, 20);
+  for (int col = 0; col < 3; ++col)
+    for (int k = 0; k < 4; ++k) {
+      const int64_t i = 5 * col + k;
+      if (col == 0 && k == 3 && stage >= 1) continue;
+      double f = kForce;
+      if (col == 1 && k == 3 && stage >= 2) f = 0.01 * kForce;
+      if (col == 2 && k == 3 && stage >= 3) f = 0.7 * kForce;
+      touch(s, i, i + 1, f);
+    }
+  s.time = std::vector<double>{0, 0.1, 0.25, 0.45}[stage];
+  if (stage == 2) s.particles.velocity[7] = {0, 0, 0.1};
+  return s;
+}
+
+Sequence sequence() {
+  Sequence q;
+  for (int stage = 0; stage < 4; ++stage) {
+    q.states.push_back(columns(stage));
+    q.snaps.push_back(analyze_snapshot(q.states.back(), q.options));
+  }
+  return q;
+}
+
+}  // namespace
+
+TEST(ChainsSeries, SyntheticSequenceReportsCausesAndTimes) {
+  const Sequence q = sequence();
+  const Series se = analyze_series(q.states, q.snaps, q.options);
+  ASSERT_EQ(se.count, 4u);
+  EXPECT_EQ(se.group_count, (std::vector<int64_t>{9, 8, 7, 6}));
+  // One disappearance per column, at the state where it happens.
+  ASSERT_EQ(se.event_group.size(), 3u);
+  std::map<int64_t, size_t> by_middle;  // middle particle id -> event
+  for (size_t e = 0; e < 3; ++e) by_middle[se.group_ids[se.event_group[e]][1]] = e;
+  ASSERT_EQ(by_middle.size(), 3u);
+  const size_t a = by_middle.at(3), b = by_middle.at(8), c = by_middle.at(13);
+  EXPECT_EQ(se.group_ids[se.event_group[a]], (std::array<int64_t, 3>{2, 3, 4}));
+  EXPECT_EQ(se.event_state[a], 1);
+  EXPECT_DOUBLE_EQ(se.event_time[a], 0.1);
+  EXPECT_EQ(se.event_primary[a], kContactLoss);
+  EXPECT_TRUE(se.event_cause[a] & kContactLoss);
+  EXPECT_EQ(se.event_state[b], 2);
+  EXPECT_DOUBLE_EQ(se.event_time[b], 0.25);
+  EXPECT_EQ(se.event_cause[b], kUnloading);  // contact kept, still aligned
+  EXPECT_EQ(se.event_state[c], 3);
+  EXPECT_DOUBLE_EQ(se.event_time[c], 0.45);
+  EXPECT_EQ(se.event_cause[c], kMisalignment);  // contact kept, loaded
+  EXPECT_EQ(se.disappeared, (std::vector<int64_t>{0, 1, 1, 1}));
+  // Fig. 5.14: groups present at state 0 that will disappear: one per cause.
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(se.future_cause_fraction[k], 1.0 / 3, 1e-15);
+  EXPECT_EQ(se.future_cause_fraction[3 * 2 + 2], 1.0);
+  // Renewal against state 0: each top particle leaves the chains in turn.
+  EXPECT_EQ(se.n_died, (std::vector<int64_t>{0, 1, 2, 3}));
+  EXPECT_EQ(se.n_born, (std::vector<int64_t>{0, 0, 0, 0}));
+  EXPECT_EQ(se.n_chained, (std::vector<int64_t>{15, 14, 13, 12}));
+  // Lifespans (time chained without a break from state 0) and detachment.
+  EXPECT_EQ(se.lifespan_time[4], 0.0);
+  EXPECT_EQ(se.lifespan_time[9], 0.1);
+  EXPECT_EQ(se.lifespan_time[14], 0.25);
+  EXPECT_EQ(se.lifespan_time[0], 0.45);
+  EXPECT_TRUE(std::isnan(se.lifespan_time[20]));  // a rattler: never chained
+  EXPECT_EQ(se.detachment_time[4], 0.1);
+  EXPECT_EQ(se.detachment_state[4], 1);
+  EXPECT_EQ(se.detachment_time[20], 0.0);
+  EXPECT_EQ(se.detachment_state[9], -1);
+  // eq. 4.7-4.8 at state 0: lifespan 1 for all; life expectancy 0 for A's top
+  // group (last seen at state 0), (0.1 - 0)/0.45 for B's, (0.25 - 0)/0.45 for C's,
+  // 1 for the six others: density on 10 bins of [0, 1] (bin width 0.1).
+  const auto& pe = se.life_expectancy_pdf;
+  EXPECT_NEAR(pe[0], 1.0 / 9 / 0.1, 1e-12);      // 0
+  EXPECT_NEAR(pe[2], 1.0 / 9 / 0.1, 1e-12);      // 0.222
+  EXPECT_NEAR(pe[5], 1.0 / 9 / 0.1, 1e-12);      // 0.556
+  EXPECT_NEAR(pe[9], 6.0 / 9 / 0.1, 1e-12);      // 1
+  EXPECT_NEAR(se.lifespan_pdf[9], 1.0 / 0.1, 1e-12);
+  // Bending: C's top group turns by 75 deg between states 2 and 3; the mean
+  // over the 7 groups of state 2 is (75 deg / 7) / 0.2 s.
+  EXPECT_NEAR(se.mean_bending_rate[3], 75 * M_PI / 180 / 7 / 0.2, 1e-9);
+  EXPECT_NEAR(se.mean_bending_rate[1], 0.0, 1e-12);
+  // Kinetic energy per particle: one particle of mass rho 4/3 pi r^3 at 0.1 m/s among 35.
+  const double m = 3000 * 4.0 / 3.0 * M_PI * kR * kR * kR;
+  EXPECT_NEAR(q.snaps[2].all.mean_kinetic_energy, 0.5 * m * 0.01 / 35, 1e-18);
 }
