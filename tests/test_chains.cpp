@@ -469,3 +469,54 @@ TEST(ChainsSeries, SyntheticSequenceReportsCausesAndTimes) {
   const double m = 3000 * 4.0 / 3.0 * M_PI * kR * kR * kR;
   EXPECT_NEAR(q.snaps[2].all.mean_kinetic_energy, 0.5 * m * 0.01 / 35, 1e-18);
 }
+
+// The control box counts only what is inside it: particles by centre,
+// contacts by contact point; the two halves of the sample add up to the whole.
+TEST_F(ChainsPacking, ControlBoxRestrictsTheCounts) {
+  const auto& w = state_->walls.position;
+  const double zmid = 0.5 * (w[4] + w[5]);
+  ControlBox lower{true, {w[0], w[2], w[4]}, {w[1], w[3], zmid}};
+  ControlBox upper{true, {w[0], w[2], std::nextafter(zmid, 1e300)}, {w[1], w[3], w[5]}};
+  const Snapshot a = analyze(*state_);
+  const RegionStats lo = region_stats(*state_, a, lower), hi = region_stats(*state_, a, upper);
+  int64_t below = 0;
+  for (const Vec3& x : state_->particles.position) below += x.z <= zmid;
+  EXPECT_EQ(lo.particles, below);
+  EXPECT_GT(lo.particles, 100);
+  EXPECT_GT(hi.particles, 100);
+  EXPECT_EQ(lo.particles + hi.particles, a.all.particles);
+  EXPECT_EQ(lo.chained + hi.chained, a.all.chained);
+  EXPECT_EQ(lo.rattlers + hi.rattlers, a.all.rattlers);
+  EXPECT_EQ(lo.populations.cc + hi.populations.cc, a.all.populations.cc);
+  EXPECT_EQ(lo.populations.nc + hi.populations.nc, a.all.populations.nc);
+  EXPECT_EQ(lo.populations.nn + hi.populations.nn, a.all.populations.nn);
+  EXPECT_EQ(lo.contacts + hi.contacts, static_cast<int64_t>(state_->contacts.size()));
+  EXPECT_NEAR(lo.mean_kinetic_energy * lo.particles + hi.mean_kinetic_energy * hi.particles,
+              a.all.mean_kinetic_energy * a.all.particles, 1e-12 * a.all.mean_kinetic_energy * a.all.particles + 1e-300);
+}
+
+// autocorr on a chains file: the chained and free phases partition the
+// particles, so their volume fractions add up to that of all particles (each
+// C(0) has a 95 % half-width of width/8 = 0.0025; DEM overlaps are ~1e-3 of
+// a radius and negligible).
+TEST_F(ChainsPacking, AutocorrPhasesOfAChainsFile) {
+  const std::string chains = file("for-autocorr.h5");
+  std::string err;
+  ASSERT_EQ(run(labtest::bin("chains") + " " + file("sample.h5") + " --quiet -o " + chains, &err), 0) << err;
+  double vf[3];
+  const char* phases[3] = {"chained", "free", "all"};
+  for (int k = 0; k < 3; ++k) {
+    const std::string out = file(std::string("ac-") + phases[k] + ".h5");
+    ASSERT_EQ(run(labtest::bin("autocorr") + " " + chains + " --phase " + phases[k] +
+                      " --width 0.02 --h-count 8 --slope-samples 20000 --quiet -o " + out, &err), 0) << err;
+    H5Reader r(out);
+    vf[k] = r.attr_double("/", "volume_fraction");
+    EXPECT_EQ(r.attr_string("/", "phase"), phases[k]);
+    EXPECT_EQ(r.read_doubles("/axis_z/c_normalized").size(), 9u);
+  }
+  EXPECT_NEAR(vf[0] + vf[1], vf[2], 0.01);
+  EXPECT_GT(vf[0], 0.05);
+  EXPECT_GT(vf[2], 0.4);  // solid fraction of a loose packing (e ~ 0.8): ~0.55
+  EXPECT_NE(run(labtest::bin("autocorr") + " " + chains + " --snapshot 1 -o " + file("ac-bad.h5"), &err), 0);
+  EXPECT_NE(err.find("snapshot 1 out of range"), std::string::npos) << err;
+}
