@@ -93,14 +93,6 @@ ChainResult find_chains(const State& s, const Adjacency& adj, const ParticleStre
   // Chained set: capped longest straight walks per (particle, side).
   const int64_t cap = lmin - 1;
   std::vector<int64_t> walk(2 * n, 0), next(2 * n, 0);
-  std::vector<int64_t> back(adj.neighbour.size());  // index of the reverse entry q->p
-  for (size_t p = 0; p < n; ++p)
-    for (int64_t k = adj.start[p]; k < adj.start[p + 1]; ++k) {
-      const size_t q = static_cast<size_t>(adj.neighbour[k]);
-      const int64_t* b = std::lower_bound(&adj.neighbour[adj.start[q]], &adj.neighbour[0] + adj.start[q + 1],
-                                          static_cast<int64_t>(p));
-      back[k] = b - &adj.neighbour[0];
-    }
   for (int64_t round = 0; round < cap; ++round) {
     std::fill(next.begin(), next.end(), 0);
     for (size_t p = 0; p < n; ++p)
