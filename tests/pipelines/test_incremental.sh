@@ -5,7 +5,7 @@
 #     and the report;
 #  2. a second `make` with nothing changed runs no tool and touches no file;
 #  3. changing the stabilization tolerance reruns stabilize and what follows
-#     (probes, envelopes, report) but not gen-sample or triaxial;
+#     (chains, probes, envelopes, report) but not gen-sample or triaxial;
 #  4. changing the strain rate reruns triaxial and stabilize, not gen-sample;
 #  5. the RUN prefix reaches every heavy command, and changing it alone
 #     reruns nothing;
@@ -43,7 +43,7 @@ echo "3. CH4_STABILIZE_FUNB reaches stabilize and what follows, not gen-sample o
 s3=$(snap)
 c=$(changed "$s1" "$s3" | sort | tr '\n' ' ')
 # the stabilized states, then (with probe/w2env) their probes and envelopes, then the report
-rest=$(changed "$s1" "$s3" | grep -Ev '^(stable/|probe/|envelope/|report.html$)' || true)
+rest=$(changed "$s1" "$s3" | grep -Ev '^(stable/|chains/|probe/|envelope/|report.html$)' || true)
 [ -z "$rest" ] || fail "CH4_STABILIZE_FUNB changed more than stabilize and what follows: $rest"
 [ "$(changed "$s1" "$s3" | grep -c '^stable/')" = 2 ] && grep -q ' report.html ' <<<" $c" || fail "CH4_STABILIZE_FUNB changed: '$c'"
 grep -q -- '--funb 2e-2' "$out/log3" || fail "the new tolerance did not reach the command"
@@ -56,7 +56,7 @@ grep -Eq 'bin/(gen-sample|triaxial)' <<<"$t" && fail "restoring the tolerance ra
 echo "4. CH4_STRAIN_RATE reaches triaxial and what follows, not gen-sample"
 s4a=$(snap)
 "${M[@]}" CH4_STRAIN_RATE=0.25 > "$out/log4" 2>&1 || { cat "$out/log4"; fail "make with a new strain rate failed"; }
-c=$(changed "$s4a" "$(snap)" | grep -Ev '^(probe/|envelope/)' | sort | tr '\n' ' ')
+c=$(changed "$s4a" "$(snap)" | grep -Ev '^(chains/|probe/|envelope/)' | sort | tr '\n' ' ')
 [ "$c" = "report.html stable/eta0.2.h5 stable/eta0.3.h5 states/triaxial_eta0.2.h5 states/triaxial_eta0.3.h5 triaxial.h5 " ] \
   || fail "CH4_STRAIN_RATE changed: '$c'"
 grep -q 'bin/gen-sample ' "$out/log4" && fail "CH4_STRAIN_RATE reran gen-sample"
