@@ -235,9 +235,11 @@ def chapter3(r):
     for p in nets:
         with h5py.File(p, "r") as f:
             cr = f["constrictions/radius"][()]
+            pdf = (f["pdf/constriction"][()], f["pdf/bin_edges"][()]) if "pdf/constriction" in f and "pdf/bin_edges" in f else None
         st = os.path.join(d, "states", os.path.basename(p))
         rm = mean_radius(st) if os.path.exists(st) else float("nan")
-        hist, edges = np.histogram(cr / rm, bins=40)
+        # porenet's own density (bins in r_mean) when present, else 40 bins
+        hist, edges = pdf if pdf is not None and len(pdf[1]) == len(pdf[0]) + 1 else np.histogram(cr / rm, bins=40)
         k = int(np.argmax(hist))
         prow.append([os.path.basename(p)[:-3], fmt(0.5 * (edges[k] + edges[k + 1]), ".3f"), fmt(float(np.median(cr / rm)), ".3f")])
     r.table("Constriction radius / r_mean (thesis mode 0.2-0.25)", ["state", "mode", "median"], prow)
