@@ -89,7 +89,7 @@ CH3_RESULTS += $(foreach i,$(CH3_FLOW_GRADIENTS),$(CH3_DIR)/transport/pfv_I$(i).
 endif
 endif
 
-$(CH3_DIR)/report.html: $(CH3_RESULTS) $(REPORT_PY)
+$(CH3_DIR)/report.html: $(CH3_RESULTS) $(REPORT_PY) | deps
 	$(call report,3,$(CH3_DIR))
 
 .PHONY: chapter3 chapter3-clean

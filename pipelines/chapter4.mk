@@ -101,7 +101,7 @@ CH4_RESULTS += $(foreach v,norattlers addrattlers,$(foreach e,$(CH4_RATTLER_ETAS
 endif
 endif
 
-$(CH4_DIR)/report.html: $(CH4_RESULTS) $(REPORT_PY)
+$(CH4_DIR)/report.html: $(CH4_RESULTS) $(REPORT_PY) | deps
 	$(call report,4,$(CH4_DIR))
 
 .PHONY: chapter4 chapter4-clean

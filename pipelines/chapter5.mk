@@ -94,7 +94,7 @@ CH5_RESULTS += $(foreach f,$(CH5_FLOWS),$(CH5_DIR)/envelope/after_$(f).h5)
 endif
 endif
 
-$(CH5_DIR)/report.html: $(CH5_RESULTS) $(REPORT_PY)
+$(CH5_DIR)/report.html: $(CH5_RESULTS) $(REPORT_PY) | deps
 	$(call report,5,$(CH5_DIR))
 
 .PHONY: chapter5 chapter5-clean

@@ -25,11 +25,6 @@ SCALE ?= ci
 SCALE_FILE ?= pipelines/scales/$(SCALE).mk
 ifeq ($(wildcard $(SCALE_FILE)),)
   $(error SCALE=$(SCALE): no scale file $(SCALE_FILE) (pipelines/scales/ has ci, demo, thesis; or give SCALE_FILE=path))
-# A one-node Slurm cluster on this machine runs a small directional analysis
-# through srun and must give the local run's files (tests/pipelines/slurm.sh).
-test-slurm: $(TOOL_BINS)
-	bash tests/pipelines/slurm.sh
-
 endif
 include $(SCALE_FILE)
 
@@ -86,7 +81,8 @@ $(1)/envelope/$(2).h5: $(foreach t,$(6),$(1)/probe/$(2)/theta$(t).h5) $(7) $(cal
 	$(call tool,w2env) $(foreach t,$(6),$(1)/probe/$(2)/theta$(t).h5) $(if $(7),--elastic $(7)) -o $$@ --plot $$(@:.h5=.svg)
 endef
 
-# Report generator (pure python; /usr/bin/python3 with h5py and matplotlib).
+# Report generator (pure python; /usr/bin/python3 with h5py and matplotlib,
+# which `make deps` installs: the reports have it as an order-only prerequisite).
 REPORT_PY := $(wildcard pipelines/report/*.py)
 report = $(PYTHON) pipelines/report/report.py --chapter $(1) --scale $(SCALE) --dir $(2)
 
@@ -98,13 +94,13 @@ skipped = $(if $(call have,$(2)),,@echo "$(1): skipped, needs $(2) (tools/$(subs
 all-chapters: chapter3 chapter4 chapter5
 
 # Incremental-recomputation tests on a tiny scale (tests/pipelines/tiny.mk).
-test-pipelines: $(TOOL_BINS)
+test-pipelines: $(TOOL_BINS) | deps
 	@set -e; n=0; for t in tests/pipelines/test_*.sh; do n=$$((n+1)); \
 	  echo "== $$t"; bash $$t; done; echo "test-pipelines: $$n scripts passed"
 
 # All three chapters at SCALE=ci from scratch in a scratch OUT_ROOT, then the
 # reports checked in headless Chromium.
-test-chapters: $(TOOL_BINS)
+test-chapters: $(TOOL_BINS) | deps
 	bash tests/pipelines/chapters_ci.sh
 
 # A one-node Slurm cluster on this machine runs a small directional analysis
