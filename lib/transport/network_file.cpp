@@ -1,0 +1,46 @@
+#include "transport/network_file.hpp"
+
+#include <cmath>
+#include "io/h5.hpp"
+#include "io/schema.hpp"
+
+namespace lab::transport {
+namespace {
+
+std::vector<Vec3> vec3s(const std::vector<double>& f) {
+  std::vector<Vec3> v(f.size() / 3);
+  for (size_t i = 0; i < v.size(); ++i) v[i] = {f[3 * i], f[3 * i + 1], f[3 * i + 2]};
+  return v;
+}
+
+}  // namespace
+
+Network read_network(const std::string& path, NodePosition nodes) {
+  H5Reader r(path);
+  validate_against_schema(r, "porenet-v1");  // shapes, index ranges, units
+  Network n;
+  n.r_mean = r.attr_double("/", "r_mean");
+  const std::vector<Vec3> center = vec3s(r.read_doubles("/pores/center"));
+  n.power_center = vec3s(r.read_doubles("/pores/power_center"));
+  n.position = nodes == NodePosition::Power ? n.power_center : center;
+  const std::vector<int64_t> pair = r.read_int64("/constrictions/pair");
+  n.pair.resize(pair.size() / 2);
+  for (size_t e = 0; e < n.pair.size(); ++e) n.pair[e] = {pair[2 * e], pair[2 * e + 1]};
+  n.radius = r.read_doubles("/constrictions/radius");
+  n.exit_pore = r.read_int64("/exits/pore");
+  n.exit_radius = r.read_doubles("/exits/radius");
+  n.exit_power_position = vec3s(r.read_doubles("/exits/power_position"));
+  n.exit_position = nodes == NodePosition::Power ? n.exit_power_position : vec3s(r.read_doubles("/exits/position"));
+  return n;
+}
+
+void read_seep_pressure(const std::string& path, std::vector<Vec3>& center, std::vector<double>& pressure) {
+  H5Reader r(path);
+  pressure = r.read_doubles("/flow/pore_pressure", {-1});
+  center = vec3s(r.read_doubles("/flow/pore_center", {static_cast<int64_t>(pressure.size()), 3}));
+  if (pressure.empty()) r.fail("/flow/pore_pressure", "no pores");
+  for (size_t i = 0; i < pressure.size(); ++i)
+    if (!std::isfinite(pressure[i])) r.fail("/flow/pore_pressure", "value " + std::to_string(i) + " is not finite");
+}
+
+}  // namespace lab::transport

@@ -1,0 +1,279 @@
+// Transport on pore networks (lib/transport, tools/transport): the
+// propagation rule of eq. 3.14-3.15 on a hand-built network (expected
+// choices, stops at narrow constrictions, D_true / D_short / tortuosity of
+// eq. 3.16 by hand), percolation at r = 0 on a packing, pressure maps, and
+// the file contract.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include "core/error.hpp"
+#include "geom/pore_network.hpp"
+#include "geom/regular_triangulation.hpp"
+#include "io/h5.hpp"
+#include "io/schema.hpp"
+#include "io/state_io.hpp"
+#include "test_helpers.hpp"
+#include "transport/network_file.hpp"
+#include "transport/propagation.hpp"
+
+using namespace lab;
+using namespace lab::transport;
+namespace fs = std::filesystem;
+
+namespace {
+
+// x0 (0,0,0) - x1 (1,0,0) - x2 (1.5,1,0) - x3 (2,0,0) - x4 (3,0,0) -> exit at (4,0,0).
+// Constrictions: 0-1 R 0.5, 1-2 R 0.6, 1-3 R 0.3, 2-3 R 0.4, 3-4 R 0.25; exit R 0.5.
+// Linear pressure p = -x: from 1 the drag weights |dp|/l R^2 are
+// 1-2: 0.5/sqrt(1.25) * 0.36 = 0.161 and 1-3: 1 * 0.09 = 0.09, so 2 wins;
+// from 2 the only downstream neighbour is 3 (0.5/sqrt(1.25) * 0.16 = 0.072),
+// but upstream 1 has the larger weight 0.161 (matters for the literal rule).
+Network hand_network() {
+  Network n;
+  n.r_mean = 1.0;
+  n.position = {{0, 0, 0}, {1, 0, 0}, {1.5, 1, 0}, {2, 0, 0}, {3, 0, 0}};
+  n.power_center = n.position;
+  n.pair = {{0, 1}, {1, 2}, {1, 3}, {2, 3}, {3, 4}};
+  n.radius = {0.5, 0.6, 0.3, 0.4, 0.25};
+  n.exit_pore = {4};
+  n.exit_radius = {0.5};
+  n.exit_position = {{4, 0, 0}};
+  n.exit_power_position = n.exit_position;
+  return n;
+}
+
+int run(const std::string& cmd) {
+  const int status = std::system((cmd + " > /dev/null 2>&1").c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string tmp(const std::string& name) {
+  return (fs::temp_directory_path() / ("lab-transport-" + std::to_string(getpid()) + "-" + name)).string();
+}
+
+// Non-overlapping polydisperse spheres in [-L/2, L/2]^3.
+void random_packing(int n, double L, unsigned seed, std::vector<Vec3>& x, std::vector<double>& r) {
+  std::mt19937_64 g(seed);
+  std::uniform_real_distribution<double> u(-0.5 * L, 0.5 * L), ur(0.03 * L, 0.06 * L);
+  for (int tries = 0; static_cast<int>(x.size()) < n && tries < 200 * n; ++tries) {
+    const Vec3 p{u(g), u(g), u(g)};
+    const double rp = ur(g);
+    bool ok = true;
+    for (size_t q = 0; q < x.size() && ok; ++q) ok = norm(p - x[q]) >= rp + r[q];
+    if (ok) {
+      x.push_back(p);
+      r.push_back(rp);
+    }
+  }
+}
+
+// The network of a random packing as porenet builds it (core 0.8).
+Network packing_network(bool power_nodes, unsigned seed) {
+  std::vector<Vec3> x;
+  std::vector<double> r;
+  random_packing(500, 1.0, seed, x, r);
+  const auto t = geom::build_regular_triangulation(x, r);
+  const auto g = geom::pore_geometry(t, x, r);
+  const auto pn = geom::select_network(t, g, geom::core_box({-0.5, 0.5, -0.5, 0.5, -0.5, 0.5}, 0.8));
+  Network n;
+  double rm = 0;
+  for (double v : r) rm += v;
+  n.r_mean = rm / r.size();
+  n.power_center = pn.power_center;
+  n.position = power_nodes ? pn.power_center : pn.center;
+  n.pair = pn.pair;
+  n.radius = pn.c_radius;
+  n.exit_pore = pn.exit_pore;
+  n.exit_radius = pn.exit_radius;
+  n.exit_power_position = pn.exit_power_position;
+  n.exit_position = power_nodes ? pn.exit_power_position : pn.exit_position;
+  return n;
+}
+
+}  // namespace
+
+TEST(Transport, HandBuiltNetworkPicksTheLargestDrag) {
+  const Network n = hand_network();
+  const PressureMap p = linear_pressure(n, 0.0, 1.0);
+  EXPECT_DOUBLE_EQ(p.pore[3], -2.0);
+  EXPECT_DOUBLE_EQ(p.exit[0], -4.0);
+  const Moves m = build_moves(n, p, Rule::Accessible);
+  EXPECT_EQ(next_move(m, 0, 0.0), 1);
+  EXPECT_EQ(next_move(m, 1, 0.0), 2);   // 0.161 > 0.09
+  EXPECT_EQ(next_move(m, 1, 0.59), 2);
+  EXPECT_EQ(next_move(m, 1, 0.6), kNoMove);  // R > r is strict; 1-3 (0.3) too narrow as well
+  EXPECT_EQ(next_move(m, 2, 0.0), 3);   // never upstream, although 1 has the larger weight
+  EXPECT_EQ(next_move(m, 4, 0.0), -1);  // exit 0
+  const double s = std::sqrt(1.25);
+  struct Case {
+    double r;
+    std::vector<int64_t> nodes;
+    bool perc;
+    double d_true, d_short;
+  };
+  const Case cases[] = {
+      {0.0, {0, 1, 2, 3, 4}, true, 1 + 2 * s + 1, 3.0},
+      {0.26, {0, 1, 2, 3}, false, 1 + 2 * s, 2.0},      // 3-4 (0.25) too narrow
+      {0.45, {0, 1, 2}, false, 1 + s, std::sqrt(3.25)},  // 2-3 (0.4) too narrow
+      {0.55, {0}, false, 0.0, 0.0},                       // 0-1 (0.5) too narrow
+  };
+  for (const Case& c : cases) {
+    bool perc = false;
+    EXPECT_EQ(path_from(m, 0, c.r, &perc), c.nodes) << "r " << c.r;
+    EXPECT_EQ(perc, c.perc) << "r " << c.r;
+    const Paths all = all_paths(n, m, c.r);
+    EXPECT_EQ(all.end[0], c.nodes.back());
+    EXPECT_EQ(all.steps[0], static_cast<int32_t>(c.nodes.size()) - 1);
+    EXPECT_EQ(all.percolated[0], c.perc ? 1 : 0);
+    EXPECT_NEAR(all.d_true[0], c.d_true, 1e-14);
+    EXPECT_NEAR(all.d_short[0], c.d_short, 1e-14);
+    EXPECT_NEAR(all.tortuosity[0], c.d_short > 0 ? c.d_true / c.d_short : 1.0, 1e-14);
+    // every start agrees with the step-by-step path
+    for (int64_t st = 0; st < 5; ++st) {
+      bool pc = false;
+      const auto nodes = path_from(m, st, c.r, &pc);
+      double dt = 0;
+      for (size_t k = 1; k < nodes.size(); ++k) dt += norm(n.position[nodes[k]] - n.position[nodes[k - 1]]);
+      EXPECT_EQ(all.end[st], nodes.back());
+      EXPECT_EQ(all.percolated[st], pc ? 1 : 0);
+      EXPECT_NEAR(all.d_true[st], dt, 1e-14);
+    }
+  }
+  // From 1 with r = 0.35: 1-3 is closed, 1 -> 2 -> 3, then 3-4 is closed.
+  EXPECT_EQ(path_from(m, 1, 0.35), (std::vector<int64_t>{1, 2, 3}));
+  // The means over the 5 starts at r = 0.55: only 1 -> 2 (R 0.6) moves.
+  const PathMeans mm = means(all_paths(n, m, 0.55));
+  EXPECT_NEAR(mm.d_true, s / 5, 1e-14);
+  EXPECT_NEAR(mm.moving, 0.2, 1e-15);
+  EXPECT_NEAR(mm.tortuosity, 1.0, 1e-15);
+}
+
+TEST(Transport, LiteralRuleStopsWhenTheBestDragIsUpstream) {
+  const Network n = hand_network();
+  const Moves m = build_moves(n, linear_pressure(n, 0.0, 1.0), Rule::Literal);
+  // from 1 the largest |grad p| R^2 is upstream (to 0: 1 * 0.25): stop
+  EXPECT_EQ(path_from(m, 0, 0.0), (std::vector<int64_t>{0, 1}));
+  EXPECT_EQ(next_move(m, 2, 0.0), kNoMove);  // upstream 1 (0.161) beats 3 (0.072)
+  EXPECT_EQ(next_move(m, 3, 0.0), kNoMove);  // upstream 1 (1 * 0.09) beats downstream 4 (1 * 0.0625)
+  EXPECT_EQ(next_move(m, 4, 0.0), -1);       // the exit (1 * 0.25) beats 3 (0.0625)
+}
+
+TEST(Transport, PressureDirectionAndScale) {
+  const Network n = hand_network();
+  // Reversed flow: from 4 towards 0; nothing leaves (the only exit is upstream).
+  const Moves back = build_moves(n, linear_pressure(n, 180.0, 1.0), Rule::Accessible);
+  bool perc = true;
+  EXPECT_EQ(path_from(back, 4, 0.0, &perc), (std::vector<int64_t>{4, 3, 1, 0}));
+  EXPECT_FALSE(perc);
+  // theta = 90: along z, all nodes at z = 0, no pressure drop, no move
+  const Moves up = build_moves(n, linear_pressure(n, 90.0, 1.0), Rule::Accessible);
+  for (int64_t i = 0; i < 5; ++i) EXPECT_EQ(next_move(up, i, 0.0), kNoMove);
+  // the gradient magnitude scales every weight alike: same paths
+  const Network pn = packing_network(true, 3);
+  for (double th : {0.0, 37.0, 90.0}) {
+    const Paths a = all_paths(pn, build_moves(pn, linear_pressure(pn, th, 1.0), Rule::Accessible), 0.1 * pn.r_mean);
+    const Paths b = all_paths(pn, build_moves(pn, linear_pressure(pn, th, 1e4), Rule::Accessible), 0.1 * pn.r_mean);
+    EXPECT_EQ(a.end, b.end);
+  }
+}
+
+TEST(Transport, ZeroRadiusReachesTheBoundary) {
+  // Nodes at the power centres: at each vertex of the power diagram the four
+  // edges leave along the outward normals of the tetrahedron, which span
+  // space positively, so a linear pressure always has a strictly downstream
+  // neighbour and every r = 0 path ends by leaving the network (Fig. 3.16).
+  const Network n = packing_network(true, 5);
+  ASSERT_GT(n.pore_count(), 500u);
+  for (double th : {0.0, 90.0, 225.0}) {
+    const Paths p = all_paths(n, build_moves(n, linear_pressure(n, th, 1.0), Rule::Accessible), 0.0);
+    const PathMeans mm = means(p);
+    EXPECT_DOUBLE_EQ(mm.percolation, 1.0) << "theta " << th;
+    EXPECT_GT(mm.d_short, 5 * n.r_mean);
+    EXPECT_GE(mm.tortuosity, 1.0);
+    // paths run downstream: x_end . e >= x_start . e
+    const double t = th * 3.14159265358979323846 / 180;
+    const Vec3 e{std::cos(t), 0, std::sin(t)};
+    for (size_t i = 0; i < n.pore_count(); ++i) EXPECT_GE(dot(n.position[p.end[i]] - n.position[i], e), 0.0);
+  }
+  // a move open at r is open at every smaller r: the fraction of pores a
+  // particle can leave never grows with r
+  const Moves m = build_moves(n, linear_pressure(n, 0.0, 1.0), Rule::Accessible);
+  double prev = 1.0;
+  for (double rr : {0.0, 0.1, 0.2, 0.3, 0.4, 0.6}) {
+    const PathMeans mm = means(all_paths(n, m, rr * n.r_mean));
+    EXPECT_LE(mm.moving, prev);
+    prev = mm.moving;
+  }
+  EXPECT_LT(prev, 1.0);
+  EXPECT_GT(means(all_paths(n, m, 0.0)).moving, 0.8);  // the others leave at once through an exit
+}
+
+TEST(Transport, SeepPressureByNearestPowerCentre) {
+  // A seep file of the same triangulation: pressures at the power centres
+  // (listed in another order) give exactly the linear map's paths.
+  const Network n = packing_network(true, 7);
+  const PressureMap lin = linear_pressure(n, 30.0, 2.0);
+  std::vector<Vec3> sc;
+  std::vector<double> sp;
+  for (size_t i = n.pore_count(); i-- > 0;) {
+    sc.push_back(n.power_center[i]);
+    sp.push_back(lin.pore[i]);
+  }
+  // exits: pores beyond the core, also part of the seep triangulation
+  for (size_t e = 0; e < n.exit_count(); ++e) {
+    sc.push_back(n.exit_power_position[e]);
+    sp.push_back(lin.exit[e]);
+  }
+  size_t exact = 0;
+  const PressureMap sp_map = seep_pressure(n, sc, sp, &exact);
+  EXPECT_EQ(exact, n.pore_count());
+  EXPECT_EQ(sp_map.pore, lin.pore);
+  EXPECT_EQ(sp_map.exit, lin.exit);
+  EXPECT_THROW(seep_pressure(n, {}, {}), InputError);
+}
+
+TEST(Transport, ToolsEndToEnd) {
+  // porenet -> transport on a small packing: schema-valid output, contract
+  // datasets, means equal to the per-path arrays, sweep, and errors.
+  std::vector<Vec3> x;
+  std::vector<double> r;
+  random_packing(400, 1e-2, 11, x, r);
+  State s = labtest::spheres(x, r, 0.5e-2);
+  const std::string in = tmp("state.h5"), net = tmp("net.h5"), out = tmp("tr.h5"), bad = tmp("bad.h5");
+  write_state(in, s, Provenance{"test", "test", {}, 1, std::nullopt});
+  ASSERT_EQ(run(labtest::bin("porenet") + " " + in + " -o " + net), 0);
+  ASSERT_EQ(run(labtest::bin("transport") + " " + net + " --theta 90 --radii 0,0.2,0.4 --sweep 4 -o " + out), 0);
+  {
+    H5Reader h(out);
+    validate_against_schema(h, "transport-v1");
+    const auto radius = h.read_doubles("/mean/radius", {3});
+    const double rm = h.attr_double("/", "r_mean");
+    EXPECT_NEAR(radius[1], 0.2 * rm, 1e-15 * rm);
+    const auto dt = h.read_doubles("/mean/d_true", {3});
+    const auto ds = h.read_doubles("/mean/d_short", {3});
+    const auto tt = h.read_doubles("/mean/tortuosity", {3});
+    const auto perc = h.read_doubles("/mean/percolation", {3});
+    const auto pdt = h.read_doubles("/paths/d_true");
+    const size_t P = pdt.size() / 3;
+    double sum = 0;
+    for (size_t i = 0; i < P; ++i) sum += pdt[P + i];
+    EXPECT_NEAR(dt[1], sum / P, 1e-12 * (dt[1] + rm));
+    EXPECT_DOUBLE_EQ(perc[0], 1.0);  // power-centre nodes, r = 0
+    EXPECT_GE(dt[0], ds[0]);
+    EXPECT_GE(tt[0], 1.0);
+    EXPECT_EQ(h.read_doubles("/sweep/d_short", {4, 3}).size(), 12u);
+    // the sweep's theta = 90 row equals the main run
+    EXPECT_NEAR(h.read_doubles("/sweep/d_short")[3 * 1 + 1], ds[1], 1e-12 * rm);
+  }
+  EXPECT_NE(run(labtest::bin("transport") + " " + net + " --theta 10 --pressure " + net + " -o " + bad), 0);
+  EXPECT_NE(run(labtest::bin("transport") + " " + net + " --radii -1 -o " + bad), 0);
+  EXPECT_NE(run(labtest::bin("transport") + " " + in + " -o " + bad), 0);  // a state file is not a network
+  EXPECT_NE(run(labtest::bin("transport") + " " + net + " --pressure " + net + " -o " + bad), 0);  // no /flow
+  EXPECT_FALSE(fs::exists(bad));
+  for (const auto& f : {in, net, out, xdmf_path(in), xdmf_path(net)}) fs::remove(f);
+}
