@@ -410,3 +410,60 @@ TEST(Porenet, ToolWritesTheContract) {
   EXPECT_FALSE(fs::exists(bad));
   for (const auto& f : {in, out, xdmf_path(in), xdmf_path(out)}) fs::remove(f);
 }
+
+TEST(Porenet, ToolExcludeFreeAndChains) {
+  // --exclude-free triangulates only particles with a contact; --chains adds
+  // the densities of chained and non-chained grains, which recombine into
+  // the density of all core grains.
+  const Cloud c0 = random_packing(300, 1e-2, 0.4e-3, 0.8e-3, 12);
+  std::vector<Vec3> x = c0.x;
+  for (Vec3& p : x) p = p - Vec3{0.5e-2, 0.5e-2, 0.5e-2};
+  State s = labtest::spheres(x, c0.r, 0.5e-2);
+  const int n = static_cast<int>(x.size()), free_count = 10;
+  for (int i = 0; i + 1 < n - free_count; i += 2) {  // pairs (i, i+1); the last 10 have none
+    s.contacts.pair.push_back({i, i + 1});
+    s.contacts.shear_displacement.push_back({});
+    s.contacts.normal_force.push_back({});
+    s.contacts.shear_force.push_back({});
+  }
+  const std::string in = tmp("ef.h5"), chains = tmp("chains.h5"), out = tmp("ef-net.h5");
+  write_state(in, s, Provenance{"test", "test", {}, 1, std::nullopt});
+  std::vector<int32_t> chained(n);
+  for (int i = 0; i < n; ++i) chained[i] = (i % 3 == 0) ? 1 : 0;
+  {
+    H5Writer w(chains);
+    w.write("/particles/chained", chained, {static_cast<size_t>(n)}, "1");
+    w.commit();
+  }
+  ASSERT_EQ(run(labtest::bin("porenet") + " " + in + " --exclude-free --chains " + chains + " -o " + out), 0);
+  H5Reader r(out);
+  validate_against_schema(r, "porenet-v1");
+  const auto tri = r.read_int64("/particles/triangulated");
+  ASSERT_EQ(static_cast<int>(tri.size()), n - free_count - ((n - free_count) % 2));
+  for (int64_t p : tri) EXPECT_LT(p, n - free_count);
+  for (int64_t v : r.read_int64("/pores/vertices")) EXPECT_LT(v, n - free_count);
+  EXPECT_EQ(r.attr_int64("/", "exclude_free"), 1);
+  const auto in_core = r.read_int64("/particles/in_core");
+  double nc = 0, nn = 0;
+  for (int i = 0; i < n; ++i)
+    if (in_core[i]) (chained[i] ? nc : nn) += 1;
+  const auto edges = r.read_doubles("/pdf/bin_edges");
+  const auto all = r.read_doubles("/pdf/grain"), ch = r.read_doubles("/pdf/chained_grain"),
+             nch = r.read_doubles("/pdf/non_chained_grain");
+  ASSERT_GT(nc, 0);
+  ASSERT_GT(nn, 0);
+  for (size_t k = 0; k < all.size(); ++k) EXPECT_NEAR(all[k], (nc * ch[k] + nn * nch[k]) / (nc + nn), 1e-12 * (1 + all[k]));
+  double integral = 0;
+  for (size_t k = 0; k < all.size(); ++k) integral += all[k] * (edges[k + 1] - edges[k]);
+  EXPECT_NEAR(integral, 1.0, 1e-12);  // every grain radius is below 2 r_mean here
+  // a chains file of another size is refused
+  {
+    H5Writer w(chains);
+    w.write("/particles/chained", std::vector<int32_t>(5, 0), {5}, "1");
+    w.commit();
+  }
+  const std::string bad = tmp("ef-bad.h5");
+  EXPECT_NE(run(labtest::bin("porenet") + " " + in + " --chains " + chains + " -o " + bad), 0);
+  EXPECT_FALSE(fs::exists(bad));
+  for (const auto& f : {in, chains, out, xdmf_path(in), xdmf_path(out)}) fs::remove(f);
+}

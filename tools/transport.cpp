@@ -222,9 +222,9 @@ int main(int argc, char** argv) {
     const auto t4 = clock::now();
 
     auto sec = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
-    std::printf("%s: %zu pores, %zu radii; r = 0: mean D_true %.2f r_mean, D_short %.2f r_mean, T %.3f, "
+    std::printf("%s: %zu pores, %zu radii; r = %g r_mean: mean D_true %.2f r_mean, D_short %.2f r_mean, T %.3f, "
                 "percolation %.3f; time: read %.3f s, paths %.3f s, sweep %.3f s, write %.3f s, total %.3f s\n",
-                c.out.c_str(), P, R, m_true[0] / net.r_mean, m_short[0] / net.r_mean, m_tort[0], m_perc[0],
+                c.out.c_str(), P, R, radii_rel[0], m_true[0] / net.r_mean, m_short[0] / net.r_mean, m_tort[0], m_perc[0],
                 sec(t0, t1), sec(t1, t2), sec(t2, t3), sec(t3, t4), sec(t0, t4));
     return 0;
   });
