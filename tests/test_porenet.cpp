@@ -88,9 +88,14 @@ std::array<Vec3, 4> tangent_tetrahedron(const std::array<double, 4>& r) {
   return c;
 }
 
-int run(const std::string& cmd) {
-  const int status = std::system((cmd + " > /dev/null 2>&1").c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+int run(const std::string& cmd) { return labtest::run(cmd).exit_code; }
+
+// A refused command: non-zero exit and one stderr line starting with "error:".
+void expect_error(const std::string& cmd) {
+  const labtest::Result r = labtest::run(cmd);
+  EXPECT_NE(r.exit_code, 0) << cmd;
+  EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << cmd << ": " << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << cmd << ": " << r.err;
 }
 
 std::string tmp(const std::string& name) {
@@ -400,13 +405,13 @@ TEST(Porenet, ToolWritesTheContract) {
   }
   // bad input: one line, non-zero exit, no output
   const std::string bad = tmp("bad.h5");
-  EXPECT_NE(run(labtest::bin("porenet") + " /nonexistent.h5 -o " + bad), 0);
-  EXPECT_NE(run(labtest::bin("porenet") + " " + in + " --core 1.5 -o " + bad), 0);
-  EXPECT_NE(run(labtest::bin("porenet") + " " + out + " -o " + bad), 0);  // not a state file
+  expect_error(labtest::bin("porenet") + " /nonexistent.h5 -o " + bad);
+  expect_error(labtest::bin("porenet") + " " + in + " --core 1.5 -o " + bad);
+  expect_error(labtest::bin("porenet") + " " + out + " -o " + bad);  // not a state file
   EXPECT_FALSE(fs::exists(bad));
   EXPECT_FALSE(fs::exists(xdmf_path(bad)));
   // --exclude-free with no contacts leaves nothing to triangulate
-  EXPECT_NE(run(labtest::bin("porenet") + " " + in + " --exclude-free -o " + bad), 0);
+  expect_error(labtest::bin("porenet") + " " + in + " --exclude-free -o " + bad);
   EXPECT_FALSE(fs::exists(bad));
   for (const auto& f : {in, out, xdmf_path(in), xdmf_path(out)}) fs::remove(f);
 }
@@ -463,7 +468,7 @@ TEST(Porenet, ToolExcludeFreeAndChains) {
     w.commit();
   }
   const std::string bad = tmp("ef-bad.h5");
-  EXPECT_NE(run(labtest::bin("porenet") + " " + in + " --chains " + chains + " -o " + bad), 0);
+  expect_error(labtest::bin("porenet") + " " + in + " --chains " + chains + " -o " + bad);
   EXPECT_FALSE(fs::exists(bad));
   for (const auto& f : {in, chains, out, xdmf_path(in), xdmf_path(out)}) fs::remove(f);
 }

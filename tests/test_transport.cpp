@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <random>
@@ -47,9 +48,14 @@ Network hand_network() {
   return n;
 }
 
-int run(const std::string& cmd) {
-  const int status = std::system((cmd + " > /dev/null 2>&1").c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+int run(const std::string& cmd) { return labtest::run(cmd).exit_code; }
+
+// A refused command: non-zero exit and one stderr line starting with "error:".
+void expect_error(const std::string& cmd) {
+  const labtest::Result r = labtest::run(cmd);
+  EXPECT_NE(r.exit_code, 0) << cmd;
+  EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << cmd << ": " << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << cmd << ": " << r.err;
 }
 
 std::string tmp(const std::string& name) {
@@ -270,10 +276,10 @@ TEST(Transport, ToolsEndToEnd) {
     // the sweep's theta = 90 row equals the main run
     EXPECT_NEAR(h.read_doubles("/sweep/d_short")[3 * 1 + 1], ds[1], 1e-12 * rm);
   }
-  EXPECT_NE(run(labtest::bin("transport") + " " + net + " --theta 10 --pressure " + net + " -o " + bad), 0);
-  EXPECT_NE(run(labtest::bin("transport") + " " + net + " --radii -1 -o " + bad), 0);
-  EXPECT_NE(run(labtest::bin("transport") + " " + in + " -o " + bad), 0);  // a state file is not a network
-  EXPECT_NE(run(labtest::bin("transport") + " " + net + " --pressure " + net + " -o " + bad), 0);  // no /flow
+  expect_error(labtest::bin("transport") + " " + net + " --theta 10 --pressure " + net + " -o " + bad);
+  expect_error(labtest::bin("transport") + " " + net + " --radii -1 -o " + bad);
+  expect_error(labtest::bin("transport") + " " + in + " -o " + bad);  // a state file is not a network
+  expect_error(labtest::bin("transport") + " " + net + " --pressure " + net + " -o " + bad);  // no /flow
   EXPECT_FALSE(fs::exists(bad));
   for (const auto& f : {in, net, out, xdmf_path(in), xdmf_path(net)}) fs::remove(f);
 }

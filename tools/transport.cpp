@@ -6,11 +6,9 @@
 
 #include "cli/cli.hpp"
 #include "core/error.hpp"
-#include "core/version.hpp"
 #include "geom/pore_network.hpp"
 #include "io/h5.hpp"
 #include "io/schema.hpp"
-#include "io/sha256.hpp"
 #include "io/state_io.hpp"
 #include "transport/network_file.hpp"
 #include "transport/propagation.hpp"
@@ -70,8 +68,6 @@ int main(int argc, char** argv) {
     const Rule rule = rule_text == "literal" ? Rule::Literal : Rule::Accessible;
     std::vector<std::string> inputs{input};
     if (!seep_file.empty()) inputs.push_back(seep_file);
-    std::vector<std::string> hashes;
-    for (const auto& in : inputs) hashes.push_back(sha256_file(in));
 
     const Network net = read_network(input, nodes_text == "power" ? NodePosition::Power : NodePosition::Center);
     const size_t P = net.pore_count(), X = net.exit_count(), R = radii_rel.size();
@@ -211,13 +207,7 @@ int main(int argc, char** argv) {
       put("/sweep/tortuosity", sw_tort, {S, R});
       put("/sweep/percolation", sw_perc, {S, R});
     }
-    put_attr("/provenance@tool", std::string("transport"));
-    put_attr("/provenance@version", std::string(kVersion));
-    put_attr("/provenance@command_line", cli::command_line(argc, argv));
-    put_attr("/provenance@created_utc", utc_now());
-    put_attr("/provenance@threads", static_cast<int64_t>(cli::thread_count()));
-    put_attr("/provenance@input_files", inputs);
-    put_attr("/provenance@input_sha256", hashes);
+    write_provenance(w, Provenance{"transport", cli::command_line(argc, argv), inputs, cli::thread_count(), std::nullopt});
     w.commit();
     const auto t4 = clock::now();
 
