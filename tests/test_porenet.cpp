@@ -472,3 +472,22 @@ TEST(Porenet, ToolExcludeFreeAndChains) {
   EXPECT_FALSE(fs::exists(bad));
   for (const auto& f : {in, chains, out, xdmf_path(in), xdmf_path(out)}) fs::remove(f);
 }
+
+TEST(Porenet, SameResultForAnyThreadCount) {
+  // Each pore and constriction is computed independently of the others, so
+  // the parallel loops give the same bits at 1 and 2 threads.
+  const Cloud c0 = random_packing(400, 1e-2, 0.3e-3, 0.9e-3, 21);
+  std::vector<Vec3> x = c0.x;
+  for (Vec3& p : x) p = p - Vec3{0.5e-2, 0.5e-2, 0.5e-2};
+  const State s = labtest::spheres(x, c0.r, 0.5e-2);
+  const std::string in = tmp("th.h5"), o1 = tmp("th1.h5"), o2 = tmp("th2.h5");
+  write_state(in, s, Provenance{"test", "test", {}, 1, std::nullopt});
+  ASSERT_EQ(run(labtest::bin("porenet") + " " + in + " --threads 1 -o " + o1), 0);
+  ASSERT_EQ(run(labtest::bin("porenet") + " " + in + " --threads 2 -o " + o2), 0);
+  H5Reader a(o1), b(o2);
+  for (const char* d : {"/pores/center", "/pores/radius", "/pores/power_center", "/constrictions/radius",
+                        "/constrictions/length", "/pdf/pore", "/exits/position"})
+    EXPECT_EQ(a.read_doubles(d), b.read_doubles(d)) << d;
+  EXPECT_EQ(a.read_int64("/constrictions/pair"), b.read_int64("/constrictions/pair"));
+  for (const auto& f : {in, o1, o2, xdmf_path(in), xdmf_path(o1), xdmf_path(o2)}) fs::remove(f);
+}

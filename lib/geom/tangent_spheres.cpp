@@ -56,18 +56,6 @@ bool in_tetrahedron(const Vec3& x, const std::array<Vec3, 4>& c, double tol) {
   return true;
 }
 
-// x is assumed in the plane of the triangle.
-bool in_triangle(const Vec3& x, const std::array<Vec3, 3>& c, double tol) {
-  const Vec3 n = cross(c[1] - c[0], c[2] - c[0]);
-  const double a = norm2(n);
-  if (a == 0) return false;
-  const double l[3] = {dot(cross(c[1] - x, c[2] - x), n) / a, dot(cross(c[2] - x, c[0] - x), n) / a,
-                       dot(cross(c[0] - x, c[1] - x), n) / a};
-  for (double li : l)
-    if (li < -tol) return false;
-  return true;
-}
-
 // The point of segment [a, b] where the gaps to the two spheres are equal:
 // at distance t = (L + r_a - r_b) / 2 from a, clamped to the segment.
 Vec3 edge_point(const Vec3& a, double ra, const Vec3& b, double rb) {
@@ -216,16 +204,98 @@ void edge_candidates(const Vec3& a, const Vec3& b, int ia, int ib, const Vec3* c
   consider(edge_point(a, r[ia], b, r[ib]), c, r, n, TangentKind::Edge, best, any);
   if (!(L > 0)) return;
   const Vec3 e = (b - a) * (1.0 / L);
-  subsets(n, 2, [&](const int* idx) {
-    if ((idx[0] == ia && idx[1] == ib) || (idx[0] == ib && idx[1] == ia)) return;  // done above
-    Vec3 x[2];
-    double rho[2];
-    const int k = equal_gap_points(a, &e, 1, c, r, idx, x, rho);
-    for (int q = 0; q < k; ++q) {
-      const double t = dot(x[q] - a, e);
-      if (t >= -1e-9 * L && t <= L * (1 + 1e-9)) consider(x[q], c, r, n, TangentKind::Edge, best, any);
+  // equal_gap_points specialised to a line x = a + t e: projections s_k and
+  // squared distances h2_k of every centre, once per edge.
+  constexpr int kMax = 16;
+  double s[kMax], h2[kMax];
+  const int m = std::min(n, kMax);
+  for (int k = 0; k < m; ++k) {
+    const Vec3 d = c[k] - a;
+    s[k] = dot(d, e);
+    h2[k] = std::max(0.0, norm2(d) - s[k] * s[k]);
+  }
+  for (int i = 0; i < m; ++i)
+    for (int j = i + 1; j < m; ++j) {
+      if ((i == ia && j == ib) || (i == ib && j == ia)) continue;  // done above
+      // |x - c_i| - r_i = |x - c_j| - r_j = rho: 2 (s_j - s_i) t = A + B rho
+      const double M = 2.0 * (s[j] - s[i]);
+      if (!(std::abs(M) > 1e-12 * L)) continue;
+      const double A = s[j] * s[j] - s[i] * s[i] + h2[j] - h2[i] - r[j] * r[j] + r[i] * r[i];
+      const double B = -2.0 * (r[j] - r[i]);
+      const double u = A / M, v = B / M, w = u - s[i];
+      double root[2];
+      const int nr = quadratic(v * v - 1.0, w * v - r[i], w * w + h2[i] - r[i] * r[i], root);
+      for (int q = 0; q < nr; ++q) {
+        if (root[q] < -std::min(r[i], r[j])) continue;  // solves only the squared equations
+        const double t = u + v * root[q];
+        if (t < -1e-9 * L || t > L * (1 + 1e-9)) continue;
+        double f = std::numeric_limits<double>::infinity();
+        for (int k = 0; k < m; ++k) f = std::min(f, std::sqrt((t - s[k]) * (t - s[k]) + h2[k]) - r[k]);
+        if (!any || f > best.radius) {
+          best = {a + e * t, f, TangentKind::Edge};
+          any = true;
+        }
+      }
     }
-  });
+}
+
+// Points of the triangle (p0, p1, p2) with equal gaps to any 3 of the n
+// spheres: equal_gap_points specialised to the plane, with the in-plane
+// coordinates q_k and squared plane distances h2_k of all centres computed
+// once, and the triangle test in the same coordinates.
+void plane_candidates(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3* c, const double* r, int n,
+                      TangentKind kind, TangentResult& best, bool& any) {
+  Vec3 e[2];
+  if (!plane_basis(p0, p1, p2, e)) return;
+  constexpr int kMax = 16;
+  const int m = std::min(n, kMax);
+  double qx[kMax], qy[kMax], h2[kMax];
+  double scale = 0;
+  for (int k = 0; k < m; ++k) {
+    const Vec3 d = c[k] - p0;
+    qx[k] = dot(d, e[0]);
+    qy[k] = dot(d, e[1]);
+    h2[k] = std::max(0.0, norm2(d) - qx[k] * qx[k] - qy[k] * qy[k]);
+    scale = std::max(scale, norm(d));
+  }
+  // triangle in plane coordinates: (0, 0), (t1x, 0), (t2x, t2y)
+  const double t1x = dot(p1 - p0, e[0]), t2x = dot(p2 - p0, e[0]), t2y = dot(p2 - p0, e[1]);
+  const double tol = 1e-9;
+  int idx[3];
+  for (idx[0] = 0; idx[0] < m; ++idx[0])
+    for (idx[1] = idx[0] + 1; idx[1] < m; ++idx[1])
+      for (idx[2] = idx[1] + 1; idx[2] < m; ++idx[2]) {
+        const int i = idx[0], j = idx[1], k = idx[2];
+        // 2 (q_j - q_i).y = a_j + b_j rho, same for k (differences with sphere i)
+        const double m00 = 2 * (qx[j] - qx[i]), m01 = 2 * (qy[j] - qy[i]);
+        const double m10 = 2 * (qx[k] - qx[i]), m11 = 2 * (qy[k] - qy[i]);
+        const double det = m00 * m11 - m01 * m10;
+        if (!(std::abs(det) > 1e-12 * scale * scale)) continue;  // collinear projections
+        const double qi2 = qx[i] * qx[i] + qy[i] * qy[i];
+        const double a0 = qx[j] * qx[j] + qy[j] * qy[j] - qi2 + h2[j] - h2[i] - r[j] * r[j] + r[i] * r[i];
+        const double a1 = qx[k] * qx[k] + qy[k] * qy[k] - qi2 + h2[k] - h2[i] - r[k] * r[k] + r[i] * r[i];
+        const double b0 = -2 * (r[j] - r[i]), b1 = -2 * (r[k] - r[i]);
+        const double ux = (a0 * m11 - a1 * m01) / det, uy = (m00 * a1 - m10 * a0) / det;
+        const double vx = (b0 * m11 - b1 * m01) / det, vy = (m00 * b1 - m10 * b0) / det;
+        const double wx = ux - qx[i], wy = uy - qy[i];
+        double root[2];
+        const int nr = quadratic(vx * vx + vy * vy - 1.0, wx * vx + wy * vy - r[i],
+                                 wx * wx + wy * wy + h2[i] - r[i] * r[i], root);
+        const double rmin = std::min({r[i], r[j], r[k]});
+        for (int q = 0; q < nr; ++q) {
+          if (root[q] < -rmin) continue;  // solves only the squared equations
+          const double yx = ux + vx * root[q], yy = uy + vy * root[q];
+          const double l2 = yy / t2y, l1 = (yx - l2 * t2x) / t1x, l0 = 1 - l1 - l2;
+          if (l0 < -tol || l1 < -tol || l2 < -tol) continue;
+          double f = std::numeric_limits<double>::infinity();
+          for (int z = 0; z < m; ++z)
+            f = std::min(f, std::sqrt((yx - qx[z]) * (yx - qx[z]) + (yy - qy[z]) * (yy - qy[z]) + h2[z]) - r[z]);
+          if (!any || f > best.radius) {
+            best = {p0 + e[0] * yx + e[1] * yy, f, kind};
+            any = true;
+          }
+        }
+      }
 }
 
 // max over the tetrahedron c[0..3] of min over the n >= 4 spheres.
@@ -254,13 +324,7 @@ TangentResult pore_max_min(const Vec3* c, const double* r, int n, const TangentR
     std::array<Vec3, 3> fc;
     for (int j = 0, q = 0; j < 4; ++j)
       if (j != m) fc[q++] = c[j];
-    Vec3 e[2];
-    if (!plane_basis(fc[0], fc[1], fc[2], e)) continue;
-    subsets(n, 3, [&](const int* idx) {
-      const int kf = equal_gap_points(fc[0], e, 2, c, r, idx, x, rho);
-      for (int i = 0; i < kf; ++i)
-        if (in_triangle(x[i], fc, 1e-9)) consider(x[i], c, r, n, TangentKind::Face, best, any);
-    });
+    plane_candidates(fc[0], fc[1], fc[2], c, r, n, TangentKind::Face, best, any);
   }
   // Edges: equal gaps to any 2 spheres at a point of the edge.
   for (int a = 0; a < 4; ++a)
@@ -272,17 +336,7 @@ TangentResult pore_max_min(const Vec3* c, const double* r, int n, const TangentR
 TangentResult circle_max_min(const Vec3* c, const double* r, int n) {
   TangentResult best;
   bool any = false;
-  Vec3 x[2];
-  double rho[2];
-  const std::array<Vec3, 3> tri{c[0], c[1], c[2]};
-  Vec3 e[2];
-  if (plane_basis(c[0], c[1], c[2], e)) {
-    subsets(n, 3, [&](const int* idx) {
-      const int k = equal_gap_points(c[0], e, 2, c, r, idx, x, rho);
-      for (int i = 0; i < k; ++i)
-        if (in_triangle(x[i], tri, 1e-9)) consider(x[i], c, r, n, TangentKind::Tangent, best, any);
-    });
-  }
+  plane_candidates(c[0], c[1], c[2], c, r, n, TangentKind::Tangent, best, any);
   for (int a = 0; a < 3; ++a)
     for (int b = a + 1; b < 3; ++b) edge_candidates(c[a], c[b], a, b, c, r, n, best, any);
   return best;
