@@ -461,6 +461,19 @@ TEST(Porenet, ToolExcludeFreeAndChains) {
   double integral = 0;
   for (size_t k = 0; k < all.size(); ++k) integral += all[k] * (edges[k + 1] - edges[k]);
   EXPECT_NEAR(integral, 1.0, 1e-12);  // every grain radius is below 2 r_mean here
+  // a real chains file of this state is accepted (validated against
+  // chains-v1), one of another state is refused
+  const std::string real_chains = tmp("real-chains.h5");
+  ASSERT_EQ(run(labtest::bin("chains") + " " + in + " -o " + real_chains), 0);
+  ASSERT_EQ(run(labtest::bin("porenet") + " " + in + " --chains " + real_chains + " -o " + out), 0);
+  {
+    State other = s;
+    other.particles.id[0] = 100000;
+    const std::string other_in = tmp("other.h5");
+    write_state(other_in, other, Provenance{"test", "test", {}, 1, std::nullopt});
+    expect_error(labtest::bin("porenet") + " " + other_in + " --chains " + real_chains + " -o " + tmp("ef-bad.h5"));
+    for (const auto& f : {other_in, xdmf_path(other_in), real_chains}) fs::remove(f);
+  }
   // a chains file of another size is refused
   {
     H5Writer w(chains);

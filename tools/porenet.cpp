@@ -120,8 +120,13 @@ int main(int argc, char** argv) {
 
     std::vector<uint8_t> chained;
     if (!chains_file.empty()) {
+      // A chains file (chains-v1: its root is the snapshot of its first
+      // input) must describe this very state: same particles, same ids.
       H5Reader cr(chains_file);
+      if (cr.has_attr("/", "schema")) validate_against_schema(cr, "chains-v1");
       const std::vector<int64_t> ch = cr.read_int64("/particles/chained", {static_cast<int64_t>(n)});
+      if (cr.has("/particles/id") && cr.read_int64("/particles/id", {static_cast<int64_t>(n)}) != s.particles.id)
+        cr.fail("/particles/id", "the particle ids differ from those of " + input);
       chained.assign(ch.begin(), ch.end());
     }
 
