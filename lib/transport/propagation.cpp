@@ -192,12 +192,10 @@ Paths all_paths(const Network& n, const Moves& m, double r) {
   std::vector<int64_t> next(np);
   std::vector<double> step(np, 0.0);
   for (size_t i = 0; i < np; ++i) {
-    next[i] = kNoMove;
-    const int64_t b = m.offset[i], e = m.offset[i + 1];
     const int64_t t = next_move(m, static_cast<int64_t>(i), r);
     next[i] = t;
     if (t >= 0)
-      for (int64_t k = b; k < e; ++k)
+      for (int64_t k = m.offset[i]; k < m.offset[i + 1]; ++k)
         if (m.target[k] == t) {
           step[i] = m.length[k];
           break;
