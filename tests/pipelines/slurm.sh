@@ -4,8 +4,8 @@
 # triaxial, stabilized states, and the probes and envelopes when probe/w2env
 # are in the tree) through `srun`, and every result file must equal the local
 # run's (all datasets and attributes except /provenance, which records the
-# paths and the time). Needs root on Debian 12; installs slurmctld, slurmd,
-# slurm-client and munge when missing. The daemons run from a scratch
+# paths and the time, and a root `source` path attribute). Needs root on
+# Debian 12; installs slurmctld, slurmd, slurm-client and munge when missing. The daemons run from a scratch
 # directory with a generated munge key and are stopped at the end (by the
 # process ids this script started).
 #
@@ -106,7 +106,8 @@ echo "$n commands ran through srun in $(( $(date +%s) - start )) s (local and Sl
 
 /usr/bin/python3 - "$S/local/chapter4/tiny" "$S/slurm/chapter4/tiny" <<'EOF'
 """Every .h5 of the local run equals the Slurm run's: same objects, same
-dataset bits, same attributes, except /provenance (paths, time)."""
+dataset bits, same attributes, except /provenance (paths, time) and the
+root attribute `source` (an input path)."""
 import os, sys
 import h5py, numpy as np
 
@@ -119,8 +120,9 @@ def items(f):
         out[name] = obj
     f.visititems(visit)
     return out
+PATH_ATTRS = {"source"}  # input paths recorded outside /provenance (chains, autocorr)
 def attrs(o):
-    return {k: o.attrs[k] for k in o.attrs}
+    return {k: o.attrs[k] for k in o.attrs if not (o.name == "/" and k in PATH_ATTRS)}
 def same(x, y):
     if isinstance(x, (str, bytes)) or isinstance(y, (str, bytes)):
         return type(x) is type(y) and x == y
