@@ -153,6 +153,11 @@ std::string utc_now() {
 }
 
 void write_state(const std::string& path, const State& s, const Provenance& prov) {
+  write_state(path, s, prov, nullptr);
+}
+
+void write_state(const std::string& path, const State& s, const Provenance& prov,
+                 const std::function<void(H5Writer&)>& extra) {
   check_consistent(s);
   const std::string xmf = xdmf_path(path);
   if (xmf == path) throw std::invalid_argument("write_state: " + path + ": a state file must not end in .xmf");
@@ -255,6 +260,8 @@ void write_state(const std::string& path, const State& s, const Provenance& prov
   if (prov.seed) put_attr("/provenance@seed", *prov.seed);
   put_attr("/provenance@input_files", prov.inputs);
   put_attr("/provenance@input_sha256", hashes);
+
+  if (extra) extra(w);
 
   // The .xmf goes to its own temporary first; if that fails the .h5 temporary
   // is dropped with the writer and nothing is replaced.

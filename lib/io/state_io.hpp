@@ -2,6 +2,7 @@
 // data-schema/state-v1.schema, documented in data-schema/README.md).
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -33,6 +34,11 @@ State read_state(const std::string& path);
 // hashed, std::invalid_argument for an inconsistent State; on failure
 // neither file is left behind (an existing file is kept unchanged).
 void write_state(const std::string& path, const State& state, const Provenance& provenance);
+// The same, with `extra` writing tool-specific objects (root attributes,
+// extra groups) into the file before it is committed.
+class H5Writer;
+void write_state(const std::string& path, const State& state, const Provenance& provenance,
+                 const std::function<void(H5Writer&)>& extra);
 
 // The XDMF path written beside a state file: "out/final.h5" -> "out/final.xmf".
 std::string xdmf_path(const std::string& h5_path);

@@ -1,0 +1,94 @@
+#include "flow/cholmod_solver.hpp"
+
+#include <cholmod.h>
+
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+namespace lab::pfv {
+
+SparseCholesky::SparseCholesky() {
+  common_ = new cholmod_common;
+  cholmod_start(common_);
+  common_->print = 0;
+  common_->error_handler = nullptr;
+  // METIS nested dissection only (no AMD trial), supernodal factor.
+  common_->nmethods = 1;
+  common_->method[0].ordering = CHOLMOD_METIS;
+  common_->postorder = 1;
+  common_->supernodal = CHOLMOD_SUPERNODAL;
+}
+
+SparseCholesky::~SparseCholesky() {
+  release();
+  cholmod_finish(common_);
+  delete common_;
+}
+
+void SparseCholesky::release() {
+  if (factor_) cholmod_free_factor(&factor_, common_);
+  if (b_) cholmod_free_dense(&b_, common_);
+  if (x_) cholmod_free_dense(&x_, common_);
+  if (y_) cholmod_free_dense(&y_, common_);
+  if (e_) cholmod_free_dense(&e_, common_);
+  n_ = 0;
+}
+
+void SparseCholesky::factorize(int n, const std::vector<int32_t>& row, const std::vector<int32_t>& col,
+                               const std::vector<double>& value) {
+  release();
+  if (n <= 0) return;
+  const size_t nz = value.size();
+  cholmod_triplet* t = cholmod_allocate_triplet(n, n, nz, -1 /* lower */, CHOLMOD_REAL, common_);
+  if (!t) throw std::runtime_error("CHOLMOD: out of memory");
+  std::memcpy(t->i, row.data(), nz * sizeof(int32_t));
+  std::memcpy(t->j, col.data(), nz * sizeof(int32_t));
+  std::memcpy(t->x, value.data(), nz * sizeof(double));
+  t->nnz = nz;
+  cholmod_sparse* a = cholmod_triplet_to_sparse(t, nz, common_);
+  cholmod_free_triplet(&t, common_);
+  if (!a) throw std::runtime_error("CHOLMOD: cannot build the sparse matrix");
+  factor_ = cholmod_analyze(a, common_);
+  if (!factor_) {
+    cholmod_free_sparse(&a, common_);
+    throw std::runtime_error("CHOLMOD: analysis failed");
+  }
+  cholmod_factorize(a, factor_, common_);
+  cholmod_free_sparse(&a, common_);
+  if (common_->status != CHOLMOD_OK || factor_->minor < static_cast<size_t>(n)) {
+    release();
+    throw std::runtime_error("CHOLMOD: pressure matrix is not positive definite");
+  }
+  n_ = n;
+  b_ = cholmod_allocate_dense(n, 1, n, CHOLMOD_REAL, common_);
+  ++factorizations_;
+}
+
+void SparseCholesky::solve(const std::vector<double>& b, std::vector<double>& x) {
+  if (!factor_) throw std::logic_error("SparseCholesky::solve before factorize");
+  std::memcpy(b_->x, b.data(), static_cast<size_t>(n_) * sizeof(double));
+  if (!cholmod_solve2(CHOLMOD_A, factor_, b_, nullptr, &x_, nullptr, &y_, &e_, common_))
+    throw std::runtime_error("CHOLMOD: solve failed");
+  x.resize(static_cast<size_t>(n_));
+  std::memcpy(x.data(), x_->x, static_cast<size_t>(n_) * sizeof(double));
+  ++solves_;
+}
+
+double SparseCholesky::factor_nonzeros() const {
+  if (!factor_) return 0;
+  if (factor_->is_super) {
+    // Supernodal: sum over supernodes of (columns x rows) lower-trapezoid entries.
+    double nnz = 0;
+    const auto* super = static_cast<const int*>(factor_->super);
+    const auto* pi = static_cast<const int*>(factor_->pi);
+    for (size_t s = 0; s < factor_->nsuper; ++s) {
+      const double nc = super[s + 1] - super[s], nr = pi[s + 1] - pi[s];
+      nnz += nc * nr - nc * (nc - 1) / 2;
+    }
+    return nnz;
+  }
+  return static_cast<double>(static_cast<const int*>(factor_->p)[n_]);
+}
+
+}  // namespace lab::pfv

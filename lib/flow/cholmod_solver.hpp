@@ -1,0 +1,47 @@
+// Sparse symmetric positive definite solver: CHOLMOD supernodal Cholesky with
+// METIS fill-reducing ordering (SPEC sec. 2: about 7x faster factorization
+// than AMD on PFV matrices). The symbolic analysis and the numeric factor are
+// kept, so while the matrix is unchanged each solve is only the two
+// triangular back-substitutions (cholmod_solve2 with reused workspace: no
+// allocation after the first solve).
+#pragma once
+#include <cstdint>
+#include <vector>
+
+struct cholmod_common_struct;
+struct cholmod_factor_struct;
+struct cholmod_dense_struct;
+
+namespace lab::pfv {
+
+class SparseCholesky {
+ public:
+  SparseCholesky();
+  ~SparseCholesky();
+  SparseCholesky(const SparseCholesky&) = delete;
+  SparseCholesky& operator=(const SparseCholesky&) = delete;
+
+  // Analyses and factorizes the n x n SPD matrix given by triplets of its
+  // lower triangle (row >= col; duplicates are summed). Throws
+  // std::runtime_error if the matrix is not positive definite.
+  void factorize(int n, const std::vector<int32_t>& row, const std::vector<int32_t>& col,
+                 const std::vector<double>& value);
+  // x = A^-1 b with the current factor (x may alias nothing; b.size() == n).
+  void solve(const std::vector<double>& b, std::vector<double>& x);
+
+  int size() const { return n_; }
+  bool factorized() const { return factor_ != nullptr; }
+  double factor_nonzeros() const;  // entries of L
+  int64_t factorizations() const { return factorizations_; }
+  int64_t solves() const { return solves_; }
+
+ private:
+  void release();
+  cholmod_common_struct* common_ = nullptr;
+  cholmod_factor_struct* factor_ = nullptr;
+  cholmod_dense_struct *b_ = nullptr, *x_ = nullptr, *y_ = nullptr, *e_ = nullptr;
+  int n_ = 0;
+  int64_t factorizations_ = 0, solves_ = 0;
+};
+
+}  // namespace lab::pfv

@@ -1,0 +1,112 @@
+// The PFV flow problem on a mesh (thesis sec. 2.4.2): conductances, the
+// pressure system with the boundary conditions of Fig. 3.18 / 5.2, its
+// CHOLMOD factorization, fluxes and the fluid forces on particles and walls
+// (eq. 2.35, 2.37, 2.38). Knows nothing of the DEM: it takes positions, radii
+// and wall planes, and returns forces.
+//
+// Pressure system. Mass conservation of cell i (eq. 2.30) with the fluxes of
+// eq. 2.31, q_ij = K_ij (p_i - p_j), K_ij = g_ij / l_ij:
+//   sum_j K_ij (p_i - p_j) = -dV_i^f/dt.
+// Cells holding the upstream wall vertex have p = p0, cells holding the
+// downstream wall vertex p = 0 (Dirichlet); the other cells are unknowns.
+// The other four walls bound the domain with no cell beyond them: no flux.
+// The matrix (unknown cells) is SPD; it depends only on the geometry frozen
+// at build time, so it is factorized once per triangulation and every solve
+// only refreshes the right-hand side (boundary terms and volume rates).
+//
+// Conductance bounds. A facet whose fluid area or hydraulic radius vanishes
+// (overlapping spheres) would disconnect cells and make the matrix singular:
+// as YADE's FlowEngine (clampKValues, minKdivKmean = 1e-4), conductances are
+// kept >= 1e-4 times their mean. l_ij is kept >= 0.05 times the mean radius
+// of the facet's spheres (coincident power centres of cospherical cells).
+#pragma once
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "flow/cholmod_solver.hpp"
+#include "flow/pfv_geometry.hpp"
+#include "flow/pfv_mesh.hpp"
+#include "state/state.hpp"
+
+namespace lab::pfv {
+
+struct FlowSettings {
+  int axis = 0;             // flow direction x, y, z
+  bool reverse = false;     // false: upstream is the min face, flow towards +axis
+  double upstream_pressure = 0;    // Pa, p0
+  double downstream_pressure = 0;  // Pa
+  double viscosity = 1e-3;  // Pa s
+  double min_conductance_ratio = 1e-4;
+  int upstream_wall() const { return 2 * axis + (reverse ? 1 : 0); }
+  int downstream_wall() const { return 2 * axis + (reverse ? 0 : 1); }
+};
+
+// Cell status.
+enum class CellKind : int8_t { Unknown = 0, Upstream = 1, Downstream = 2 };
+
+struct FlowTimings {
+  double geometry = 0, assemble = 0, factorize = 0;  // s, last build
+};
+
+class FlowNetwork {
+ public:
+  // Geometry, conductances and factorization of the pressure matrix for the
+  // given spheres and walls.
+  void build(const Mesh& mesh, const std::vector<Vec3>& position, const std::vector<double>& radius,
+             const Walls& walls, const FlowSettings& settings);
+
+  // Solves for the pressures with a volume-rate source (m^3/s per cell,
+  // dV_i^f/dt; empty for steady flow). Fills pressure() for every cell.
+  void solve(const std::vector<double>& volume_rate = {});
+
+  // Fluid volumes of the cells at the given positions and walls (same mesh).
+  void fluid_volumes(const std::vector<Vec3>& position, const std::vector<double>& radius, const Walls& walls,
+                     std::vector<double>& out) const;
+
+  // Fluid forces from the current pressures: per particle (resized, zeroed
+  // first) and per wall (vector, N). Pressure part eq. 2.35, viscous part
+  // eq. 2.37 shared by wetted surface eq. 2.38; walls get their share of the
+  // viscous force and the pressure of their cells on their faces.
+  void forces(std::vector<Vec3>& particle, std::array<Vec3, 6>& wall) const;
+
+  // Flux from the upstream cells and into the downstream cells (m^3/s).
+  double flux_in() const;
+  double flux_out() const;
+  // Sum over every cell of the fluxes leaving it plus dV/dt: the mass balance
+  // residual of the Dirichlet-free cells (m^3/s).
+  double max_balance_residual(const std::vector<double>& volume_rate = {}) const;
+
+  size_t cell_count() const { return kind_.size(); }
+  size_t unknown_count() const { return static_cast<size_t>(unknowns_); }
+  const std::vector<double>& pressure() const { return pressure_; }
+  const std::vector<Vec3>& centre() const { return centre_; }
+  const std::vector<double>& fluid_volume() const { return fluid_volume_; }
+  const std::vector<CellKind>& kind() const { return kind_; }
+  const std::vector<double>& conductance() const { return k_; }  // per mesh facet, g/l
+  const Mesh& mesh() const { return *mesh_; }
+  const FlowSettings& settings() const { return settings_; }
+  const FlowTimings& timings() const { return timings_; }
+  double factor_nonzeros() const { return chol_.factor_nonzeros(); }
+
+ private:
+  const Mesh* mesh_ = nullptr;
+  FlowSettings settings_;
+  FlowTimings timings_;
+  std::vector<CellKind> kind_;
+  std::vector<int32_t> unknown_;   // cell -> unknown index or -1
+  int32_t unknowns_ = 0;
+  std::vector<Vec3> centre_;
+  std::vector<double> fluid_volume_;
+  std::vector<std::array<Vec3, 4>> wall_area_;  // per cell and slot
+  std::vector<double> k_;                        // per facet
+  std::vector<Vec3> normal_;                     // per facet, a -> b
+  // Per facet and vertex slot: force coefficient (m^2) times normal gives
+  // the force per unit pressure difference p_a - p_b.
+  std::vector<std::array<double, 3>> coef_;
+  std::vector<double> rhs_bc_, rhs_, x_;
+  std::vector<double> pressure_;
+  SparseCholesky chol_;
+};
+
+}  // namespace lab::pfv

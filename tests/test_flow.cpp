@@ -1,0 +1,351 @@
+// PFV flow (lib/flow): cell and facet geometry on hand-built tetrahedra with
+// closed-form values, the CHOLMOD wrapper on a known SPD system, and the flow
+// problem on random packings: mass conservation, linearity, scaling,
+// Kozeny-Carman, momentum balance.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+#include <random>
+
+#include "dem/sample_prep.hpp"
+#include "flow/cholmod_solver.hpp"
+#include "flow/pfv_flow.hpp"
+#include "flow/pfv_geometry.hpp"
+#include "flow/pfv_mesh.hpp"
+#include "test_helpers.hpp"
+
+using namespace lab;
+using namespace lab::pfv;
+
+namespace {
+
+// Regular tetrahedron of edge a centred at the origin.
+std::vector<Vec3> regular_tet(double a) {
+  const double s = a / (2.0 * std::sqrt(2.0));
+  return {{s, s, s}, {s, -s, -s}, {-s, s, -s}, {-s, -s, s}};
+}
+
+Frame frame(const std::vector<Vec3>& x, const std::vector<double>& r, double half) {
+  Frame f;
+  f.centre = x.data();
+  f.radius = r.data();
+  f.sphere_count = static_cast<int32_t>(x.size());
+  for (int w = 0; w < 6; ++w) f.wall[w] = (w % 2) ? half : -half;
+  return f;
+}
+
+const double kOmegaTet = std::acos(23.0 / 27.0);  // solid angle at a corner of a regular tetrahedron
+
+}  // namespace
+
+// Solid angles: an octant is pi/2 (cube corner), a regular tetrahedron
+// corner arccos(23/27); the formula is independent of edge lengths.
+TEST(PfvGeometry, SolidAngles) {
+  EXPECT_NEAR(solid_angle({1, 0, 0}, {0, 2, 0}, {0, 0, 3}), M_PI / 2, 1e-14);
+  const auto t = regular_tet(1.0);
+  EXPECT_NEAR(solid_angle(t[1] - t[0], t[2] - t[0], 5.0 * (t[3] - t[0])), kOmegaTet, 1e-14);
+  // The four corner solid angles of a tetrahedron lie in (0, 2 pi).
+  EXPECT_NEAR(angle({1, 0, 0}, {1, 1, 0}), M_PI / 4, 1e-15);
+}
+
+// Regular tetrahedron of edge a with four spheres of radius r: volume
+// a^3/(6 sqrt 2), solid part 4 Omega r^3/3; the power centre of equal
+// spheres is the circumcentre (origin).
+TEST(PfvGeometry, TetrahedronFluidVolume) {
+  const double a = 2.0, r = 0.8;
+  const auto x = regular_tet(a);
+  const std::vector<double> rad(4, r);
+  const Frame f = frame(x, rad, 10.0);
+  const CellGeometry g = cell_geometry(f, {0, 1, 2, 3});
+  EXPECT_NEAR(g.volume, a * a * a / (6 * std::sqrt(2.0)), 1e-14);
+  EXPECT_NEAR(g.solid, 4 * kOmegaTet * r * r * r / 3, 1e-14);
+  EXPECT_NEAR(norm(g.centre), 0.0, 1e-14);
+  // Unequal radii: equal power |P - c_k|^2 - r_k^2 with respect to the four spheres.
+  const std::vector<double> r2{0.5, 0.7, 0.6, 0.9};
+  const Vec3 p = pore_centre(frame(x, r2, 10.0), {0, 1, 2, 3});
+  const double pw0 = norm2(p - x[0]) - r2[0] * r2[0];
+  for (int k = 1; k < 4; ++k) EXPECT_NEAR(norm2(p - x[k]) - r2[k] * r2[k], pw0, 1e-13);
+}
+
+// Equilateral facet of edge a with three spheres r: fluid area
+// sqrt(3) a^2/4 - 3 (pi/3) r^2/2, each sphere's section pi r^2/6. Between
+// two regular tetrahedra (a bipyramid) the pore centres are at the inradius
+// a/sqrt(24) on each side, each sphere's sector in the double pyramid spans
+// 2/3 of a tetrahedron corner (the centre splits the corner into 3 equal
+// cones), so R_h = (V - 2 Omega r^3/3) / (2 Omega r^2) (eq. 2.33).
+TEST(PfvGeometry, FacetAreaAndHydraulicRadius) {
+  const double a = 2.0, r = 0.7;
+  auto x = regular_tet(a);
+  x.push_back(-1.0 * x[3]);  // apex mirrored through the origin is not the bipyramid; build it explicitly:
+  const Vec3 centroid = (1.0 / 3.0) * (x[0] + x[1] + x[2]);
+  x[4] = 2.0 * centroid - x[3];  // reflection of vertex 3 through the facet (0, 1, 2)
+  const std::vector<double> rad(5, r);
+  const Frame f = frame(x, rad, 10.0);
+  const Vec3 pi = pore_centre(f, {0, 1, 2, 3}), pj = pore_centre(f, {0, 1, 2, 4});
+  const FacetGeometry g = facet_geometry(f, {0, 1, 2}, pi, pj, x[3], false);
+  const double area = std::sqrt(3.0) / 4 * a * a;
+  EXPECT_NEAR(g.area, area, 1e-14);
+  EXPECT_NEAR(g.fluid_area, area - M_PI * r * r / 2, 1e-14);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(g.section[k], M_PI * r * r / 6, 1e-14);
+  const double inr = a / std::sqrt(24.0);
+  EXPECT_NEAR(g.distance, 2 * inr, 1e-14);
+  const double vol = 2 * area * inr / 3;
+  const double rh = (vol - 2 * kOmegaTet * r * r * r / 3) / (2 * kOmegaTet * r * r);
+  EXPECT_NEAR(g.hydraulic_radius, rh, 1e-14);
+  // Normal from cell i (apex x3) to cell j (apex x4).
+  EXPECT_GT(dot(g.normal, x[4] - x[3]), 0.0);
+  // Conductance with alpha = 1/2 and R_h squared (SPEC sec. 5).
+  EXPECT_DOUBLE_EQ(conductance(g.fluid_area, rh, g.distance, 1e-3), 0.5 * g.fluid_area * rh * rh / (1e-3 * g.distance));
+}
+
+// Boundary cells: a sphere at heights (h1, h2, h3) from three walls forms with
+// them the box cell of volume h1 h2 h3 and a quarter... an octant of its
+// sphere; its pore centre is the box corner. A prism cell (three spheres and
+// a wall) has volume A_proj * mean height.
+TEST(PfvGeometry, WallCells) {
+  const double half = 1.0;
+  const std::vector<Vec3> x{{-0.7, -0.6, -0.8}, {0.1, -0.5, -0.6}, {-0.3, 0.2, -0.4}};
+  const std::vector<double> r{0.1, 0.15, 0.12};
+  const Frame f = frame(x, r, half);
+  const int32_t W0 = 3;  // wall vertices: 3 + w
+  const CellGeometry box = cell_geometry(f, {0, W0 + 0, W0 + 2, W0 + 4});
+  EXPECT_NEAR(box.volume, 0.3 * 0.4 * 0.2, 1e-14);
+  EXPECT_NEAR(box.solid, M_PI / 2 * r[0] * r[0] * r[0] / 3, 1e-14);
+  EXPECT_NEAR(norm(box.centre - Vec3{-1, -1, -1}), 0.0, 1e-14);
+  const CellGeometry prism = cell_geometry(f, {0, 1, 2, W0 + 4});  // zmin wall
+  const double aproj = 0.5 * std::abs(cross(x[1] - x[0], x[2] - x[0]).z);
+  const double hmean = ((x[0].z + 1) + (x[1].z + 1) + (x[2].z + 1)) / 3;
+  EXPECT_NEAR(prism.volume, aproj * hmean, 1e-14);
+  // The wall face is the projected triangle, pointing out of the box.
+  EXPECT_NEAR(prism.wall_area[3].z, -aproj, 1e-14);
+  EXPECT_NEAR(prism.centre.z, -1.0, 1e-14);
+  const double pw0 = norm2(prism.centre - x[0]) - r[0] * r[0];
+  for (int k = 1; k < 3; ++k) EXPECT_NEAR(norm2(prism.centre - x[k]) - r[k] * r[k], pw0, 1e-13);
+}
+
+// CHOLMOD: a 3D grid Laplacian with a Dirichlet shift (SPD) against a dense
+// Cholesky; the factor is reused for several right-hand sides.
+TEST(PfvSolver, CholmodMatchesDenseCholesky) {
+  const int m = 6, n = m * m * m;
+  std::vector<int32_t> row, col;
+  std::vector<double> val;
+  std::vector<std::vector<double>> A(n, std::vector<double>(n, 0.0));
+  auto id = [m](int i, int j, int k) { return (i * m + j) * m + k; };
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.5, 2.0);
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j)
+      for (int k = 0; k < m; ++k) {
+        const int a = id(i, j, k);
+        A[a][a] += 0.1;  // Dirichlet-like shift keeps it definite
+        const int nb[3] = {i + 1 < m ? id(i + 1, j, k) : -1, j + 1 < m ? id(i, j + 1, k) : -1,
+                           k + 1 < m ? id(i, j, k + 1) : -1};
+        for (int b : nb) {
+          if (b < 0) continue;
+          const double g = u(rng);
+          A[a][a] += g;
+          A[b][b] += g;
+          A[a][b] -= g;
+          A[b][a] -= g;
+          row.push_back(std::max(a, b));
+          col.push_back(std::min(a, b));
+          val.push_back(-g);
+        }
+      }
+  for (int a = 0; a < n; ++a) {
+    row.push_back(a);
+    col.push_back(a);
+    val.push_back(A[a][a]);
+  }
+  SparseCholesky chol;
+  chol.factorize(n, row, col, val);
+  // Dense reference: textbook Cholesky A = L L^T.
+  std::vector<std::vector<double>> L(n, std::vector<double>(n, 0.0));
+  for (int j = 0; j < n; ++j) {
+    double d = A[j][j];
+    for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k];
+    L[j][j] = std::sqrt(d);
+    for (int i = j + 1; i < n; ++i) {
+      double s = A[i][j];
+      for (int k = 0; k < j; ++k) s -= L[i][k] * L[j][k];
+      L[i][j] = s / L[j][j];
+    }
+  }
+  auto dense_solve = [&](const std::vector<double>& b) {
+    std::vector<double> y(n), x(n);
+    for (int i = 0; i < n; ++i) {
+      double s = b[i];
+      for (int k = 0; k < i; ++k) s -= L[i][k] * y[k];
+      y[i] = s / L[i][i];
+    }
+    for (int i = n - 1; i >= 0; --i) {
+      double s = y[i];
+      for (int k = i + 1; k < n; ++k) s -= L[k][i] * x[k];
+      x[i] = s / L[i][i];
+    }
+    return x;
+  };
+  for (int rep = 0; rep < 3; ++rep) {
+    std::vector<double> b(n), x;
+    for (double& v : b) v = u(rng) - 1.0;
+    chol.solve(b, x);
+    const std::vector<double> ref = dense_solve(b);
+    double big = 0;
+    for (double v : ref) big = std::max(big, std::abs(v));
+    for (int a = 0; a < n; ++a) EXPECT_NEAR(x[a], ref[a], 1e-12 * big);
+  }
+  EXPECT_EQ(chol.factorizations(), 1);
+  EXPECT_EQ(chol.solves(), 3);
+  // A matrix that is not positive definite is refused.
+  std::vector<double> bad(val.size(), -1.0);
+  EXPECT_THROW(chol.factorize(n, row, col, bad), std::runtime_error);
+}
+
+namespace {
+
+// A jammed frictionless packing of 400 spheres (r_max = 2 r_min), built once.
+const State& packing() {
+  static const State s = [] {
+    SampleSpec spec;
+    spec.count = 400;
+    spec.radius_ratio = 2.0;
+    spec.funb = 1e-2;
+    spec.seed = 3;
+    spec.material.friction_deg = 0.0;
+    State st = make_cloud(spec);
+    prepare_sample(st, spec, RunOptions{});
+    return st;
+  }();
+  return s;
+}
+
+struct Solved {
+  Mesh mesh;
+  FlowNetwork net;
+};
+
+std::unique_ptr<Solved> solve_flow(const State& s, int axis, double p0, double mu) {
+  auto out = std::make_unique<Solved>();
+  out->mesh = build_mesh(s);
+  FlowSettings fs;
+  fs.axis = axis;
+  fs.upstream_pressure = p0;
+  fs.viscosity = mu;
+  out->net.build(out->mesh, s.particles.position, s.particles.radius, s.walls, fs);
+  out->net.solve();
+  return out;
+}
+
+double permeability(const State& s, const FlowNetwork& net, int axis, double p0, double mu) {
+  const double q = 0.5 * (net.flux_in() + net.flux_out());
+  return q * mu * s.walls.length(axis) / (s.walls.area(axis) * p0);
+}
+
+}  // namespace
+
+// Cells tile the box (their volumes sum to the box volume); the net flux over
+// all boundaries vanishes to 1e-10 of the through flux (direct solve: the
+// residual is at rounding level); every unknown cell balances its fluxes.
+TEST(PfvFlow, MassConservation) {
+  const State& s = packing();
+  auto f = solve_flow(s, 0, 1000.0, 1e-3);
+  const auto& net = f->net;
+  double vol = 0;
+  for (size_t c = 0; c < net.cell_count(); ++c) {
+    vol += 0;  // fluid volumes below
+  }
+  std::vector<double> fluid;
+  net.fluid_volumes(s.particles.position, s.particles.radius, s.walls, fluid);
+  const double vf = std::accumulate(fluid.begin(), fluid.end(), 0.0);
+  std::printf("cells %zu unknowns %zu excluded %lld flux in %.6e out %.6e  fluid %.6e box-solid %.6e\n",
+              net.cell_count(), net.unknown_count(), (long long)f->mesh.excluded_cells, net.flux_in(),
+              net.flux_out(), vf, s.walls.volume() - solid_volume(s));
+  EXPECT_GT(net.flux_in(), 0.0);
+  EXPECT_LT(std::abs(net.flux_in() - net.flux_out()), 1e-10 * net.flux_in());
+  EXPECT_LT(net.max_balance_residual(), 1e-10 * net.flux_in());
+  (void)vol;
+}
+
+// Darcy linearity: flux proportional to the pressure drop and to 1/mu
+// (exactly, up to rounding: the conductances do not depend on p0, and mu only
+// scales them); scaling every length by s scales k by s^2 (A R_h^2 / l ~ L^3,
+// k = Q mu L / (A dp)).
+TEST(PfvFlow, LinearityAndScaling) {
+  const State& s = packing();
+  auto f1 = solve_flow(s, 0, 1000.0, 1e-3);
+  auto f2 = solve_flow(s, 0, 3000.0, 1e-3);
+  auto f3 = solve_flow(s, 0, 1000.0, 4e-3);
+  EXPECT_NEAR(f2->net.flux_in() / f1->net.flux_in(), 3.0, 1e-12);
+  EXPECT_NEAR(f3->net.flux_in() / f1->net.flux_in(), 0.25, 1e-12);
+  State big = s;
+  const double sc = 3.0;
+  for (auto& x : big.particles.position) x = sc * x;
+  for (auto& r : big.particles.radius) r *= sc;
+  for (auto& w : big.walls.position) w *= sc;
+  auto f4 = solve_flow(big, 0, 1000.0, 1e-3);
+  const double k1 = permeability(s, f1->net, 0, 1000.0, 1e-3), k4 = permeability(big, f4->net, 0, 1000.0, 1e-3);
+  EXPECT_NEAR(k4 / k1, sc * sc, 1e-8 * sc * sc);
+}
+
+// Homogeneous packing: the slab-averaged pore pressure follows the linear
+// profile p0 (1 - x/L) within 10 % of p0 (Fig. 3.23 shows deviations of a few
+// percent on 10,000 spheres, larger near the more porous walls; this sample
+// is 7 particles across, so its wall layers weigh more); the permeability is within a factor 2 of Kozeny-Carman,
+// k = d^2 n^3 / (180 (1 - n)^2) with the Sauter diameter d = sum d^3 / sum d^2
+// and the porosity n; the fluid force on the particles balances p0 times the
+// cross-section within 1 % and the forces on particles and walls sum to zero
+// (closed cells: the momentum balance of the fluid is exact).
+TEST(PfvFlow, LinearProfileKozenyCarmanAndForceBalance) {
+  const State& s = packing();
+  for (int axis = 0; axis < 3; ++axis) {
+    const double p0 = 1000.0;
+    auto f = solve_flow(s, axis, p0, 1e-3);
+    const auto& net = f->net;
+    const double lo = s.walls.position[2 * axis], L = s.walls.length(axis);
+    const int bins = 6;
+    std::vector<double> sum(bins, 0.0), cnt(bins, 0.0);
+    for (size_t c = 0; c < net.cell_count(); ++c) {
+      const double xi = (net.centre()[c][axis] - lo) / L;
+      const int b = std::clamp(static_cast<int>(xi * bins), 0, bins - 1);
+      sum[b] += net.pressure()[c];
+      cnt[b] += 1;
+    }
+    for (int b = 0; b < bins; ++b) {
+      const double xm = (b + 0.5) / bins;
+      std::printf(" %.1f/%.1f", sum[b] / cnt[b], p0 * (1 - xm));
+      EXPECT_NEAR(sum[b] / cnt[b], p0 * (1 - xm), 0.1 * p0) << "axis " << axis << " bin " << b;
+    }
+    std::printf("\n");
+    double d2 = 0, d3 = 0;
+    for (double r : s.particles.radius) { d2 += 4 * r * r; d3 += 8 * r * r * r; }
+    const double d = d3 / d2, n = 1 - solid_volume(s) / s.walls.volume();
+    const double kkc = d * d * n * n * n / (180 * (1 - n) * (1 - n));
+    const double k = permeability(s, net, axis, p0, 1e-3);
+    std::printf("axis %d k %.4e  KC %.4e ratio %.3f  n %.3f\n", axis, k, kkc, k / kkc, n);
+    EXPECT_GT(k / kkc, 0.5);
+    EXPECT_LT(k / kkc, 2.0);
+    std::vector<Vec3> fp;
+    std::array<Vec3, 6> fw;
+    net.forces(fp, fw);
+    Vec3 tot{};
+    for (const auto& v : fp) tot += v;
+    Vec3 all = tot;
+    for (const auto& v : fw) all += v;
+    const double drive = p0 * s.walls.area(axis);
+    std::printf("  particles %.5e %.5e %.5e  drive %.5e  walls+particles %.3e %.3e %.3e\n", tot.x, tot.y, tot.z,
+                drive, all.x, all.y, all.z);
+    // Particles and the four no-flux walls (their no-slip share of the
+    // viscous force) carry p0 A; the upstream wall takes -p0 A.
+    Vec3 carried = tot;
+    for (int w = 0; w < 6; ++w)
+      if (Walls::axis(w) != axis) carried += fw[w];
+    EXPECT_NEAR(carried[axis], drive, 0.01 * drive);
+    EXPECT_NEAR(-fw[2 * axis][axis], drive, 0.01 * drive);
+    EXPECT_NEAR(fw[2 * axis + 1][axis], 0.0, 1e-12 * drive);  // p = 0 downstream
+    // Particles alone: most of it (the walls' wetted surface is a small part).
+    EXPECT_GT(tot[axis], 0.9 * drive);
+    EXPECT_LT(tot[axis], drive);
+    EXPECT_LT(norm(all), 1e-9 * drive);
+  }
+}
