@@ -349,3 +349,54 @@ TEST(PfvFlow, LinearProfileKozenyCarmanAndForceBalance) {
     EXPECT_LT(norm(all), 1e-9 * drive);
   }
 }
+
+// Volume rates: the frozen gradients give the first-order change of the cell
+// volumes for a small displacement (checked against recomputed volumes, the
+// second-order remainder being ~1e-6 relative for displacements of 1e-6 r),
+// and the transient solve conserves mass: flux_in - flux_out equals the total
+// volume rate of the unknown cells and every cell balances (eq. 2.30).
+TEST(PfvFlow, VolumeRatesAndTransientMassBalance) {
+  const State& s = packing();
+  auto f = solve_flow(s, 0, 1000.0, 1e-3);
+  auto& net = f->net;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const double rmean = std::accumulate(s.particles.radius.begin(), s.particles.radius.end(), 0.0) / s.particles.size();
+  std::vector<Vec3> v(s.particles.size());
+  for (auto& a : v) a = {g(rng), g(rng), g(rng)};
+  std::array<double, 6> wv{0.3, -0.2, 0.1, 0.0, -0.4, 0.2};
+  std::vector<double> rate;
+  net.volume_rate(v, wv, rate);
+  // Displace by h * v and compare the change of total cell volumes.
+  const double h = 1e-6 * rmean;
+  State moved = s;
+  for (size_t p = 0; p < v.size(); ++p) moved.particles.position[p] += h * v[p];
+  for (int w = 0; w < 6; ++w) moved.walls.position[w] += h * wv[w];
+  Frame f0, f1;
+  f0.centre = s.particles.position.data();
+  f0.radius = s.particles.radius.data();
+  f0.sphere_count = f->mesh.sphere_count;
+  f0.wall = s.walls.position;
+  f1 = f0;
+  f1.centre = moved.particles.position.data();
+  f1.wall = moved.walls.position;
+  double worst = 0, scale = 0;
+  for (size_t c = 0; c < net.cell_count(); ++c) {
+    if (net.kind()[c] != CellKind::Unknown) continue;
+    const double dv = (cell_volume(f1, f->mesh.cell[c]) - cell_volume(f0, f->mesh.cell[c])) / h;
+    worst = std::max(worst, std::abs(dv - rate[c]));
+    scale = std::max(scale, std::abs(rate[c]));
+  }
+  EXPECT_LT(worst, 1e-4 * scale);
+  // Scale the rates to 10 % of the through flux and solve.
+  const double q0 = net.flux_in();
+  double total = 0;
+  for (size_t c = 0; c < net.cell_count(); ++c) total += std::abs(rate[c]);
+  for (double& r : rate) r *= 0.1 * q0 / total;
+  net.solve(rate);
+  double net_rate = 0;
+  for (size_t c = 0; c < net.cell_count(); ++c)
+    if (net.kind()[c] == CellKind::Unknown) net_rate += rate[c];
+  EXPECT_NEAR(net.flux_in() - net.flux_out(), net_rate, 1e-10 * q0);
+  EXPECT_LT(net.max_balance_residual(rate), 1e-10 * q0);
+}

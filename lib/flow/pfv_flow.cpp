@@ -45,6 +45,18 @@ void FlowNetwork::build(const Mesh& mesh, const std::vector<Vec3>& position, con
     if (mesh.has_wall(c, up)) kind_[c] = CellKind::Upstream;
     else if (mesh.has_wall(c, down)) kind_[c] = CellKind::Downstream;
   }
+  grad_.assign(nc, VolumeGradient{});
+#pragma omp parallel for schedule(static)
+  for (size_t c = 0; c < nc; ++c)
+    if (kind_[c] == CellKind::Unknown) grad_[c] = cell_volume_gradient(f, mesh.cell[c]);
+  beta_.assign(static_cast<size_t>(mesh.sphere_count), 0.0);
+  beta_wall_.fill(0.0);
+  for (size_t c = 0; c < nc; ++c)
+    for (int k = 0; k < 4; ++k) {
+      const int32_t v = mesh.cell[c][k];
+      if (v < mesh.sphere_count) beta_[v] += norm(grad_[c].dx[k]);
+      else beta_wall_[v - mesh.sphere_count] += std::abs(grad_[c].dwall[k]);
+    }
   k_.resize(nf);
   normal_.resize(nf);
   coef_.resize(nf);
@@ -152,6 +164,32 @@ void FlowNetwork::fluid_volumes(const std::vector<Vec3>& position, const std::ve
   out.resize(m.cell.size());
 #pragma omp parallel for schedule(static)
   for (size_t c = 0; c < m.cell.size(); ++c) out[c] = cell_fluid_volume(f, m.cell[c]);
+}
+
+void FlowNetwork::volume_rate(const std::vector<Vec3>& velocity, const std::array<double, 6>& wall_velocity,
+                              std::vector<double>& out) const {
+  const Mesh& m = *mesh_;
+  const size_t nc = m.cell.size();
+  out.resize(nc);
+#pragma omp parallel for schedule(static)
+  for (size_t c = 0; c < nc; ++c) {
+    double r = 0;
+    for (int k = 0; k < 4; ++k) {
+      const int32_t v = m.cell[c][k];
+      if (v < m.sphere_count) r += dot(grad_[c].dx[k], velocity[v]);
+      else r += grad_[c].dwall[k] * wall_velocity[v - m.sphere_count];
+    }
+    out[c] = r;
+  }
+}
+
+double FlowNetwork::volume_rate_bound(const std::vector<Vec3>& velocity,
+                                      const std::array<double, 6>& wall_velocity) const {
+  double u = 0;
+  const size_t n = beta_.size();
+  for (size_t p = 0; p < n; ++p) u += beta_[p] * norm(velocity[p]);
+  for (int w = 0; w < 6; ++w) u += beta_wall_[w] * std::abs(wall_velocity[w]);
+  return u;
 }
 
 void FlowNetwork::forces(std::vector<Vec3>& particle, std::array<Vec3, 6>& wall) const {

@@ -64,6 +64,16 @@ class FlowNetwork {
   void fluid_volumes(const std::vector<Vec3>& position, const std::vector<double>& radius, const Walls& walls,
                      std::vector<double>& out) const;
 
+  // dV_i/dt of every cell (m^3/s) from the particle velocities and the wall
+  // plane velocities (m/s along their axis), with the volume gradients frozen
+  // at build time (the solids being incompressible, the fluid volume rate is
+  // the cell volume rate, as in YADE's FlowEngine). Zero for Dirichlet cells.
+  void volume_rate(const std::vector<Vec3>& velocity, const std::array<double, 6>& wall_velocity,
+                   std::vector<double>& out) const;
+  // Cheap upper bound of sum_i |dV_i/dt| over the unknown cells:
+  // sum_k beta_k |v_k| + sum_w beta_w |w_dot|, beta = sum_i |dV_i/dx_k|.
+  double volume_rate_bound(const std::vector<Vec3>& velocity, const std::array<double, 6>& wall_velocity) const;
+
   // Fluid forces from the current pressures: per particle (resized, zeroed
   // first) and per wall (vector, N). Pressure part eq. 2.35, viscous part
   // eq. 2.37 shared by wetted surface eq. 2.38; walls get their share of the
@@ -104,6 +114,9 @@ class FlowNetwork {
   // Per facet and vertex slot: force coefficient (m^2) times normal gives
   // the force per unit pressure difference p_a - p_b.
   std::vector<std::array<double, 3>> coef_;
+  std::vector<VolumeGradient> grad_;   // per cell (zero for Dirichlet cells)
+  std::vector<double> beta_;           // per particle
+  std::array<double, 6> beta_wall_{};
   std::vector<double> rhs_bc_, rhs_, x_;
   std::vector<double> pressure_;
   SparseCholesky chol_;

@@ -146,9 +146,7 @@ Vec3 pore_centre(const Frame& f, const std::array<int32_t, 4>& v) {
   return x;
 }
 
-CellGeometry cell_geometry(const Frame& f, const std::array<int32_t, 4>& v) {
-  CellGeometry g;
-  g.centre = pore_centre(f, v);
+double cell_volume(const Frame& f, const std::array<int32_t, 4>& v, std::array<Vec3, 4>* wall_area) {
   int32_t s[4];
   int w[4], ns, nw;
   split(f, v.data(), 4, s, ns, w, nw);
@@ -194,10 +192,16 @@ CellGeometry cell_geometry(const Frame& f, const std::array<int32_t, 4>& v) {
     if (p.n < 3) continue;
     Vec3 S = vector_area(p.p.data(), p.n);
     if (dot(S, Frame::outward(wall)) < 0) S = -S;
-    g.wall_area[slot] = S;
+    if (wall_area) (*wall_area)[slot] = S;
     vol3 += dot(S, p.p[0]);
   }
-  g.volume = vol3 / 3.0;
+  return vol3 / 3.0;
+}
+
+CellGeometry cell_geometry(const Frame& f, const std::array<int32_t, 4>& v) {
+  CellGeometry g;
+  g.centre = pore_centre(f, v);
+  g.volume = cell_volume(f, v, &g.wall_area);
   // Sphere sectors: the cone at a sphere corner is spanned by the edges to the
   // other vertices (a wall vertex: its outward normal).
   for (int a = 0; a < 4; ++a) {
@@ -215,6 +219,63 @@ CellGeometry cell_geometry(const Frame& f, const std::array<int32_t, 4>& v) {
 }
 
 double cell_fluid_volume(const Frame& f, const std::array<int32_t, 4>& v) { return cell_geometry(f, v).fluid(); }
+
+VolumeGradient cell_volume_gradient(const Frame& f, const std::array<int32_t, 4>& v) {
+  VolumeGradient g;
+  bool any_wall = false;
+  for (int32_t x : v) any_wall = any_wall || f.is_wall(x);
+  if (!any_wall) {
+    // V = (x1 - x0).((x2 - x0) x (x3 - x0)) / 6 with the sign of the orientation.
+    const Vec3 &x0 = f.centre[v[0]], &x1 = f.centre[v[1]], &x2 = f.centre[v[2]], &x3 = f.centre[v[3]];
+    const Vec3 a = x1 - x0, b = x2 - x0, c = x3 - x0;
+    const double sign = dot(a, cross(b, c)) >= 0 ? 1.0 : -1.0;
+    g.dx[1] = (sign / 6.0) * cross(b, c);
+    g.dx[2] = (sign / 6.0) * cross(c, a);
+    g.dx[3] = (sign / 6.0) * cross(a, b);
+    g.dx[0] = -1.0 * (g.dx[1] + g.dx[2] + g.dx[3]);
+    return g;
+  }
+  // Boundary cell: central differences on copies of the vertex positions.
+  Vec3 local[4];
+  double lr[4] = {0, 0, 0, 0};
+  double size = 0;
+  for (int k = 0; k < 4; ++k)
+    if (!f.is_wall(v[k])) {
+      local[k] = f.centre[v[k]];
+      lr[k] = f.radius[v[k]];
+      size = std::max(size, lr[k]);
+    }
+  Frame g4 = f;
+  g4.centre = local;
+  g4.radius = lr;
+  g4.sphere_count = 4;
+  std::array<int32_t, 4> lv;
+  for (int k = 0; k < 4; ++k) lv[k] = f.is_wall(v[k]) ? 4 + f.wall_of(v[k]) : k;
+  const double h = 1e-4 * size;
+  for (int k = 0; k < 4; ++k) {
+    if (f.is_wall(v[k])) {
+      const int w = f.wall_of(v[k]);
+      const double w0 = g4.wall[w];
+      g4.wall[w] = w0 + h;
+      const double vp = cell_volume(g4, lv);
+      g4.wall[w] = w0 - h;
+      const double vm = cell_volume(g4, lv);
+      g4.wall[w] = w0;
+      g.dwall[k] = (vp - vm) / (2 * h);
+      continue;
+    }
+    for (int ax = 0; ax < 3; ++ax) {
+      const double x0 = local[k][ax];
+      local[k][ax] = x0 + h;
+      const double vp = cell_volume(g4, lv);
+      local[k][ax] = x0 - h;
+      const double vm = cell_volume(g4, lv);
+      local[k][ax] = x0;
+      g.dx[k][ax] = (vp - vm) / (2 * h);
+    }
+  }
+  return g;
+}
 
 FacetGeometry facet_geometry(const Frame& f, const std::array<int32_t, 3>& v, const Vec3& pi, const Vec3& pj,
                              const Vec3& opposite_i, bool opposite_i_is_direction) {

@@ -111,8 +111,22 @@ struct CellGeometry {
 // polygons and its wall faces), sectors by solid angle.
 CellGeometry cell_geometry(const Frame& f, const std::array<int32_t, 4>& v);
 
-// Fluid volume only (the quantity whose rate enters eq. 2.30).
+// Fluid volume only.
 double cell_fluid_volume(const Frame& f, const std::array<int32_t, 4>& v);
+// Total volume of the cell polyhedron only (no centre, no sectors); fills
+// the wall faces' vector areas when `wall_area` is given.
+double cell_volume(const Frame& f, const std::array<int32_t, 4>& v, std::array<Vec3, 4>* wall_area = nullptr);
+
+// Derivatives of the cell's total volume with respect to its sphere centres
+// (per vertex slot, zero for wall slots) and to the plane coordinates of its
+// walls (per slot, zero for sphere slots): the rate dV_i/dt of eq. 2.30 is
+// sum_k dV/dx_k . v_k + sum_w dV/dw * w_dot. Tetrahedra in closed form,
+// boundary cells by central differences.
+struct VolumeGradient {
+  std::array<Vec3, 4> dx{};
+  std::array<double, 4> dwall{};
+};
+VolumeGradient cell_volume_gradient(const Frame& f, const std::array<int32_t, 4>& v);
 
 struct FacetGeometry {
   Vec3 normal;                  // unit, from cell i to cell j

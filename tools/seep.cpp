@@ -1,0 +1,177 @@
+// seep: pore-scale finite volume flow (PFV) through the packing, one-way
+// (pressure map) or coupled with the DEM (thesis sec. 2.4.2, 3.4, 5.1-5.2).
+#include <cstdio>
+
+#include "cli/cli.hpp"
+#include "core/error.hpp"
+#include "flow/seep.hpp"
+#include "io/h5.hpp"
+#include "io/state_io.hpp"
+
+namespace {
+
+std::vector<double> flat(const std::vector<lab::Vec3>& v) {
+  std::vector<double> out;
+  out.reserve(3 * v.size());
+  for (const auto& a : v) {
+    out.push_back(a.x);
+    out.push_back(a.y);
+    out.push_back(a.z);
+  }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace lab;
+  CLI::App app{
+      "seep: DEM-PFV flow through the packing (Chareyre et al. 2012; thesis sec. 2.4.2, 3.4, 5.1-5.2).\n"
+      "Pressure p0 = I rho_f g l (eq. 3.17, rho_f = 1000 kg/m^3, g = 9.81 m/s^2, l the box length along\n"
+      "the flow) on the upstream face (the min face of --direction; '-x' puts it on the max face), 0 on\n"
+      "the downstream face, no flux through the four others. Conductance g = A R_h^2 / (2 mu) (eq. 2.31-\n"
+      "2.33 with R_h squared), fluid forces eq. 2.35, 2.37, 2.38.\n"
+      "  one-way: pressure field on the input geometry (for transport --pressure).\n"
+      "  coupled: DEM + flow for --duration; downstream wall fixed, the other walls keep the effective\n"
+      "           stress of the input (compression positive). Mesh rebuilt every --retriangulate-every\n"
+      "           steps or when the volumetric strain since the last mesh exceeds --retriangulate-strain;\n"
+      "           every --fluid-every steps the transient (dV/dt) pressure is solved if sum|dV/dt|\n"
+      "           exceeds --solve-tolerance times the through flux (1 and 0: every step, as YADE).\n"
+      "Output: the final state plus /flow (pore_center m, pore_pressure Pa, ...), root attributes\n"
+      "permeability (m^2), flux_in, flux_out (m^3/s); coupled: /history (strains, transportable and\n"
+      "clogged counts, core pressure, eroded_mass kg), /tracking (D_true, D_short of eq. 3.18).",
+      "seep"};
+  cli::Common c;
+  SeepSpec spec;
+  std::string input, direction, mode = "one-way", save_times, save_prefix;
+  app.add_option("input", input, "input state file")->required()->check(CLI::ExistingFile);
+  app.add_option("--gradient", spec.gradient, "hydraulic gradient I (eq. 3.17), 1")->required()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--direction", direction, "flow direction: x, y, z (upstream on the min face) or -x, -y, -z")
+      ->required()->check(CLI::IsMember({"x", "y", "z", "-x", "-y", "-z"}));
+  app.add_option("--mode", mode, "one-way or coupled")->check(CLI::IsMember({"one-way", "coupled"}))
+      ->capture_default_str();
+  app.add_option("--duration", spec.duration, "coupled run length, s")->check(CLI::PositiveNumber);
+  app.add_flag("--extract", spec.extract,
+               "coupled: remove particles reaching the downstream wall (prediction/correction of sec. 5.2.3)");
+  app.add_option("--predict-every", spec.predict_every, "extraction check interval K1, steps")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--delete-every", spec.delete_every, "extraction deletion interval K2, steps")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--viscosity", spec.viscosity, "fluid dynamic viscosity, Pa s")->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--retriangulate-every", spec.retriangulate_every, "rebuild the mesh every K steps")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--retriangulate-strain", spec.retriangulate_strain,
+                 "rebuild the mesh when the volumetric strain since the last one exceeds this, 1")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--fluid-every", spec.fluid_every,
+                 "coupled: steps between transient pressure updates (from the displacements since the last one)")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--solve-tolerance", spec.solve_tolerance,
+                 "solve the transient pressure when sum|dV/dt| may exceed this times the through flux, 1")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--history-rows", spec.history_rows, "about this many history rows")->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--profile-bins", spec.profile_bins, "slabs of the pressure profile")->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--save-times", save_times, "coupled: save states at these run times, s (list)");
+  app.add_option("--save-prefix", save_prefix, "path prefix of saved states (default: OUT without .h5)");
+  cli::add_common(app, c, cli::Kind::Dynamic, false);
+
+  return cli::run_tool(app, c, argc, argv, [&]() {
+    spec.reverse = direction[0] == '-';
+    spec.axis = direction.back() - 'x';
+    spec.coupled = mode == "coupled";
+    if (spec.coupled && !(spec.duration > 0)) throw InputError("--mode coupled needs --duration S");
+    if (!spec.coupled && spec.extract) throw InputError("--extract needs --mode coupled");
+    if (!save_times.empty()) spec.save_times = cli::parse_list(save_times, "--save-times");
+    std::sort(spec.save_times.begin(), spec.save_times.end());
+    const std::string fp = cli::fingerprint(argc, argv);
+    Provenance prov{"seep", cli::command_line(argc, argv), {input}, cli::thread_count(), std::nullopt};
+    State s = cli::start_state(c, fp, input);
+    if (save_prefix.empty())
+      save_prefix = c.out.size() > 3 && c.out.substr(c.out.size() - 3) == ".h5" ? c.out.substr(0, c.out.size() - 3) : c.out;
+    auto save = [&](const std::string& label, const State& st) {
+      write_state(save_prefix + "-" + label + ".h5", st, prov);
+    };
+    const RunOptions options = cli::run_options(c, "seep", fp, [&](const std::string& p, const State& st) {
+      write_state(p, st, prov);
+    });
+    const SeepResult r = run_seep(s, spec, options, save);
+    s.run_values["permeability"] = r.permeability;
+    s.run_values["flux_in"] = r.flux_in;
+    s.run_values["flux_out"] = r.flux_out;
+    s.run_values["upstream_pressure"] = r.upstream_pressure;
+    s.run_values["eroded_mass"] = r.eroded_mass;
+    s.run_values["triangulations"] = static_cast<double>(r.triangulations);
+    s.run_values["solves"] = static_cast<double>(r.solves);
+    auto extra = [&](H5Writer& w) {
+      auto root = [&](const char* name, double v, const char* unit) {
+        w.attr("/", name, v);
+        w.attr("/", std::string(name) + "_unit", unit);
+      };
+      root("permeability", r.permeability, "m^2");
+      root("flux_in", r.flux_in, "m^3/s");
+      root("flux_out", r.flux_out, "m^3/s");
+      root("upstream_pressure", r.upstream_pressure, "Pa");
+      root("gradient", spec.gradient, "1");
+      root("viscosity", spec.viscosity, "Pa*s");
+      w.attr("/", "flow_direction", direction);
+      w.attr("/", "flow_mode", mode);
+      w.attr("/", "seep_schema", "granular-lab/seep");
+      w.attr("/", "seep_schema_version", int64_t{1});
+      const size_t nc = r.pore_pressure.size(), np = r.particle_force.size();
+      w.write("/flow/pore_center", flat(r.pore_centre), {nc, 3}, "m", "pore centre P_i (power centre; on the wall plane for wall cells)");
+      w.write("/flow/pore_pressure", r.pore_pressure, {nc}, "Pa", "pore pressure p_i");
+      w.write("/flow/pore_volume", r.pore_volume, {nc}, "m^3", "fluid volume of the cell at the last mesh");
+      w.write("/flow/pore_kind", r.pore_kind, {nc}, "1", "0 unknown, 1 upstream (p = p0), 2 downstream (p = 0)");
+      w.write("/flow/particle_force", flat(r.particle_force), {np, 3}, "N", "fluid force on each particle (eq. 2.35 + 2.38)");
+      std::vector<Vec3> wf(r.wall_force.begin(), r.wall_force.end());
+      w.write("/flow/wall_force", flat(wf), {6, 3}, "N", "fluid force on each wall");
+      const auto& pr = r.profile;
+      const size_t nb = pr.position.size();
+      w.write("/flow/profile/position", pr.position, {nb}, "m", "slab centre along the flow axis");
+      w.write("/flow/profile/mean", pr.mean, {nb}, "Pa", "mean pore pressure of the slab (Fig. 3.23)");
+      w.write("/flow/profile/stddev", pr.stddev, {nb}, "Pa", "standard deviation of the slab's pore pressures");
+      w.write("/flow/profile/linear", pr.linear, {nb}, "Pa", "p_macro = p0 (1 - x / l)");
+      w.write("/flow/profile/count", pr.count, {nb}, "1", "cells in the slab");
+      const auto& fs = r.force_stats;
+      w.write("/flow/force_statistics/mean", std::vector<double>(fs.mean.begin(), fs.mean.end()), {3}, "N",
+              "mean fluid force component on the particles at the first solve (Fig. 5.5)");
+      w.write("/flow/force_statistics/stddev", std::vector<double>(fs.stddev.begin(), fs.stddev.end()), {3}, "N",
+              "standard deviation of the components");
+      w.write("/flow/force_statistics/edges", fs.edges, {fs.edges.size()}, "N", "histogram bin edges");
+      w.write("/flow/force_statistics/density", fs.density, {fs.density.size() / 3, 3}, "1/N",
+              "probability density of F_x, F_y, F_z per bin");
+      w.attr("/flow", "triangulations", r.triangulations);
+      w.attr("/flow", "solves", r.solves);
+      w.attr("/flow", "time_triangulate", r.time_triangulate);
+      w.attr("/flow", "time_geometry", r.time_geometry);
+      w.attr("/flow", "time_factorize", r.time_factorize);
+      w.attr("/flow", "time_solve", r.time_solve);
+      if (spec.coupled) {
+        const size_t nt = r.track_id.size();
+        w.write("/tracking/id", r.track_id, {nt}, "1", "particle id (particles present at the start)");
+        w.write("/tracking/radius", r.track_radius, {nt}, "m", "particle radius");
+        w.write("/tracking/d_true", r.d_true, {nt}, "m", "D_true: sum of the displacements between history rows (eq. 3.18)");
+        w.write("/tracking/d_short", r.d_short, {nt}, "m", "D_short: |x(t_f) - x(t_0)| (eq. 3.18)");
+        w.write("/tracking/extracted", r.extracted, {nt}, "1", "1 if removed at the downstream wall (--extract)");
+      }
+    };
+    if (options.progress) std::fputc('\n', stderr);
+    write_state(c.out, s, prov, extra);
+    if (spec.coupled) {
+      if (r.target_reached) std::remove(cli::checkpoint_path(c.out).c_str());
+      else options.checkpoint(s);
+    }
+    std::printf("%s: p0 %.4g Pa, permeability %.4e m^2, flux in %.4e out %.4e m^3/s", c.out.c_str(),
+                r.upstream_pressure, r.permeability, r.flux_in, r.flux_out);
+    if (spec.coupled)
+      std::printf(", %lld steps, %lld triangulations, %lld solves, eroded %.3e kg%s", (long long)r.steps,
+                  (long long)r.triangulations, (long long)r.solves, r.eroded_mass,
+                  r.target_reached ? "" : " (step budget: not finished)");
+    std::printf("\n");
+    return 0;
+  });
+}
