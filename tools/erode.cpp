@@ -5,6 +5,7 @@
 #include "cli/cli.hpp"
 #include "core/error.hpp"
 #include "edit/erode.hpp"
+#include "edit/pores.hpp"
 #include "io/h5.hpp"
 #include "io/state_io.hpp"
 
@@ -44,7 +45,9 @@ int main(int argc, char** argv) {
       removed = remove_particles(s, indices_of_ids(s, read_id_list(ids_file), ids_file));
       inputs.push_back(ids_file);
     } else {
-      throw InputError("--add-rattlers: not available in this build");
+      const AddResult r = add_pore_particles(s, inscribed_pores(s), rth);
+      added = r.added;
+      s.run_values["pores_shrunk"] = static_cast<double>(r.shrunk);
     }
     if (removed && s.particles.size() == 0) throw InputError(input + ": every particle would be removed");
     s.run_values["removed"] = static_cast<double>(removed);
