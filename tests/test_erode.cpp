@@ -1,5 +1,6 @@
 // erode (sec. 4.6): rattler removal, removal by id, particles added in pores.
 #include <gtest/gtest.h>
+#include <omp.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -32,7 +33,12 @@ const State& frictional_packing() {
     spec.funb = 1e-2;
     spec.seed = 8;
     State st = make_cloud(spec);
+    // One thread: a small sample gains nothing from two, and a loaded
+    // machine makes spinning OpenMP threads slow (results do not depend on it).
+    const int threads = omp_get_max_threads();
+    omp_set_num_threads(1);
     prepare_sample(st, spec, RunOptions{});
+    omp_set_num_threads(threads);
     return st;
   }();
   return s;

@@ -3,8 +3,12 @@
 // problem on random packings: mass conservation, linearity, scaling,
 // Kozeny-Carman, momentum balance.
 #include <gtest/gtest.h>
+#include <omp.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <filesystem>
 #include <numeric>
 #include <random>
 
@@ -13,6 +17,10 @@
 #include "flow/pfv_flow.hpp"
 #include "flow/pfv_geometry.hpp"
 #include "flow/pfv_mesh.hpp"
+#include "flow/seep.hpp"
+#include "io/h5.hpp"
+#include "io/schema.hpp"
+#include "io/state_io.hpp"
 #include "test_helpers.hpp"
 
 using namespace lab;
@@ -214,7 +222,16 @@ const State& packing() {
     spec.seed = 3;
     spec.material.friction_deg = 0.0;
     State st = make_cloud(spec);
+    // One thread: a small sample gains nothing from two, and a loaded
+    // machine makes spinning OpenMP threads slow (results do not depend on it).
+    const int threads = omp_get_max_threads();
+    omp_set_num_threads(1);
     prepare_sample(st, spec, RunOptions{});
+    omp_set_num_threads(threads);
+    // As cli::start_state: the next tool starts without the previous results.
+    st.run_values.clear();
+    st.run_text.clear();
+    st.history = History{};
     return st;
   }();
   return s;
@@ -399,4 +416,121 @@ TEST(PfvFlow, VolumeRatesAndTransientMassBalance) {
     if (net.kind()[c] == CellKind::Unknown) net_rate += rate[c];
   EXPECT_NEAR(net.flux_in() - net.flux_out(), net_rate, 1e-10 * q0);
   EXPECT_LT(net.max_balance_residual(rate), 1e-10 * q0);
+}
+
+// seep one-way and coupled (lib/flow/seep.hpp).
+
+// The one-way pressure map is the field the coupled run starts with: after
+// one coupled step (no transient update yet) pressures and fluid forces are
+// identical, bit for bit, and so is the permeability.
+TEST(Seep, OneWayEqualsFirstCoupledStep) {
+  State a = packing(), b = packing();
+  SeepSpec spec;
+  spec.gradient = 2.0;
+  spec.axis = 2;
+  const SeepResult one = run_seep(a, spec, RunOptions{}, nullptr);
+  spec.coupled = true;
+  spec.duration = 1.0;
+  RunOptions opt;
+  opt.max_steps = 1;
+  const SeepResult two = run_seep(b, spec, opt, nullptr);
+  EXPECT_EQ(two.steps, 1);
+  EXPECT_FALSE(two.target_reached);
+  ASSERT_EQ(one.pore_pressure.size(), two.pore_pressure.size());
+  EXPECT_EQ(one.pore_pressure, two.pore_pressure);
+  for (size_t p = 0; p < one.particle_force.size(); ++p)
+    EXPECT_EQ(norm(one.particle_force[p] - two.particle_force[p]), 0.0);
+  EXPECT_EQ(one.flux_in, two.flux_in);
+  // The walls moved by one servo step: the box size in k differs by ~1e-9.
+  EXPECT_NEAR(one.permeability, two.permeability, 1e-6 * one.permeability);
+  EXPECT_DOUBLE_EQ(one.upstream_pressure, 2.0 * 1000 * 9.81 * packing().walls.length(2));  // eq. 3.17
+}
+
+// Extraction (sec. 5.2.3): a free particle thrown at the downstream wall is a
+// candidate at the prediction check, has bounced (v . n < 0) at the next one,
+// and is deleted at the deletion step; its mass is the eroded mass and its
+// tracking row is flagged. Nothing else is removed.
+TEST(Seep, ExtractionOfAParticleBouncingOnTheDownstreamWall) {
+  State s = packing();
+  const auto& rr = s.particles.radius;
+  const double rnew = 0.8 * *std::min_element(rr.begin(), rr.end());
+  const double xw = s.walls.position[1];
+  const double gap = 0.3 * rnew;
+  // A spot by the xmax wall with room along the last stretch to the wall.
+  Vec3 spot{};
+  bool found = false;
+  for (int i = 1; i < 40 && !found; ++i)
+    for (int j = 1; j < 40 && !found; ++j) {
+      const Vec3 x{xw - rnew - gap, s.walls.position[2] + s.walls.length(1) * i / 40.0,
+                   s.walls.position[4] + s.walls.length(2) * j / 40.0};
+      bool clear = true;
+      for (size_t p = 0; p < s.particles.size() && clear; ++p) {
+        Vec3 d = s.particles.position[p] - x;
+        // Clearance for the sphere at x and at x + gap along +x.
+        const double need = rr[p] + rnew + 0.05 * rnew;
+        Vec3 d2 = d;
+        d2.x -= gap;
+        clear = norm(d) > need && norm(d2) > need;
+      }
+      if (clear) { spot = x; found = true; }
+    }
+  ASSERT_TRUE(found);
+  const size_t p = s.particles.size();
+  s.particles.resize(p + 1);
+  s.particles.id[p] = 100000;
+  s.particles.radius[p] = rnew;
+  s.particles.position[p] = spot;
+  // Reaches the wall after about 30 steps: still approaching at the
+  // prediction (step 20), bounced back at the correction (step 40).
+  s.particles.velocity[p] = {gap / (30 * s.timestep), 0, 0};
+  SeepSpec spec;
+  spec.gradient = 1.0;
+  spec.axis = 0;
+  spec.coupled = true;
+  spec.extract = true;
+  spec.predict_every = 20;
+  spec.delete_every = 40;
+  spec.duration = 60 * s.timestep;
+  const size_t n0 = s.particles.size();
+  const SeepResult r = run_seep(s, spec, RunOptions{}, nullptr);
+  EXPECT_TRUE(r.target_reached);
+  ASSERT_EQ(s.particles.size(), n0 - 1);
+  for (int64_t id : s.particles.id) EXPECT_NE(id, 100000);
+  EXPECT_NEAR(r.eroded_mass, s.material.density * 4.0 / 3.0 * M_PI * rnew * rnew * rnew, 1e-15);
+  EXPECT_EQ(r.extracted[p], 1);
+  EXPECT_EQ(std::accumulate(r.extracted.begin(), r.extracted.end(), 0), 1);
+  EXPECT_GT(r.d_true[p], 0.0);
+  EXPECT_GE(r.d_true[p], r.d_short[p]);
+  EXPECT_EQ(s.history.find("eroded_mass")->back(), r.eroded_mass);
+}
+
+// The tool: a one-way output is a state file plus the seep part, both valid
+// against their schemas, with the contract's root attributes; bad input
+// exits non-zero and leaves no output.
+TEST(Seep, ToolOneWayOutputAndErrors) {
+  namespace fs = std::filesystem;
+  const std::string dir = fs::temp_directory_path() / ("lab-seep-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string in = dir + "/in.h5", out = dir + "/out.h5", bad = dir + "/bad.h5";
+  write_state(in, packing(), Provenance{"test", "test", {}, 1, std::nullopt});
+  auto run = [](const std::string& cmd) {
+    const int st = std::system((cmd + " > /dev/null 2>&1").c_str());
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  };
+  ASSERT_EQ(run(labtest::bin("seep") + " " + in + " --gradient 1 --direction y -o " + out), 0);
+  {
+    H5Reader r(out);
+    validate_against_schema(r, "state-v1");
+    validate_against_schema(r, "seep-v1");
+    const double k = r.attr_double("/", "permeability");
+    const double qin = r.attr_double("/", "flux_in"), qout = r.attr_double("/", "flux_out");
+    EXPECT_GT(k, 0.0);
+    EXPECT_NEAR(qin, qout, 1e-10 * qin);
+    EXPECT_EQ(r.read_doubles("/flow/pore_pressure").size() * 3, r.read_doubles("/flow/pore_center").size());
+  }
+  EXPECT_NE(run(labtest::bin("seep") + " " + in + " --gradient 1 --direction w -o " + bad), 0);
+  EXPECT_NE(run(labtest::bin("seep") + " " + in + " --gradient 1 --direction x --mode coupled -o " + bad), 0);
+  EXPECT_NE(run(labtest::bin("seep") + " " + dir + "/missing.h5 --gradient 1 --direction x -o " + bad), 0);
+  EXPECT_FALSE(fs::exists(bad));
+  fs::remove_all(dir);
 }
