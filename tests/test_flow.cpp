@@ -534,3 +534,30 @@ TEST(Seep, ToolOneWayOutputAndErrors) {
   EXPECT_FALSE(fs::exists(bad));
   fs::remove_all(dir);
 }
+
+// Re-triangulation with the inherited elimination order (no METIS): same
+// pressures as a fresh METIS factorization of the same matrix, to rounding.
+TEST(PfvFlow, InheritedOrderingGivesTheSameSolution) {
+  const State& s = packing();
+  FlowSettings fs;
+  fs.axis = 1;
+  fs.upstream_pressure = 500.0;
+  Mesh m0 = build_mesh(s);
+  FlowNetwork net;
+  net.build(m0, s.particles.position, s.particles.radius, s.walls, fs);
+  EXPECT_FALSE(net.timings().inherited_order);
+  State moved = s;
+  for (size_t p = 0; p < moved.particles.size(); ++p)
+    moved.particles.position[p].x += 2e-3 * moved.particles.radius[p] * std::sin(1.0 * p);
+  Mesh m1 = build_mesh(moved);
+  net.build(m1, moved.particles.position, moved.particles.radius, moved.walls, fs);
+  EXPECT_TRUE(net.timings().inherited_order);
+  net.solve();
+  FlowNetwork fresh;
+  fresh.build(m1, moved.particles.position, moved.particles.radius, moved.walls, fs, false);
+  EXPECT_FALSE(fresh.timings().inherited_order);
+  fresh.solve();
+  for (size_t c = 0; c < net.cell_count(); ++c) EXPECT_NEAR(net.pressure()[c], fresh.pressure()[c], 1e-9 * 500.0);
+  // The fill stays close to METIS'.
+  EXPECT_LT(net.factor_nonzeros(), 1.5 * fresh.factor_nonzeros());
+}

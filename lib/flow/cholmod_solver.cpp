@@ -2,13 +2,25 @@
 
 #include <cholmod.h>
 
+#include <dlfcn.h>
+
+#include <chrono>
 #include <cstring>
 #include <stdexcept>
 #include <string>
 
 namespace lab::pfv {
 
+namespace {
+double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+}  // namespace
+
 SparseCholesky::SparseCholesky() {
+  // The supernodal kernels call BLAS on small dense blocks: OpenBLAS threads
+  // would only spin against the DEM's OpenMP threads. One BLAS thread (looked
+  // up at run time: no link dependency on a particular BLAS).
+  using SetThreads = void (*)(int);
+  if (auto* set = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) set(1);
   common_ = new cholmod_common;
   cholmod_start(common_);
   common_->print = 0;
@@ -36,7 +48,7 @@ void SparseCholesky::release() {
 }
 
 void SparseCholesky::factorize(int n, const std::vector<int32_t>& row, const std::vector<int32_t>& col,
-                               const std::vector<double>& value) {
+                               const std::vector<double>& value, const std::vector<int32_t>* order) {
   release();
   if (n <= 0) return;
   const size_t nz = value.size();
@@ -49,12 +61,23 @@ void SparseCholesky::factorize(int n, const std::vector<int32_t>& row, const std
   cholmod_sparse* a = cholmod_triplet_to_sparse(t, nz, common_);
   cholmod_free_triplet(&t, common_);
   if (!a) throw std::runtime_error("CHOLMOD: cannot build the sparse matrix");
-  factor_ = cholmod_analyze(a, common_);
+  const double t0 = now();
+  if (order && static_cast<int>(order->size()) == n) {
+    common_->method[0].ordering = CHOLMOD_GIVEN;
+    std::vector<int32_t> perm(*order);
+    factor_ = cholmod_analyze_p(a, perm.data(), nullptr, 0, common_);
+    common_->method[0].ordering = CHOLMOD_METIS;
+  } else {
+    factor_ = cholmod_analyze(a, common_);
+  }
+  const double t1 = now();
   if (!factor_) {
     cholmod_free_sparse(&a, common_);
     throw std::runtime_error("CHOLMOD: analysis failed");
   }
   cholmod_factorize(a, factor_, common_);
+  analyze_seconds_ = t1 - t0;
+  numeric_seconds_ = now() - t1;
   cholmod_free_sparse(&a, common_);
   if (common_->status != CHOLMOD_OK || factor_->minor < static_cast<size_t>(n)) {
     release();
@@ -73,6 +96,12 @@ void SparseCholesky::solve(const std::vector<double>& b, std::vector<double>& x)
   x.resize(static_cast<size_t>(n_));
   std::memcpy(x.data(), x_->x, static_cast<size_t>(n_) * sizeof(double));
   ++solves_;
+}
+
+std::vector<int32_t> SparseCholesky::elimination_order() const {
+  if (!factor_) return {};
+  const auto* p = static_cast<const int*>(factor_->Perm);
+  return std::vector<int32_t>(p, p + n_);
 }
 
 double SparseCholesky::factor_nonzeros() const {

@@ -24,8 +24,14 @@ class SparseCholesky {
   // Analyses and factorizes the n x n SPD matrix given by triplets of its
   // lower triangle (row >= col; duplicates are summed). Throws
   // std::runtime_error if the matrix is not positive definite.
+  //
+  // `order`, when given (size n), is a fill-reducing elimination order to
+  // use instead of METIS (order[k] = unknown eliminated k-th): the symbolic
+  // analysis then costs a few ms instead of the nested dissection.
   void factorize(int n, const std::vector<int32_t>& row, const std::vector<int32_t>& col,
-                 const std::vector<double>& value);
+                 const std::vector<double>& value, const std::vector<int32_t>* order = nullptr);
+  // The elimination order of the current factor (order[k] = unknown k-th).
+  std::vector<int32_t> elimination_order() const;
   // x = A^-1 b with the current factor (x may alias nothing; b.size() == n).
   void solve(const std::vector<double>& b, std::vector<double>& x);
 
@@ -34,6 +40,8 @@ class SparseCholesky {
   double factor_nonzeros() const;  // entries of L
   int64_t factorizations() const { return factorizations_; }
   int64_t solves() const { return solves_; }
+  double analyze_seconds() const { return analyze_seconds_; }  // last symbolic analysis (ordering)
+  double numeric_seconds() const { return numeric_seconds_; }  // last numeric factorization
 
  private:
   void release();
@@ -42,6 +50,7 @@ class SparseCholesky {
   cholmod_dense_struct *b_ = nullptr, *x_ = nullptr, *y_ = nullptr, *e_ = nullptr;
   int n_ = 0;
   int64_t factorizations_ = 0, solves_ = 0;
+  double analyze_seconds_ = 0, numeric_seconds_ = 0;
 };
 
 }  // namespace lab::pfv

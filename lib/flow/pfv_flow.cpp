@@ -25,7 +25,7 @@ Frame frame_of(const Mesh& m, const std::vector<Vec3>& x, const std::vector<doub
 }  // namespace
 
 void FlowNetwork::build(const Mesh& mesh, const std::vector<Vec3>& position, const std::vector<double>& radius,
-                        const Walls& walls, const FlowSettings& settings) {
+                        const Walls& walls, const FlowSettings& settings, bool inherit_order) {
   mesh_ = &mesh;
   settings_ = settings;
   const double t0 = now();
@@ -133,9 +133,71 @@ void FlowNetwork::build(const Mesh& mesh, const std::vector<Vec3>& position, con
     col.push_back(u);
     val.push_back(diag[u]);
   }
+  // Inherited elimination order (see the header).
+  auto key_of = [](std::array<int32_t, 4> v) {
+    std::sort(v.begin(), v.end());
+    return v;
+  };
+  std::vector<int32_t> order;
+  bool inherited = false;
+  if (inherit_order && !old_key_.empty() && !refresh_order_) {
+    std::vector<double> rank(nc, -1.0);
+    // old_key_ is sorted: binary search.
+    for (size_t c = 0; c < nc; ++c) {
+      const auto k = key_of(mesh.cell[c]);
+      auto it = std::lower_bound(old_key_.begin(), old_key_.end(), k);
+      if (it != old_key_.end() && *it == k) rank[c] = old_rank_[it - old_key_.begin()];
+    }
+    size_t matched = 0;
+    for (double r : rank) matched += r >= 0 ? 1 : 0;
+    if (matched > nc / 2) {
+      // Unmatched cells: just after a matched neighbour (two sweeps), else last.
+      for (int sweep = 0; sweep < 2; ++sweep)
+        for (size_t c = 0; c < nc; ++c) {
+          if (rank[c] >= 0) continue;
+          for (int32_t nb : mesh.neighbor[c])
+            if (nb >= 0 && rank[nb] >= 0) { rank[c] = rank[nb] + 0.5; break; }
+        }
+      std::vector<int32_t> cells;
+      for (size_t c = 0; c < nc; ++c)
+        if (unknown_[c] >= 0) cells.push_back(static_cast<int32_t>(c));
+      std::stable_sort(cells.begin(), cells.end(), [&](int32_t a, int32_t b) {
+        const double ra = rank[a] < 0 ? 1e30 : rank[a], rb = rank[b] < 0 ? 1e30 : rank[b];
+        return ra < rb;
+      });
+      order.reserve(cells.size());
+      for (int32_t c : cells) order.push_back(unknown_[c]);
+      inherited = true;
+    }
+  }
   const double t2 = now();
-  chol_.factorize(unknowns_, row, col, val);
+  chol_.factorize(unknowns_, row, col, val, inherited ? &order : nullptr);
   const double t3 = now();
+  timings_.analyze = chol_.analyze_seconds();
+  timings_.numeric = chol_.numeric_seconds();
+  timings_.inherited_order = inherited;
+  // Inherited orders drift from a nested dissection of the current graph:
+  // back to METIS once the fill exceeds the last METIS fill by 25 %.
+  const double nnz = chol_.factor_nonzeros() / std::max<double>(1.0, unknowns_);
+  if (!inherited) metis_fill_ = nnz;
+  refresh_order_ = inherited && nnz > 1.25 * metis_fill_;
+  // Ranks of this mesh for the next one: cell -> position in the elimination.
+  {
+    const std::vector<int32_t> elim = chol_.elimination_order();
+    std::vector<int32_t> pos(static_cast<size_t>(unknowns_), 0);
+    for (size_t k = 0; k < elim.size(); ++k) pos[elim[k]] = static_cast<int32_t>(k);
+    std::vector<std::pair<std::array<int32_t, 4>, int32_t>> kr;
+    kr.reserve(nc);
+    for (size_t c = 0; c < nc; ++c)
+      if (unknown_[c] >= 0) kr.push_back({key_of(mesh.cell[c]), pos[unknown_[c]]});
+    std::sort(kr.begin(), kr.end());
+    old_key_.resize(kr.size());
+    old_rank_.resize(kr.size());
+    for (size_t k = 0; k < kr.size(); ++k) {
+      old_key_[k] = kr[k].first;
+      old_rank_[k] = kr[k].second;
+    }
+  }
   timings_.geometry = t1 - t0;
   timings_.assemble = t2 - t1;
   timings_.factorize = t3 - t2;

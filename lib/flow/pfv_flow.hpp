@@ -47,14 +47,25 @@ enum class CellKind : int8_t { Unknown = 0, Upstream = 1, Downstream = 2 };
 
 struct FlowTimings {
   double geometry = 0, assemble = 0, factorize = 0;  // s, last build
+  double analyze = 0, numeric = 0;                    // s, parts of factorize
+  bool inherited_order = false;
 };
 
 class FlowNetwork {
  public:
   // Geometry, conductances and factorization of the pressure matrix for the
   // given spheres and walls.
+  //
+  // Re-triangulation: when the network was built before, the elimination
+  // order is inherited from the previous mesh instead of running METIS
+  // again: cells present in both meshes (same four vertices) keep their
+  // rank, new cells take the rank of a kept neighbour (or go last). The fill
+  // stays that of a nested dissection of nearly the same graph, and the
+  // symbolic analysis drops from ~0.5 s to a few ms on 10,000 spheres.
+  // `inherit_order` = false forces a fresh METIS ordering; so does a fill
+  // (entries of L per unknown) grown 25 % above that of the last METIS order.
   void build(const Mesh& mesh, const std::vector<Vec3>& position, const std::vector<double>& radius,
-             const Walls& walls, const FlowSettings& settings);
+             const Walls& walls, const FlowSettings& settings, bool inherit_order = true);
 
   // Solves for the pressures with a volume-rate source (m^3/s per cell,
   // dV_i^f/dt; empty for steady flow). Fills pressure() for every cell.
@@ -98,6 +109,7 @@ class FlowNetwork {
   const FlowSettings& settings() const { return settings_; }
   const FlowTimings& timings() const { return timings_; }
   double factor_nonzeros() const { return chol_.factor_nonzeros(); }
+  const SparseCholesky& cholesky() const { return chol_; }
 
  private:
   const Mesh* mesh_ = nullptr;
@@ -119,6 +131,11 @@ class FlowNetwork {
   std::array<double, 6> beta_wall_{};
   std::vector<double> rhs_bc_, rhs_, x_;
   std::vector<double> pressure_;
+  // Elimination rank of each cell of the last mesh, by sorted vertex key.
+  std::vector<std::array<int32_t, 4>> old_key_;
+  std::vector<int32_t> old_rank_;
+  double metis_fill_ = 0;        // entries of L per unknown with the last METIS order
+  bool refresh_order_ = false;   // next build orders with METIS again
   SparseCholesky chol_;
 };
 

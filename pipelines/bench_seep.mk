@@ -1,0 +1,34 @@
+# PFV flow benchmark (seep): `make bench-seep`.
+#
+#   make bench-seep        our costs on the 10,000-sphere benchmark packing
+#                          (BENCH_PACKING, built by pipelines/bench.mk) ->
+#                          out/bench/<packing>-seep-bench.txt; then, when YADE is
+#                          installed, the same packing in YADE's FlowEngine
+#                          (CHOLMOD) -> out/bench/<packing>-yade-flow-bench.txt with
+#                          both permeabilities and the cost ratios.
+#
+# Variables: SEEP_BENCH_STEPS (timed steps per variant, default 1000),
+# SEEP_BENCH_RETRI (re-triangulation interval, default 200, as the YADE
+# reference figure), SEEP_BENCH_THREADS (default 1, the YADE run is -j1).
+
+SEEP_BENCH_STEPS ?= 1000
+SEEP_BENCH_RETRI ?= 200
+SEEP_BENCH_THREADS ?= 1
+SEEP_BENCH_BIN := $(OBJDIR)/bench/seep-bench
+SEEP_BENCH_OBJ := $(OBJDIR)/tests/bench/seep_bench.o
+
+.PHONY: bench-seep
+
+$(SEEP_BENCH_BIN): $(SEEP_BENCH_OBJ) $(OBJDIR)/liblab.a
+	@mkdir -p $(@D)
+	$(CXX) $(LDFLAGS) $^ $(LDLIBS) -o $@
+
+bench-seep: $(SEEP_BENCH_BIN) $(BENCH_PACKING)
+	$(SEEP_BENCH_BIN) $(BENCH_PACKING) --steps $(SEEP_BENCH_STEPS) --retriangulate $(SEEP_BENCH_RETRI) \
+	  --threads $(SEEP_BENCH_THREADS) --out $(BENCH_TAG)-seep-bench.txt
+	@if command -v $(YADE) >/dev/null 2>&1; then \
+	  $(YADE) -j1 -n -x tests/bench/yade_flow_bench.py $(BENCH_PACKING) --steps $(SEEP_BENCH_STEPS) \
+	    --retriangulate $(SEEP_BENCH_RETRI) --ours $(BENCH_TAG)-seep-bench.txt --out $(BENCH_TAG)-yade-flow-bench.txt; \
+	else echo "bench-seep: '$(YADE)' not found, YADE comparison skipped"; fi
+
+-include $(SEEP_BENCH_OBJ:.o=.d)

@@ -1,0 +1,172 @@
+// seep-bench: costs of the PFV flow (pipelines/bench_seep.mk, `make bench-seep`).
+//
+// On a packing: time to triangulate (with the six wall vertices), to compute
+// the cell/facet geometry, to assemble, to factorize (CHOLMOD, METIS), per
+// solve (back-substitution) and per force evaluation; then K DEM steps dry
+// (walls as in seep: downstream fixed, the others at the input stress) and K
+// coupled steps at the same thread count, re-triangulating every R steps,
+// (a) with seep's defaults (transient updated every 10 steps when above the
+// tolerance) and (b) solving the transient every step (YADE's FlowEngine
+// scheme). Permeability and the number of solves are reported.
+#include <omp.h>
+
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "core/version.hpp"
+#include "dem/engine.hpp"
+#include "flow/pfv_flow.hpp"
+#include "flow/pfv_mesh.hpp"
+#include "flow/seep.hpp"
+#include "io/state_io.hpp"
+
+namespace {
+
+double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+void seep_walls(lab::State& s, int downstream) {
+  const auto sigma = lab::wall_stress(s.walls);
+  for (int w = 0; w < 6; ++w) {
+    s.walls.mode[w] = w == downstream ? lab::WallMode::Fixed : lab::WallMode::Stress;
+    s.walls.target[w] = sigma[4 * lab::Walls::axis(w)];
+  }
+  const double lmin = std::min({s.walls.length(0), s.walls.length(1), s.walls.length(2)});
+  s.walls.servo_max_speed = 0.05 * lmin;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"seep-bench: PFV flow costs on a packing", "seep-bench"};
+  std::string input, out;
+  int64_t steps = 1000, retri = 200;
+  int threads = 0;
+  double gradient = 1.0;
+  app.add_option("state", input, "packing state file")->required()->check(CLI::ExistingFile);
+  app.add_option("--steps", steps, "timed DEM steps (dry and each coupled variant)")->capture_default_str();
+  app.add_option("--retriangulate", retri, "re-triangulation interval, steps")->capture_default_str();
+  app.add_option("--threads", threads, "OpenMP threads (0: all)")->capture_default_str();
+  app.add_option("--gradient", gradient, "hydraulic gradient along x")->capture_default_str();
+  app.add_option("--out", out, "also write the report here");
+  CLI11_PARSE(app, argc, argv);
+  if (threads > 0) omp_set_num_threads(threads);
+  threads = omp_get_max_threads();
+  try {
+    lab::State loaded = lab::read_state(input);
+    loaded.run_values.clear();
+    loaded.run_text.clear();
+    loaded.history = lab::History{};
+    std::ostringstream rep;
+    const size_t n = loaded.particles.size();
+    lab::SeepSpec spec;
+    spec.gradient = gradient;
+    spec.axis = 0;
+    lab::pfv::FlowSettings fs;
+    fs.axis = 0;
+    fs.upstream_pressure = lab::upstream_pressure(loaded, spec);
+    fs.viscosity = spec.viscosity;
+
+    // One-way costs (best of 3 builds).
+    // Build 0 orders with METIS; builds 1, 2 (on a slightly moved packing)
+    // inherit the elimination order of the previous mesh, as seep's
+    // re-triangulations do.
+    double t_tri = 1e30, t_geo = 1e30, t_asm = 1e30, t_fac = 1e30;
+    double t_an_metis = 0, t_an_inh = 0, t_num_metis = 0, t_num_inh = 0, nnz_metis = 0, nnz_inh = 0;
+    lab::pfv::Mesh mesh;
+    lab::pfv::FlowNetwork net;
+    for (int rep3 = 0; rep3 < 3; ++rep3) {
+      const double a = now();
+      lab::State moved = loaded;
+      for (size_t p = 0; p < moved.particles.size(); ++p)
+        moved.particles.position[p].x += 1e-3 * rep3 * moved.particles.radius[p] * std::sin(1.0 * p);
+      mesh = lab::pfv::build_mesh(rep3 ? moved : loaded);
+      t_tri = std::min(t_tri, now() - a);
+      net.build(mesh, (rep3 ? moved : loaded).particles.position, loaded.particles.radius, loaded.walls, fs);
+      t_geo = std::min(t_geo, net.timings().geometry);
+      t_asm = std::min(t_asm, net.timings().assemble);
+      if (rep3) t_fac = std::min(t_fac, net.timings().factorize);
+      const bool first = rep3 == 0;
+      (first ? t_an_metis : t_an_inh) = net.timings().analyze;
+      (first ? t_num_metis : t_num_inh) = net.timings().numeric;
+      (first ? nnz_metis : nnz_inh) = net.factor_nonzeros();
+    }
+    const int solves = 50;
+    double a = now();
+    for (int k = 0; k < solves; ++k) net.solve();
+    const double t_solve = (now() - a) / solves;
+    std::vector<lab::Vec3> f;
+    std::array<lab::Vec3, 6> fw;
+    a = now();
+    for (int k = 0; k < solves; ++k) net.forces(f, fw);
+    const double t_force = (now() - a) / solves;
+    std::vector<double> rate;
+    std::array<double, 6> wv{};
+    a = now();
+    for (int k = 0; k < solves; ++k) net.volume_rate(loaded.particles.velocity, wv, rate);
+    const double t_rate = (now() - a) / solves;
+    const double q = 0.5 * (net.flux_in() + net.flux_out());
+    const double perm = q * fs.viscosity * loaded.walls.length(0) / (loaded.walls.area(0) * fs.upstream_pressure);
+
+    // Dry steps.
+    lab::State dry = loaded;
+    seep_walls(dry, 1);
+    lab::Engine e(dry);
+    e.run(50);
+    a = now();
+    e.run(steps);
+    const double t_dry = (now() - a) / steps;
+
+    auto coupled = [&](int64_t every, double tol, int64_t& solves_out, int64_t& tri_out) {
+      lab::State s = loaded;
+      lab::SeepSpec sp = spec;
+      sp.coupled = true;
+      sp.retriangulate_every = retri;
+      sp.retriangulate_strain = 1.0;  // interval only, as YADE's meshUpdateInterval
+      sp.fluid_every = every;
+      sp.solve_tolerance = tol;
+      sp.duration = (steps + 0.5) * s.timestep;
+      sp.history_rows = 10;
+      const lab::SeepResult r = lab::run_seep(s, sp, lab::RunOptions{}, nullptr);
+      solves_out = r.solves;
+      tri_out = r.triangulations;
+      return r.time_total / static_cast<double>(r.steps);
+    };
+    int64_t s1 = 0, s2 = 0, r1 = 0, r2 = 0;
+    const double t_c1 = coupled(spec.fluid_every, spec.solve_tolerance, s1, r1);
+    const double t_c2 = coupled(1, 0.0, s2, r2);
+
+    char buf[4096];
+    std::snprintf(buf, sizeof buf,
+                  "# seep-bench %s, %d thread(s); %s: N = %zu, cells %zu (unknowns %zu), facets %zu, L nnz %.3g\n"
+                  "# factorization: METIS order analyze %.4f s + numeric %.4f s (L nnz %.4g); inherited order "
+                  "analyze %.4f s + numeric %.4f s (L nnz %.4g)\n"
+                  "# one-way: triangulate %.4f s, geometry %.4f s, assemble %.4f s, factorize %.4f s, "
+                  "solve %.3f ms, forces %.3f ms, volume rates %.3f ms\n"
+                  "# permeability %.6e m^2 (gradient %g along x, p0 %.4g Pa), flux %.6e m^3/s\n"
+                  "# coupled, re-triangulation every %lld steps, %lld timed steps:\n"
+                  "dry_step_ms %.4f\n"
+                  "coupled_default_step_ms %.4f  (fluid every %lld steps, tol %g: %lld solves, %lld meshes) ratio to dry %.2f\n"
+                  "coupled_every_step_ms %.4f  (solve every step: %lld solves, %lld meshes) ratio to dry %.2f\n"
+                  "permeability %.6e\n",
+                  lab::kVersion, threads, input.c_str(), n, net.cell_count(), net.unknown_count(),
+                  mesh.facets.size(), net.factor_nonzeros(), t_an_metis, t_num_metis, nnz_metis, t_an_inh, t_num_inh,
+                  nnz_inh, t_tri, t_geo, t_asm, t_fac, 1e3 * t_solve,
+                  1e3 * t_force, 1e3 * t_rate, perm, gradient, fs.upstream_pressure, q, (long long)retri,
+                  (long long)steps, 1e3 * t_dry, 1e3 * t_c1, (long long)spec.fluid_every, spec.solve_tolerance,
+                  (long long)s1, (long long)r1, t_c1 / t_dry, 1e3 * t_c2, (long long)s2, (long long)r2,
+                  t_c2 / t_dry, perm);
+    rep << buf;
+    std::cout << rep.str();
+    if (!out.empty()) std::ofstream(out) << rep.str();
+  } catch (const std::exception& ex) {
+    std::cerr << "error: " << ex.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
