@@ -268,20 +268,16 @@ TEST(PfvFlow, MassConservation) {
   const State& s = packing();
   auto f = solve_flow(s, 0, 1000.0, 1e-3);
   const auto& net = f->net;
-  double vol = 0;
-  for (size_t c = 0; c < net.cell_count(); ++c) {
-    vol += 0;  // fluid volumes below
-  }
   std::vector<double> fluid;
   net.fluid_volumes(s.particles.position, s.particles.radius, s.walls, fluid);
   const double vf = std::accumulate(fluid.begin(), fluid.end(), 0.0);
-  std::printf("cells %zu unknowns %zu excluded %lld flux in %.6e out %.6e  fluid %.6e box-solid %.6e\n",
-              net.cell_count(), net.unknown_count(), (long long)f->mesh.excluded_cells, net.flux_in(),
-              net.flux_out(), vf, s.walls.volume() - solid_volume(s));
+  // The cell polyhedra partition the box: fluid volumes sum to box - solids
+  // (sphere-wall overlaps, ignored, are below 1e-6 of it here).
+  EXPECT_NEAR(vf, s.walls.volume() - solid_volume(s), 1e-6 * vf);
+  EXPECT_EQ(f->mesh.excluded_cells, 0);
   EXPECT_GT(net.flux_in(), 0.0);
   EXPECT_LT(std::abs(net.flux_in() - net.flux_out()), 1e-10 * net.flux_in());
   EXPECT_LT(net.max_balance_residual(), 1e-10 * net.flux_in());
-  (void)vol;
 }
 
 // Darcy linearity: flux proportional to the pressure drop and to 1/mu
@@ -330,16 +326,13 @@ TEST(PfvFlow, LinearProfileKozenyCarmanAndForceBalance) {
     }
     for (int b = 0; b < bins; ++b) {
       const double xm = (b + 0.5) / bins;
-      std::printf(" %.1f/%.1f", sum[b] / cnt[b], p0 * (1 - xm));
       EXPECT_NEAR(sum[b] / cnt[b], p0 * (1 - xm), 0.1 * p0) << "axis " << axis << " bin " << b;
     }
-    std::printf("\n");
     double d2 = 0, d3 = 0;
     for (double r : s.particles.radius) { d2 += 4 * r * r; d3 += 8 * r * r * r; }
     const double d = d3 / d2, n = 1 - solid_volume(s) / s.walls.volume();
     const double kkc = d * d * n * n * n / (180 * (1 - n) * (1 - n));
     const double k = permeability(s, net, axis, p0, 1e-3);
-    std::printf("axis %d k %.4e  KC %.4e ratio %.3f  n %.3f\n", axis, k, kkc, k / kkc, n);
     EXPECT_GT(k / kkc, 0.5);
     EXPECT_LT(k / kkc, 2.0);
     std::vector<Vec3> fp;
@@ -350,8 +343,6 @@ TEST(PfvFlow, LinearProfileKozenyCarmanAndForceBalance) {
     Vec3 all = tot;
     for (const auto& v : fw) all += v;
     const double drive = p0 * s.walls.area(axis);
-    std::printf("  particles %.5e %.5e %.5e  drive %.5e  walls+particles %.3e %.3e %.3e\n", tot.x, tot.y, tot.z,
-                drive, all.x, all.y, all.z);
     // Particles and the four no-flux walls (their no-slip share of the
     // viscous force) carry p0 A; the upstream wall takes -p0 A.
     Vec3 carried = tot;
