@@ -552,3 +552,29 @@ TEST(PfvFlow, InheritedOrderingGivesTheSameSolution) {
   // The fill stays close to METIS'.
   EXPECT_LT(net.factor_nonzeros(), 1.5 * fresh.factor_nonzeros());
 }
+
+// Slip walls (YADE's default): the walls take no viscous share, so the
+// particles alone carry p0 A (within 1 %) and the lateral walls no force
+// along the flow; the wall layers conduct more, so k increases.
+TEST(PfvFlow, SlipWalls) {
+  const State& s = packing();
+  FlowSettings fs;
+  fs.axis = 0;
+  fs.upstream_pressure = 1000.0;
+  Mesh m = build_mesh(s);
+  FlowNetwork a, b;
+  a.build(m, s.particles.position, s.particles.radius, s.walls, fs);
+  fs.slip_walls = true;
+  b.build(m, s.particles.position, s.particles.radius, s.walls, fs);
+  a.solve();
+  b.solve();
+  EXPECT_GT(b.flux_in(), 1.2 * a.flux_in());
+  std::vector<Vec3> fp;
+  std::array<Vec3, 6> fw;
+  b.forces(fp, fw);
+  Vec3 tot{};
+  for (const auto& v : fp) tot += v;
+  const double drive = 1000.0 * s.walls.area(0);
+  EXPECT_NEAR(tot.x, drive, 0.01 * drive);
+  for (int w = 2; w < 6; ++w) EXPECT_NEAR(fw[w].x, 0.0, 1e-12 * drive);
+}

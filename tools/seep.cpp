@@ -60,6 +60,9 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--viscosity", spec.viscosity, "fluid dynamic viscosity, Pa s")->check(CLI::PositiveNumber)
       ->capture_default_str();
+  app.add_flag("--slip-walls", spec.slip_walls,
+               "walls are frictionless for the fluid: their area is not wetted surface in R_h and takes no viscous "
+               "force (YADE's default slipBoundary); default: no-slip walls");
   app.add_option("--retriangulate-every", spec.retriangulate_every, "rebuild the mesh every K steps")
       ->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--retriangulate-strain", spec.retriangulate_strain,
@@ -119,6 +122,7 @@ int main(int argc, char** argv) {
       root("viscosity", spec.viscosity, "Pa*s");
       w.attr("/", "flow_direction", direction);
       w.attr("/", "flow_mode", mode);
+      w.attr("/", "slip_walls", int64_t{spec.slip_walls ? 1 : 0});
       w.attr("/", "seep_schema", "granular-lab/seep");
       w.attr("/", "seep_schema_version", int64_t{1});
       const size_t nc = r.pore_pressure.size(), np = r.particle_force.size();

@@ -278,7 +278,7 @@ VolumeGradient cell_volume_gradient(const Frame& f, const std::array<int32_t, 4>
 }
 
 FacetGeometry facet_geometry(const Frame& f, const std::array<int32_t, 3>& v, const Vec3& pi, const Vec3& pj,
-                             const Vec3& opposite_i, bool opposite_i_is_direction) {
+                             const Vec3& opposite_i, bool opposite_i_is_direction, bool slip_walls) {
   FacetGeometry g;
   g.distance = norm(pi - pj);
   const Polygon p = facet_polygon(f, v);
@@ -316,7 +316,7 @@ FacetGeometry facet_geometry(const Frame& f, const std::array<int32_t, 3>& v, co
       wetted += g.wetted[k];
     }
     // Pyramid faces lying on a wall: edge (x, next) on the wall plane, apex on it too.
-    const uint8_t common = p.on_wall[c] & p.on_wall[(c + 1) % p.n];
+    const uint8_t common = slip_walls ? 0 : p.on_wall[c] & p.on_wall[(c + 1) % p.n];
     for (int wall = 0; wall < 6; ++wall) {
       if (!(common & bit(wall))) continue;
       const int k = wall_slot(wall);

@@ -48,6 +48,7 @@ struct SeepSpec {
   double viscosity = 1e-3;      // Pa s
   double fluid_density = 1000;  // kg/m^3
   double gravity = 9.81;        // m/s^2
+  bool slip_walls = false;      // walls not wetted (YADE's slipBoundary)
   int64_t retriangulate_every = 1000;
   double retriangulate_strain = 1e-3;  // volumetric strain since the last mesh
   int64_t fluid_every = 10;            // steps between transient pressure updates
