@@ -71,7 +71,7 @@ void FlowNetwork::build(const Mesh& mesh, const std::vector<Vec3>& position, con
     int rcount = 0;
     for (int32_t v : mf.vertex)
       if (!f.is_wall(v)) { rsum += radius[v]; ++rcount; }
-    const double lmin = rcount ? 0.05 * rsum / rcount : 0.0;
+    const double lmin = rcount ? settings.min_distance_ratio * rsum / rcount : 0.0;
     const double l = std::max(g.distance, lmin);
     k_[e] = (g.area > 0 && l > 0) ? pfv::conductance(g.fluid_area, g.hydraulic_radius, l, settings.viscosity) : 0.0;
     normal_[e] = g.normal;

@@ -110,8 +110,19 @@ int main(int argc, char** argv) {
     a = now();
     for (int k = 0; k < solves; ++k) net.volume_rate(loaded.particles.velocity, wv, rate);
     const double t_rate = (now() - a) / solves;
-    const double q = 0.5 * (net.flux_in() + net.flux_out());
-    const double perm = q * fs.viscosity * loaded.walls.length(0) / (loaded.walls.area(0) * fs.upstream_pressure);
+    // Permeability on the input packing, no-slip (default) and slip walls.
+    const lab::pfv::Mesh mesh0 = lab::pfv::build_mesh(loaded);
+    auto permeability = [&](bool slip, double& flux) {
+      lab::pfv::FlowSettings fss = fs;
+      fss.slip_walls = slip;
+      lab::pfv::FlowNetwork ns;
+      ns.build(mesh0, loaded.particles.position, loaded.particles.radius, loaded.walls, fss, false);
+      ns.solve();
+      flux = 0.5 * (ns.flux_in() + ns.flux_out());
+      return flux * fs.viscosity * loaded.walls.length(0) / (loaded.walls.area(0) * fs.upstream_pressure);
+    };
+    double q = 0, q_slip = 0;
+    const double perm = permeability(false, q), perm_slip = permeability(true, q_slip);
 
     // Dry steps.
     lab::State dry = loaded;
@@ -153,14 +164,15 @@ int main(int argc, char** argv) {
                   "dry_step_ms %.4f\n"
                   "coupled_default_step_ms %.4f  (fluid every %lld steps, tol %g: %lld solves, %lld meshes) ratio to dry %.2f\n"
                   "coupled_every_step_ms %.4f  (solve every step: %lld solves, %lld meshes) ratio to dry %.2f\n"
-                  "permeability %.6e\n",
+                  "permeability %.6e\n"
+                  "permeability_slip %.6e\n",
                   lab::kVersion, threads, input.c_str(), n, net.cell_count(), net.unknown_count(),
                   mesh.facets.size(), net.factor_nonzeros(), t_an_metis, t_num_metis, nnz_metis, t_an_inh, t_num_inh,
                   nnz_inh, t_tri, t_geo, t_asm, t_fac, 1e3 * t_solve,
                   1e3 * t_force, 1e3 * t_rate, perm, gradient, fs.upstream_pressure, q, (long long)retri,
                   (long long)steps, 1e3 * t_dry, 1e3 * t_c1, (long long)spec.fluid_every, spec.solve_tolerance,
                   (long long)s1, (long long)r1, t_c1 / t_dry, 1e3 * t_c2, (long long)s2, (long long)r2,
-                  t_c2 / t_dry, perm);
+                  t_c2 / t_dry, perm, perm_slip);
     rep << buf;
     std::cout << rep.str();
     if (!out.empty()) std::ofstream(out) << rep.str();

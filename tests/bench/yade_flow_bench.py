@@ -9,7 +9,7 @@
 # solver (useSolver = 4), viscosity 1e-3 Pa s, pressure p0 = I rho_f g l_x on
 # xmin and 0 on xmax, no flux on the four other walls, mesh update every R
 # steps. Reports the permeability k = Q mu l_x / (A p0) from the flux through
-# the xmin boundary, the cost of a dry step, of a coupled step, and the
+# the xmin boundary (with YADE's default slip walls and with no-slip walls), the cost of a dry step, of a coupled step, and the
 # ratios against our figures read from --ours.
 import argparse
 import math
@@ -66,7 +66,7 @@ rho_f, g, mu = 1000.0, 9.81, 1e-3
 p0 = args.gradient * rho_f * g * size[0]  # eq. 3.17
 
 
-def engines(with_flow):
+def engines(with_flow, slip=True):
     e = [
         ForceResetter(),
         InsertionSortCollider([Bo1_Sphere_Aabb(), Bo1_Box_Aabb()], verletDist=0.05 * rmin),
@@ -80,19 +80,25 @@ def engines(with_flow):
         e.append(FlowEngine(dead=0, label="flow", useSolver=4, viscosity=mu, permeabilityFactor=1.0,
                             meshUpdateInterval=args.retriangulate, defTolerance=-1,
                             bndCondIsPressure=[1, 1, 0, 0, 0, 0], bndCondValue=[p0, 0, 0, 0, 0, 0],
-                            boundaryUseMaxMin=[0, 0, 0, 0, 0, 0], wallIds=wall_ids))
+                            boundaryUseMaxMin=[0, 0, 0, 0, 0, 0], wallIds=wall_ids, slipBoundary=slip))
     e.append(NewtonIntegrator(damping=mat["damping"], gravity=(0, 0, 0)))
     return e
 
 
 O.dt = dt
-O.engines = engines(True)
+O.engines = engines(True, slip=False)
 # Permeability on the input geometry: spheres held still (no dV/dt source),
 # one step.
 for p in range(n):
     b = O.bodies[6 + p]
     b.state.blockedDOFs = "xyzXYZ"
     b.state.vel = Vector3(0, 0, 0)
+# No-slip walls first (our default), then YADE's default slipBoundary, each
+# with a fresh engine.
+O.run(1, True)
+q_noslip = abs(flow.getBoundaryFlux(wall_ids[0]))  # noqa: F821
+k_noslip = q_noslip * mu * size[0] / (size[1] * size[2] * p0)
+O.engines = engines(True, slip=True)
 t0 = time.perf_counter()
 O.run(1, True)
 first = time.perf_counter() - t0
@@ -119,7 +125,8 @@ lines = ["# yade-flow-bench: YADE %s, 1 thread; %s: N = %d, dt = %.6g s, FlowEng
          "# first coupled step (triangulation, factorization, solve) %.4f s" % first,
          "yade_dry_step_ms %.4f" % (1e3 * dry),
          "yade_coupled_step_ms %.4f  ratio to dry %.2f" % (1e3 * coupled, coupled / dry),
-         "yade_permeability %.6e  (flux %.6e m^3/s, p0 %.4g Pa)" % (k, q, p0)]
+         "yade_permeability %.6e  (slipBoundary, YADE's default; flux %.6e m^3/s, p0 %.4g Pa)" % (k, q, p0),
+         "yade_permeability_noslip %.6e  (slipBoundary = False)" % k_noslip]
 if args.ours and os.path.exists(args.ours):
     ours = {}
     with open(args.ours) as f:
@@ -129,7 +136,11 @@ if args.ours and os.path.exists(args.ours):
             col = line.split()
             ours[col[0]] = float(col[1])
     if "permeability" in ours:
-        lines.append("# permeability ours / YADE = %.6e / %.6e = %.4f" % (ours["permeability"], k, ours["permeability"] / k))
+        lines.append("# permeability, no-slip walls: ours / YADE = %.6e / %.6e = %.4f"
+                     % (ours["permeability"], k_noslip, ours["permeability"] / k_noslip))
+    if "permeability_slip" in ours:
+        lines.append("# permeability, slip walls: ours / YADE = %.6e / %.6e = %.4f"
+                     % (ours["permeability_slip"], k, ours["permeability_slip"] / k))
     for key in ("coupled_default_step_ms", "coupled_every_step_ms"):
         if key in ours:
             lines.append("# coupled step YADE / ours (%s) = %.3f / %.3f ms = %.2f" % (key, 1e3 * coupled, ours[key],
