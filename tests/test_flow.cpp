@@ -578,3 +578,17 @@ TEST(PfvFlow, SlipWalls) {
   EXPECT_NEAR(tot.x, drive, 0.01 * drive);
   for (int w = 2; w < 6; ++w) EXPECT_NEAR(fw[w].x, 0.0, 1e-12 * drive);
 }
+
+// A large sphere crossing the opposite edge of its facet: its section is the
+// quarter disc minus the circular segment beyond the edge (r = 0.8 at the
+// right-angle corner of the unit right triangle, edge at distance 1/sqrt 2).
+TEST(PfvGeometry, SectionClippedByOppositeEdge) {
+  const std::vector<Vec3> x{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.3, 0.3, 1}, {0.3, 0.3, -1}};
+  const std::vector<double> r{0.8, 0.1, 0.1, 0.1, 0.1};
+  const Frame f = frame(x, r, 10.0);
+  const FacetGeometry g = facet_geometry(f, {0, 1, 2}, {0.3, 0.3, 0.5}, {0.3, 0.3, -0.5}, x[3], false);
+  const double h = 1 / std::sqrt(2.0), theta = 2 * std::acos(h / 0.8);
+  const double segment = 0.5 * 0.64 * (theta - std::sin(theta));
+  EXPECT_NEAR(g.section[0], M_PI / 4 * 0.64 - segment, 1e-14);
+  EXPECT_NEAR(g.fluid_area, 0.5 - (M_PI / 4 * 0.64 - segment) - 2 * (M_PI / 4) * 0.01 / 2, 1e-14);
+}

@@ -326,6 +326,28 @@ FacetGeometry facet_geometry(const Frame& f, const std::array<int32_t, 3>& v, co
       wetted += a;
     }
   }
+  // A sphere whose circle crosses the opposite edge of a triangular facet:
+  // its sector pokes out of the triangle; the circular segment beyond the
+  // edge is not part of the facet (YADE's checkSphereFacetOverlap).
+  if (p.n == 3) {
+    for (int c = 0; c < 3; ++c) {
+      if (p.sphere[c] < 0) continue;
+      const Vec3 x = p.p[c], e1 = p.p[(c + 1) % 3], e2 = p.p[(c + 2) % 3];
+      const Vec3 e = e2 - e1;
+      const double ee = norm2(e);
+      const double t = dot(x - e1, e) / ee;
+      if (!(t > 0 && t < 1)) continue;
+      const double h2 = norm2(cross(x - e1, e)) / ee, r = f.radius[p.sphere[c]];
+      if (!(h2 < r * r)) continue;
+      const double h = std::sqrt(h2);
+      const double theta = 2.0 * std::acos(h / r);
+      const double segment = 0.5 * (theta * r * r - 2.0 * h * std::sqrt(r * r - h2));
+      const int k = slot_of(p.sphere[c]);
+      const double cut = std::min(segment, g.section[k]);
+      g.section[k] -= cut;
+      sections -= cut;
+    }
+  }
   // Overlapping spheres: sectors cannot cover more than the facet.
   if (sections > g.area) {
     for (double& a : g.section) a *= g.area / sections;
