@@ -166,7 +166,10 @@ int main(int argc, char** argv) {
     if (options.progress) std::fputc('\n', stderr);
     write_state(c.out, s, prov, extra);
     if (spec.coupled) {
-      if (r.target_reached) std::remove(cli::checkpoint_path(c.out).c_str());
+      if (r.target_reached) {
+        std::remove(cli::checkpoint_path(c.out).c_str());
+        std::remove(xdmf_path(cli::checkpoint_path(c.out)).c_str());
+      }
       else options.checkpoint(s);
     }
     std::printf("%s: p0 %.4g Pa, permeability %.4e m^2, flux in %.4e out %.4e m^3/s", c.out.c_str(),
