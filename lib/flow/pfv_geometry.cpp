@@ -299,8 +299,15 @@ FacetGeometry facet_geometry(const Frame& f, const std::array<int32_t, 3>& v, co
       if (f.is_wall(v[k]) && f.wall_of(v[k]) == wall) return k;
     return -1;
   };
-  const double di = std::abs(dot(pi - p.p[0], g.normal)), dj = std::abs(dot(pj - p.p[0], g.normal));
-  const double total = g.area * (di + dj) / 3.0;
+  // Omega_ij (Fig. 2.21) measured as YADE's FlowEngine does (Network.ipp),
+  // with signed quantities along the segment P_i P_j: |S.(P_i - P_j)| / 3
+  // for the volume, the cones spanned at each sphere by one facet edge and
+  // P_i, P_j for the sectors, and the wall area |((P_i - P_j) x edge).n| / 2.
+  // When P_i P_j crosses the facet these are the two pyramids on the facet;
+  // when both centres lie on the same side (common in random packings) they
+  // measure the region between the two pyramids.
+  const Vec3 pij = pi - pj;
+  const double total = std::abs(dot(S, pij)) / 3.0;
   double sections = 0, solid = 0, wetted = 0;
   for (int c = 0; c < p.n; ++c) {
     const Vec3 prev = p.p[(c + p.n - 1) % p.n], next = p.p[(c + 1) % p.n], x = p.p[c];
@@ -310,18 +317,18 @@ FacetGeometry facet_geometry(const Frame& f, const std::array<int32_t, 3>& v, co
       const double theta = angle(prev - x, next - x);
       g.section[k] = 0.5 * theta * r * r;
       sections += g.section[k];
-      const double omega = solid_angle(prev - x, next - x, pi - x) + solid_angle(prev - x, next - x, pj - x);
+      const double omega = solid_angle(prev - x, pi - x, pj - x) + solid_angle(next - x, pi - x, pj - x);
       solid += omega * r * r * r / 3.0;
       g.wetted[k] = omega * r * r;
       wetted += g.wetted[k];
     }
-    // Pyramid faces lying on a wall: edge (x, next) on the wall plane, apex on it too.
+    // Faces lying on a wall: edge (x, next) on the wall plane, P_i and P_j on it too.
     const uint8_t common = slip_walls ? 0 : p.on_wall[c] & p.on_wall[(c + 1) % p.n];
     for (int wall = 0; wall < 6; ++wall) {
       if (!(common & bit(wall))) continue;
       const int k = wall_slot(wall);
       if (k < 0) continue;
-      const double a = 0.5 * (norm(cross(next - x, pi - x)) + norm(cross(next - x, pj - x)));
+      const double a = 0.5 * std::abs(dot(cross(pij, next - x), Frame::outward(wall)));
       g.wetted[k] += a;
       wetted += a;
     }

@@ -48,7 +48,7 @@ lo = [float(walls[0]), float(walls[2]), float(walls[4])]
 hi = [float(walls[1]), float(walls[3]), float(walls[5])]
 mid = [0.5 * (lo[a] + hi[a]) for a in range(3)]
 size = [hi[a] - lo[a] for a in range(3)]
-thick = 0.01 * min(size)
+thick = 1e-6 * min(size)  # thin: FlowEngine puts the boundary plane at the box centre
 wall_ids = []
 for w in range(6):
     axis, side = w // 2, w % 2
