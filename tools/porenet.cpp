@@ -12,12 +12,10 @@
 
 #include "cli/cli.hpp"
 #include "core/error.hpp"
-#include "core/version.hpp"
 #include "geom/pore_network.hpp"
 #include "geom/regular_triangulation.hpp"
 #include "io/h5.hpp"
 #include "io/schema.hpp"
-#include "io/sha256.hpp"
 #include "io/state_io.hpp"
 
 namespace {
@@ -110,8 +108,6 @@ int main(int argc, char** argv) {
       if (!(t >= 0)) throw InputError("--thresholds: values must be >= 0");
     std::vector<std::string> inputs{input};
     if (!chains_file.empty()) inputs.push_back(chains_file);
-    std::vector<std::string> hashes;
-    for (const auto& in : inputs) hashes.push_back(sha256_file(in));
 
     const State s = read_state(input);
     const size_t n = s.particles.size();
@@ -124,8 +120,13 @@ int main(int argc, char** argv) {
 
     std::vector<uint8_t> chained;
     if (!chains_file.empty()) {
+      // A chains file (chains-v1: its root is the snapshot of its first
+      // input) must describe this very state: same particles, same ids.
       H5Reader cr(chains_file);
+      if (cr.has_attr("/", "schema")) validate_against_schema(cr, "chains-v1");
       const std::vector<int64_t> ch = cr.read_int64("/particles/chained", {static_cast<int64_t>(n)});
+      if (cr.has("/particles/id") && cr.read_int64("/particles/id", {static_cast<int64_t>(n)}) != s.particles.id)
+        cr.fail("/particles/id", "the particle ids differ from those of " + input);
       chained.assign(ch.begin(), ch.end());
     }
 
@@ -251,13 +252,7 @@ int main(int argc, char** argv) {
     put("/components/largest", comp_largest, {T});
     put("/components/label", comp_label, {T, P});
 
-    put_attr("/provenance@tool", std::string("porenet"));
-    put_attr("/provenance@version", std::string(kVersion));
-    put_attr("/provenance@command_line", cli::command_line(argc, argv));
-    put_attr("/provenance@created_utc", utc_now());
-    put_attr("/provenance@threads", static_cast<int64_t>(cli::thread_count()));
-    put_attr("/provenance@input_files", inputs);
-    put_attr("/provenance@input_sha256", hashes);
+    write_provenance(w, Provenance{"porenet", cli::command_line(argc, argv), inputs, cli::thread_count(), std::nullopt});
 
     // XDMF beside the file: temporary first, renamed once the .h5 is in place.
     const std::string xmf_tmp = xmf + ".tmp." + std::to_string(static_cast<long>(getpid()));
