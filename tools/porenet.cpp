@@ -1,72 +1,17 @@
 // porenet: pore network of a packing (thesis §3.3.1-3.3.2): regular
 // triangulation, pores, constrictions, their radius densities and
 // connectivity, restricted to a core box. Output: data-schema/porenet-v1.schema.
-#include <unistd.h>
-
 #include <chrono>
-#include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <set>
 
 #include "cli/cli.hpp"
 #include "core/error.hpp"
 #include "geom/pore_network.hpp"
+#include "geom/porenet_file.hpp"
 #include "geom/regular_triangulation.hpp"
 #include "io/h5.hpp"
 #include "io/schema.hpp"
 #include "io/state_io.hpp"
-
-namespace {
-
-using namespace lab;
-
-std::vector<double> flat3(const std::vector<Vec3>& v) {
-  std::vector<double> out;
-  out.reserve(3 * v.size());
-  for (const Vec3& a : v) out.insert(out.end(), {a.x, a.y, a.z});
-  return out;
-}
-
-template <size_t K>
-std::vector<int64_t> flatk(const std::vector<std::array<int64_t, K>>& v) {
-  std::vector<int64_t> out;
-  out.reserve(K * v.size());
-  for (const auto& a : v) out.insert(out.end(), a.begin(), a.end());
-  return out;
-}
-
-// ParaView: the pores as points with a radius (Glyph: sphere, scale by radius,
-// factor 2) and the constrictions as 2-point lines with a radius (Tube, vary
-// radius by the absolute scalar).
-std::string xdmf_text(const std::string& h5, size_t np, size_t nc) {
-  const std::string P = std::to_string(np), C = std::to_string(nc);
-  auto item = [&](const std::string& ds, const std::string& dims, bool integer) {
-    return "<DataItem Dimensions=\"" + dims + "\" NumberType=\"" + (integer ? "Int" : "Float") +
-           "\" Precision=\"8\" Format=\"HDF\">" + h5 + ":" + ds + "</DataItem>";
-  };
-  const std::string geometry = "      <Geometry GeometryType=\"XYZ\">\n        " + item("/pores/center", P + " 3", false) +
-                               "\n      </Geometry>\n";
-  return "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n<Xdmf Version=\"3.0\">\n  <Domain>\n"
-         "    <Grid Name=\"pores\" GridType=\"Uniform\">\n"
-         "      <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" + P + "\" NodesPerElement=\"1\"/>\n" +
-         geometry +
-         "      <Attribute Name=\"radius\" AttributeType=\"Scalar\" Center=\"Node\">\n        " +
-         item("/pores/radius", P, false) + "\n      </Attribute>\n"
-         "      <Attribute Name=\"clip\" AttributeType=\"Scalar\" Center=\"Node\">\n        " +
-         "<DataItem Dimensions=\"" + P + "\" NumberType=\"Int\" Precision=\"4\" Format=\"HDF\">" + h5 +
-         ":/pores/clip</DataItem>\n      </Attribute>\n"
-         "    </Grid>\n"
-         "    <Grid Name=\"constrictions\" GridType=\"Uniform\">\n"
-         "      <Topology TopologyType=\"Polyline\" NumberOfElements=\"" + C + "\" NodesPerElement=\"2\">\n        " +
-         item("/constrictions/pair", C + " 2", true) + "\n      </Topology>\n" + geometry +
-         "      <Attribute Name=\"radius\" AttributeType=\"Scalar\" Center=\"Cell\">\n        " +
-         item("/constrictions/radius", C, false) + "\n      </Attribute>\n"
-         "    </Grid>\n  </Domain>\n</Xdmf>\n";
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   using namespace lab;
@@ -144,138 +89,26 @@ int main(int argc, char** argv) {
     const geom::RegularTriangulation t = geom::build_regular_triangulation(x, r, subset);
     const auto t2 = clock::now();
     const geom::PoreGeometry g = geom::pore_geometry(t, x, r);
-    const std::array<double, 6> walls = s.walls.position;
-    const std::array<double, 6> box = geom::core_box(walls, core);
-    const geom::PoreNetwork net = geom::select_network(t, g, box);
+    geom::PorenetFile f;
+    f.r_mean = r_mean;
+    f.core_fraction = core;
+    f.walls = s.walls.position;
+    f.core_box = geom::core_box(f.walls, core);
+    f.exclude_free = exclude_free;
+    f.hidden_count = t.hidden.size();
+    f.cell_count = t.cell_count();
+    f.triangulated = subset;
+    f.particle_radius = r;
+    f.network = geom::select_network(t, g, f.core_box);
     const auto t3 = clock::now();
-
-    // Densities of r / r_mean (Fig. 3.14).
-    std::vector<double> edges(bins + 1);
-    for (int k = 0; k <= bins; ++k) edges[k] = pdf_max * k / bins;
-    auto normalised = [&](const std::vector<double>& v) {
-      std::vector<double> out(v.size());
-      for (size_t i = 0; i < v.size(); ++i) out[i] = v[i] / r_mean;
-      return out;
-    };
-    std::vector<int32_t> in_core(n, 0);
-    std::vector<double> grain, grain_chained, grain_free;
-    for (size_t i = 0; i < n; ++i) {
-      bool in = true;
-      for (int a = 0; a < 3; ++a) in = in && x[i][a] >= box[2 * a] && x[i][a] <= box[2 * a + 1];
-      in_core[i] = in ? 1 : 0;
-      if (!in) continue;
-      grain.push_back(r[i] / r_mean);
-      if (!chained.empty()) (chained[i] ? grain_chained : grain_free).push_back(r[i] / r_mean);
-    }
-    const std::vector<double> pdf_pore = geom::probability_density(normalised(net.radius), edges);
-    const std::vector<double> pdf_constr = geom::probability_density(normalised(net.c_radius), edges);
-    const std::vector<double> pdf_grain = geom::probability_density(grain, edges);
-
-    std::vector<int64_t> comp_count, comp_largest, comp_label;
-    for (double th : thresholds) {
-      const geom::Components cc = geom::components_above(net, th * r_mean);
-      comp_count.push_back(cc.count);
-      comp_largest.push_back(cc.largest);
-      comp_label.insert(comp_label.end(), cc.label.begin(), cc.label.end());
-    }
+    geom::add_statistics(f, x, chained, bins, pdf_max, thresholds);  // Fig. 3.13, 3.14
     const auto t4 = clock::now();
-
-    // Output (units and descriptions from the compiled-in schema).
-    const Schema& sc = schema("porenet-v1");
-    const std::string xmf = xdmf_path(c.out);
-    if (xmf == c.out) throw InputError(c.out + ": the output must not end in .xmf");
-    H5Writer w(c.out);
-    auto put = [&](const std::string& p, const auto& data, const std::vector<size_t>& dims) {
-      const SchemaEntry& e = sc.at(p);
-      w.write(p, data, dims, e.unit, e.description);
-    };
-    auto put_attr = [&](const std::string& p, const auto& value) {
-      const SchemaEntry& e = sc.at(p);
-      w.attr(e.object, e.attribute, value);
-      if (e.unit != "-") w.attr(e.object, e.attribute + "_unit", e.unit);
-    };
-    const size_t P = net.pore_count(), C = net.constriction_count(), X = net.exit_pore.size();
-    put_attr("/@schema", std::string("granular-lab/porenet"));
-    put_attr("/@schema_version", int64_t{1});
-    put_attr("/@r_mean", r_mean);
-    put_attr("/@core_fraction", core);
-    put_attr("/@core_box", std::vector<double>(box.begin(), box.end()));
-    put_attr("/@walls", std::vector<double>(walls.begin(), walls.end()));
-    put_attr("/@exclude_free", int64_t{exclude_free ? 1 : 0});
-    put_attr("/@particle_count", static_cast<int64_t>(n));
-    put_attr("/@triangulated_count", static_cast<int64_t>(subset.size()));
-    put_attr("/@hidden_count", static_cast<int64_t>(t.hidden.size()));
-    put_attr("/@cell_count", static_cast<int64_t>(t.cell_count()));
-    put_attr("/@pore_count", static_cast<int64_t>(P));
-    put_attr("/@constriction_count", static_cast<int64_t>(C));
-    put_attr("/@exit_count", static_cast<int64_t>(X));
-
-    put("/particles/triangulated", std::vector<int64_t>(subset.begin(), subset.end()), {subset.size()});
-    put("/particles/radius", r, {n});
-    put("/particles/in_core", in_core, {n});
-
-    put("/pores/center", flat3(net.center), {P, 3});
-    put("/pores/radius", net.radius, {P});
-    put("/pores/vertices", flatk(net.vertices), {P, 4});
-    put("/pores/power_center", flat3(net.power_center), {P, 3});
-    put("/pores/volume", net.volume, {P});
-    put("/pores/clip", net.clip, {P});
-    put("/pores/exits", net.exits, {P});
-    put("/pores/cell", net.cell, {P});
-
-    put("/constrictions/pair", flatk(net.pair), {C, 2});
-    put("/constrictions/radius", net.c_radius, {C});
-    put("/constrictions/length", net.length, {C});
-    put("/constrictions/power_length", net.power_length, {C});
-    put("/constrictions/center", flat3(net.c_center), {C, 3});
-    put("/constrictions/face", flatk(net.face), {C, 3});
-    put("/constrictions/clip", net.c_clip, {C});
-
-    put("/exits/pore", net.exit_pore, {X});
-    put("/exits/radius", net.exit_radius, {X});
-    put("/exits/position", flat3(net.exit_position), {X, 3});
-    put("/exits/power_position", flat3(net.exit_power_position), {X, 3});
-    put("/exits/hull", net.exit_hull, {X});
-
-    const size_t B = static_cast<size_t>(bins);
-    put("/pdf/bin_edges", edges, {B + 1});
-    put("/pdf/pore", pdf_pore, {B});
-    put("/pdf/constriction", pdf_constr, {B});
-    put("/pdf/grain", pdf_grain, {B});
-    if (!chained.empty()) {
-      put("/pdf/non_chained_grain", geom::probability_density(grain_free, edges), {B});
-      put("/pdf/chained_grain", geom::probability_density(grain_chained, edges), {B});
-    }
-    const size_t T = thresholds.size();
-    put("/components/threshold", thresholds, {T});
-    put("/components/count", comp_count, {T});
-    put("/components/largest", comp_largest, {T});
-    put("/components/label", comp_label, {T, P});
-
-    write_provenance(w, Provenance{"porenet", cli::command_line(argc, argv), inputs, cli::thread_count(), std::nullopt});
-
-    // XDMF beside the file: temporary first, renamed once the .h5 is in place.
-    const std::string xmf_tmp = xmf + ".tmp." + std::to_string(static_cast<long>(getpid()));
-    {
-      std::ofstream f(xmf_tmp, std::ios::binary);
-      f << xdmf_text(std::filesystem::path(c.out).filename().string(), P, C);
-      if (!f.good()) {
-        std::remove(xmf_tmp.c_str());
-        throw InputError(xmf + ": cannot write file");
-      }
-    }
-    try {
-      w.commit();
-    } catch (...) {
-      std::remove(xmf_tmp.c_str());
-      throw;
-    }
-    if (std::rename(xmf_tmp.c_str(), xmf.c_str()) != 0) {
-      std::remove(xmf_tmp.c_str());
-      throw InputError(xmf + ": cannot write file");
-    }
+    geom::write_porenet(c.out, f,
+                        Provenance{"porenet", cli::command_line(argc, argv), inputs, cli::thread_count(), std::nullopt});
     const auto t5 = clock::now();
     auto sec = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
+    const geom::PoreNetwork& net = f.network;
+    const size_t P = net.pore_count(), C = net.constriction_count(), X = net.exit_pore.size();
     double mean_pore = 0, mean_c = 0;
     for (double v : net.radius) mean_pore += v;
     for (double v : net.c_radius) mean_c += v;

@@ -1,7 +1,5 @@
 #include "io/state_io.hpp"
 
-#include <unistd.h>
-
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -11,32 +9,18 @@
 #include <stdexcept>
 
 #include "core/error.hpp"
+#include "core/flatten.hpp"
 #include "core/version.hpp"
 #include "io/h5.hpp"
 #include "io/schema.hpp"
+#include "io/schema_writer.hpp"
 #include "io/sha256.hpp"
+#include "io/xdmf.hpp"
 
 
 namespace lab {
 
 namespace {
-
-std::vector<double> flatten(const std::vector<Vec3>& v) {
-  std::vector<double> out;
-  out.reserve(3 * v.size());
-  for (const Vec3& a : v) {
-    out.push_back(a.x);
-    out.push_back(a.y);
-    out.push_back(a.z);
-  }
-  return out;
-}
-
-std::vector<Vec3> unflatten(const std::vector<double>& v) {
-  std::vector<Vec3> out(v.size() / 3);
-  for (size_t i = 0; i < out.size(); ++i) out[i] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
-  return out;
-}
 
 template <class A>
 std::vector<double> to_vector(const A& a) {
@@ -47,21 +31,6 @@ std::string shortest(double v) {
   char buf[64];
   auto r = std::to_chars(buf, buf + sizeof buf, v);
   return std::string(buf, r.ptr);
-}
-
-std::string xml_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default: out += c;
-    }
-  }
-  return out;
 }
 
 // Programming errors in the State we are asked to write.
@@ -98,50 +67,29 @@ void check_consistent(const State& s) {
 
 // The XDMF description of the particles as ParaView's Xdmf3 reader wants it.
 std::string xdmf_text(const std::string& h5_name, const State& s) {
-  const std::string n = std::to_string(s.particles.size());
-  const std::string file = xml_escape(h5_name);
-  auto item = [&](const std::string& dataset, bool vector, bool integer) {
-    return "<DataItem Dimensions=\"" + n + (vector ? " 3" : "") + "\" NumberType=\"" + (integer ? "Int" : "Float") +
-           "\" Precision=\"8\" Format=\"HDF\">" + file + ":" + dataset + "</DataItem>";
+  const size_t n = s.particles.size();
+  XdmfWriter x(h5_name);
+  auto data = [&](const std::string& name, bool vector, bool integer) {
+    return XdmfData{"/particles/" + name, vector ? std::vector<size_t>{n, 3} : std::vector<size_t>{n},
+                    integer ? "Int" : "Float", 8};
   };
   auto attribute = [&](const std::string& name, bool vector, bool integer) {
-    return "      <Attribute Name=\"" + name + "\" AttributeType=\"" + (vector ? "Vector" : "Scalar") +
-           "\" Center=\"Node\">\n        " + item("/particles/" + name, vector, integer) + "\n      </Attribute>\n";
+    x.attribute(name, vector ? "Vector" : "Scalar", "Node", data(name, vector, integer));
   };
-  return "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n"
-         "<Xdmf Version=\"3.0\">\n"
-         "  <Domain>\n"
-         "    <Grid Name=\"particles\" GridType=\"Uniform\">\n"
-         "      <Time Value=\"" + shortest(s.time) + "\"/>\n"
-         "      <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" + n + "\" NodesPerElement=\"1\"/>\n"
-         "      <Geometry GeometryType=\"XYZ\">\n"
-         "        " + item("/particles/position", true, false) + "\n"
-         "      </Geometry>\n" +
-         attribute("radius", false, false) + attribute("id", false, true) + attribute("velocity", true, false) +
-         attribute("angular_velocity", true, false) + attribute("force", true, false) +
-         "    </Grid>\n"
-         "  </Domain>\n"
-         "</Xdmf>\n";
-}
-
-void write_text_file(const std::string& path, const std::string& text) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) throw InputError(path + ": cannot create file");
-  bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  ok = std::fflush(f) == 0 && ok;
-  ok = ::fsync(fileno(f)) == 0 && ok;
-  ok = std::fclose(f) == 0 && ok;
-  if (!ok) {
-    std::remove(path.c_str());
-    throw InputError(path + ": cannot write file");
-  }
+  x.begin_grid("particles");
+  x.time(shortest(s.time));
+  x.topology("Polyvertex", n, 1);
+  x.geometry_xyz(data("position", true, false));
+  attribute("radius", false, false);
+  attribute("id", false, true);
+  attribute("velocity", true, false);
+  attribute("angular_velocity", true, false);
+  attribute("force", true, false);
+  x.end_grid();
+  return x.text();
 }
 
 }  // namespace
-
-std::string xdmf_path(const std::string& h5_path) {
-  return std::filesystem::path(h5_path).replace_extension(".xmf").string();
-}
 
 std::string utc_now() {
   std::time_t t = std::time(nullptr);
@@ -174,15 +122,9 @@ void write_state(const std::string& path, const State& s, const Provenance& prov
   const Schema& sc = schema(kStateSchemaName);
   H5Writer w(path);
   // Units and descriptions come from the schema, so files match its documentation.
-  auto put = [&](const std::string& p, const auto& data, const std::vector<size_t>& dims) {
-    const SchemaEntry& e = sc.at(p);
-    w.write(p, data, dims, e.unit, e.description);
-  };
-  auto put_attr = [&](const std::string& p, const auto& value) {
-    const SchemaEntry& e = sc.at(p);
-    w.attr(e.object, e.attribute, value);
-    if (e.unit != "-") w.attr(e.object, e.attribute + "_unit", e.unit);
-  };
+  SchemaWriter out(w, sc);
+  auto put = [&](const std::string& p, const auto& data, const std::vector<size_t>& dims) { out.put(p, data, dims); };
+  auto put_attr = [&](const std::string& p, const auto& value) { out.put_attr(p, value); };
   auto put_matrix = [&](const std::string& p, const std::array<double, 9>& m) {
     const SchemaEntry& e = sc.at(p);
     w.attr(e.object, e.attribute, to_vector(m), {3, 3});
@@ -233,13 +175,7 @@ void write_state(const std::string& path, const State& s, const Provenance& prov
   put_attr("/walls@servo_max_speed", wl.servo_max_speed);
 
   const Contacts& ct = s.contacts;
-  std::vector<int64_t> pair;
-  pair.reserve(2 * c);
-  for (const auto& pr : ct.pair) {
-    pair.push_back(pr[0]);
-    pair.push_back(pr[1]);
-  }
-  put("/contacts/pair", pair, {c, 2});
+  put("/contacts/pair", flatten(ct.pair), {c, 2});
   put("/contacts/shear_displacement", flatten(ct.shear_displacement), {c, 3});
   put("/contacts/normal_force", flatten(ct.normal_force), {c, 3});
   put("/contacts/shear_force", flatten(ct.shear_force), {c, 3});
@@ -264,18 +200,7 @@ void write_state(const std::string& path, const State& s, const Provenance& prov
 
   // The .xmf goes to its own temporary first; if that fails the .h5 temporary
   // is dropped with the writer and nothing is replaced.
-  const std::string xmf_tmp = xmf + ".tmp." + std::to_string(static_cast<long>(getpid()));
-  write_text_file(xmf_tmp, xdmf_text(std::filesystem::path(path).filename().string(), s));
-  try {
-    w.commit();
-  } catch (...) {
-    std::remove(xmf_tmp.c_str());
-    throw;
-  }
-  if (std::rename(xmf_tmp.c_str(), xmf.c_str()) != 0) {
-    std::remove(xmf_tmp.c_str());
-    throw InputError(xmf + ": cannot write file");
-  }
+  commit_with_xdmf(w, xdmf_text(std::filesystem::path(path).filename().string(), s));
 }
 
 State read_state(const std::string& path) {
@@ -302,11 +227,11 @@ State read_state(const std::string& path) {
   p.id = r.read_int64("/particles/id", {-1});
   const int64_t n = static_cast<int64_t>(p.id.size());
   p.radius = r.read_doubles("/particles/radius", {n});
-  p.position = unflatten(r.read_doubles("/particles/position", {n, 3}));
-  p.velocity = unflatten(r.read_doubles("/particles/velocity", {n, 3}));
-  p.angular_velocity = unflatten(r.read_doubles("/particles/angular_velocity", {n, 3}));
-  p.force = unflatten(r.read_doubles("/particles/force", {n, 3}));
-  p.torque = unflatten(r.read_doubles("/particles/torque", {n, 3}));
+  p.position = unflatten3(r.read_doubles("/particles/position", {n, 3}));
+  p.velocity = unflatten3(r.read_doubles("/particles/velocity", {n, 3}));
+  p.angular_velocity = unflatten3(r.read_doubles("/particles/angular_velocity", {n, 3}));
+  p.force = unflatten3(r.read_doubles("/particles/force", {n, 3}));
+  p.torque = unflatten3(r.read_doubles("/particles/torque", {n, 3}));
 
   Walls& w = s.walls;
   std::vector<double> pos = r.read_doubles("/walls/position", {6});
@@ -329,9 +254,9 @@ State read_state(const std::string& path) {
   const int64_t nc = static_cast<int64_t>(pair.size() / 2);
   c.pair.resize(nc);
   for (int64_t k = 0; k < nc; ++k) c.pair[k] = {pair[2 * k], pair[2 * k + 1]};
-  c.shear_displacement = unflatten(r.read_doubles("/contacts/shear_displacement", {nc, 3}));
-  c.normal_force = unflatten(r.read_doubles("/contacts/normal_force", {nc, 3}));
-  c.shear_force = unflatten(r.read_doubles("/contacts/shear_force", {nc, 3}));
+  c.shear_displacement = unflatten3(r.read_doubles("/contacts/shear_displacement", {nc, 3}));
+  c.normal_force = unflatten3(r.read_doubles("/contacts/normal_force", {nc, 3}));
+  c.shear_force = unflatten3(r.read_doubles("/contacts/shear_force", {nc, 3}));
 
   for (const auto& name : r.attr_strings("/history", "columns")) {
     const std::string ds = "/history/" + name;

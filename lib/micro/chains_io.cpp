@@ -1,31 +1,20 @@
 #include "micro/chains_io.hpp"
 
-#include <unistd.h>
-
 #include <cstdio>
 #include <filesystem>
-#include <sstream>
 
 #include "core/error.hpp"
+#include "core/flatten.hpp"
 #include "core/version.hpp"
 #include "io/h5.hpp"
 #include "io/schema.hpp"
+#include "io/schema_writer.hpp"
 #include "io/sha256.hpp"
+#include "io/xdmf.hpp"
 
 namespace lab::micro {
 
 namespace {
-
-std::vector<double> flat3(const std::vector<Vec3>& v) {
-  std::vector<double> out;
-  out.reserve(3 * v.size());
-  for (const auto& x : v) {
-    out.push_back(x.x);
-    out.push_back(x.y);
-    out.push_back(x.z);
-  }
-  return out;
-}
 
 std::vector<double> edges(double lo, double hi, size_t bins) {
   std::vector<double> e(bins + 1);
@@ -39,29 +28,7 @@ std::string snapshot_group(size_t k) {
   return buf;
 }
 
-// Writes through the schema so units and descriptions match the documentation.
-class Out {
- public:
-  Out(H5Writer& w, const Schema& sc) : w_(w), sc_(sc) {}
-  std::string prefix;  // "" for the root, "/snapshots/0001" ...
-
-  template <class T>
-  void put(const std::string& p, const std::vector<T>& data, const std::vector<size_t>& dims) {
-    const SchemaEntry& e = sc_.at(p);
-    w_.write(prefix + p, data, dims, e.unit, e.description);
-  }
-  template <class T>
-  void put_attr(const std::string& p, const T& value) {
-    const SchemaEntry& e = sc_.at(p);
-    const std::string obj = prefix.empty() ? e.object : prefix + (e.object == "/" ? "" : e.object);
-    w_.attr(obj, e.attribute, value);
-    if (e.unit != "-") w_.attr(obj, e.attribute + "_unit", e.unit);
-  }
-
- private:
-  H5Writer& w_;
-  const Schema& sc_;
-};
+using Out = SchemaWriter;  // through the schema: units and descriptions match the documentation
 
 void write_snapshot(Out& o, const std::string& source, const State& s, const Snapshot& snap,
                     const SnapshotOptions& opt) {
@@ -109,7 +76,7 @@ void write_snapshot(Out& o, const std::string& source, const State& s, const Sna
   }
   o.put("/walls/position", std::vector<double>(s.walls.position.begin(), s.walls.position.end()), {6});
   o.put("/particles/id", s.particles.id, {n});
-  o.put("/particles/position", flat3(s.particles.position), {n, 3});
+  o.put("/particles/position", flatten(s.particles.position), {n, 3});
   o.put("/particles/radius", s.particles.radius, {n});
   o.put("/particles/stress", snap.stress.tensor, {n, 3, 3});
   o.put("/particles/principal_stress", snap.stress.principal, {n, 3});
@@ -203,68 +170,36 @@ void write_series(Out& o, const std::vector<Snapshot>& snaps, const Series& se, 
   o.put("/series/detachment_state", se.detachment_state, {n0});
 }
 
-std::string xml_escape(const std::string& s) {
-  std::string o;
-  for (char ch : s) {
-    switch (ch) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += ch;
-    }
-  }
-  return o;
-}
-
 std::string xdmf_text(const std::string& h5_name, const std::vector<Snapshot>& snaps, const std::vector<State>& states) {
-  std::ostringstream x;
-  x.precision(17);
-  const std::string file = xml_escape(h5_name);
-  x << "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n<Xdmf Version=\"3.0\">\n  <Domain>\n"
-    << "    <Grid Name=\"chains\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  XdmfWriter x(h5_name);
+  x.begin_temporal_collection("chains");
   for (size_t k = 0; k < snaps.size(); ++k) {
     const std::string g = k == 0 ? "" : snapshot_group(k);
-    const std::string n = std::to_string(states[k].particles.size());
-    auto item = [&](const std::string& ds, const std::string& dims, const std::string& type, int precision) {
-      return "<DataItem Dimensions=\"" + dims + "\" NumberType=\"" + type + "\" Precision=\"" +
-             std::to_string(precision) + "\" Format=\"HDF\">" + file + ":" + g + ds + "</DataItem>";
+    const size_t n = states[k].particles.size();
+    auto attr = [&](const std::string& name, const std::string& kind, const std::vector<size_t>& dims,
+                    const std::string& type, int precision) {
+      x.attribute(name, kind, "Node", {g + "/particles/" + name, dims, type, precision});
     };
-    auto attr = [&](const std::string& name, const std::string& kind, const std::string& dims, const std::string& type,
-                    int precision) {
-      x << "        <Attribute Name=\"" << name << "\" AttributeType=\"" << kind << "\" Center=\"Node\">\n          "
-        << item("/particles/" + name, dims, type, precision) << "\n        </Attribute>\n";
-    };
-    x << "      <Grid Name=\"snapshot" << k << "\" GridType=\"Uniform\">\n"
-      << "        <Time Value=\"" << snaps[k].time << "\"/>\n"
-      << "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\" NodesPerElement=\"1\"/>\n"
-      << "        <Geometry GeometryType=\"XYZ\">\n          " << item("/particles/position", n + " 3", "Float", 8)
-      << "\n        </Geometry>\n";
-    attr("radius", "Scalar", n, "Float", 8);
-    attr("id", "Scalar", n, "Int", 8);
-    attr("chain_id", "Scalar", n, "Int", 8);
-    attr("chained", "Scalar", n, "UChar", 1);
-    attr("candidate", "Scalar", n, "UChar", 1);
-    attr("principal_stress", "Vector", n + " 3", "Float", 8);
-    attr("stress", "Tensor", n + " 3 3", "Float", 8);
-    attr("sliding_index", "Scalar", n, "Float", 8);
-    attr("coordination", "Scalar", n, "Int", 8);
-    attr("kinetic_energy", "Scalar", n, "Float", 8);
-    x << "      </Grid>\n";
+    char time[32];
+    std::snprintf(time, sizeof time, "%.17g", snaps[k].time);
+    x.begin_grid("snapshot" + std::to_string(k));
+    x.time(time);
+    x.topology("Polyvertex", n, 1);
+    x.geometry_xyz({g + "/particles/position", {n, 3}, "Float", 8});
+    attr("radius", "Scalar", {n}, "Float", 8);
+    attr("id", "Scalar", {n}, "Int", 8);
+    attr("chain_id", "Scalar", {n}, "Int", 8);
+    attr("chained", "Scalar", {n}, "UChar", 1);
+    attr("candidate", "Scalar", {n}, "UChar", 1);
+    attr("principal_stress", "Vector", {n, 3}, "Float", 8);
+    attr("stress", "Tensor", {n, 3, 3}, "Float", 8);
+    attr("sliding_index", "Scalar", {n}, "Float", 8);
+    attr("coordination", "Scalar", {n}, "Int", 8);
+    attr("kinetic_energy", "Scalar", {n}, "Float", 8);
+    x.end_grid();
   }
-  x << "    </Grid>\n  </Domain>\n</Xdmf>\n";
-  return x.str();
-}
-
-void write_text(const std::string& path, const std::string& text) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) throw InputError(path + ": cannot create file");
-  bool ok = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  ok = std::fclose(f) == 0 && ok;
-  if (!ok) {
-    std::remove(path.c_str());
-    throw InputError(path + ": cannot write file");
-  }
+  x.end_grid();
+  return x.text();
 }
 
 }  // namespace
@@ -296,18 +231,7 @@ void write_chains(const std::string& path, const std::vector<std::string>& sourc
   o.put_attr("/provenance@input_files", prov.inputs);
   o.put_attr("/provenance@input_sha256", hashes);
 
-  const std::string xmf_tmp = xmf + ".tmp." + std::to_string(static_cast<long>(getpid()));
-  write_text(xmf_tmp, xdmf_text(std::filesystem::path(path).filename().string(), snaps, states));
-  try {
-    w.commit();
-  } catch (...) {
-    std::remove(xmf_tmp.c_str());
-    throw;
-  }
-  if (std::rename(xmf_tmp.c_str(), xmf.c_str()) != 0) {
-    std::remove(xmf_tmp.c_str());
-    throw InputError(xmf + ": cannot write file");
-  }
+  commit_with_xdmf(w, xdmf_text(std::filesystem::path(path).filename().string(), snaps, states));
 }
 
 SphereSample read_spheres(const std::string& path, int snapshot) {
