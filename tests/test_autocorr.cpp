@@ -64,18 +64,7 @@ double solid_closed_form(double p, double h) {
   return 1 - 2 * p + std::pow(p, k);
 }
 
-int run(const std::string& cmd, std::string* err = nullptr) {
-  const std::string ef = (fs::temp_directory_path() / ("lab-autocorr-err-" + std::to_string(getpid()))).string();
-  const int status = std::system((cmd + " > /dev/null 2> " + ef).c_str());
-  if (err) {
-    std::ifstream in(ef);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    *err = ss.str();
-  }
-  fs::remove(ef);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+int run(const std::string& cmd, std::string* err = nullptr) { return labtest::run_status(cmd, err); }
 
 }  // namespace
 

@@ -247,18 +247,7 @@ class ChainsPacking : public testing::Test {
 State* ChainsPacking::state_ = nullptr;
 fs::path* ChainsPacking::dir_ = nullptr;
 
-int run(const std::string& cmd, std::string* err = nullptr) {
-  const std::string ef = (fs::temp_directory_path() / ("lab-chains-err-" + std::to_string(getpid()))).string();
-  const int status = std::system((cmd + " > /dev/null 2> " + ef).c_str());
-  if (err) {
-    std::ifstream in(ef);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    *err = ss.str();
-  }
-  fs::remove(ef);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+int run(const std::string& cmd, std::string* err = nullptr) { return labtest::run_status(cmd, err); }
 
 }  // namespace
 

@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -56,6 +57,26 @@ inline Result run(const std::string& args) {
   ss << in.rdbuf();
   std::filesystem::remove(err_file);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ss.str()};
+}
+
+// Exit code of a shell command; its stderr in *err when given.
+inline int run_status(const std::string& cmd, std::string* err = nullptr) {
+  const Result r = run(cmd);
+  if (err) *err = r.err;
+  return r.exit_code;
+}
+
+// A refused command: non-zero exit and one stderr line starting with "error:".
+inline void expect_error(const std::string& cmd) {
+  const Result r = run(cmd);
+  EXPECT_NE(r.exit_code, 0) << cmd;
+  EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << cmd << ": " << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << cmd << ": " << r.err;
+}
+
+// A per-process temporary path, "<tmp>/<prefix>-<pid>-<name>".
+inline std::string temp_path(const std::string& prefix, const std::string& name) {
+  return (std::filesystem::temp_directory_path() / (prefix + "-" + std::to_string(getpid()) + "-" + name)).string();
 }
 
 inline void expect_same_particles(const lab::State& a, const lab::State& b) {

@@ -18,6 +18,7 @@
 #include "io/h5.hpp"
 #include "io/schema.hpp"
 #include "io/state_io.hpp"
+#include "geom_helpers.hpp"
 #include "test_helpers.hpp"
 
 using namespace lab;
@@ -25,46 +26,17 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Cloud {
-  std::vector<Vec3> x;
-  std::vector<double> r;
-};
+using labtest::Cloud;
+using labtest::expect_error;
+using labtest::fcc;
 
-Cloud fcc(int n, double a, double jitter, unsigned seed) {
-  Cloud c;
-  std::mt19937_64 g(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  const double R = a / (2.0 * std::sqrt(2.0));
-  const Vec3 basis[4] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
-  for (int i = 0; i <= n; ++i)
-    for (int j = 0; j <= n; ++j)
-      for (int k = 0; k <= n; ++k)
-        for (const Vec3& b : basis) {
-          const Vec3 p = Vec3{double(i), double(j), double(k)} + b;
-          if (p.x > n || p.y > n || p.z > n) continue;
-          c.x.push_back(p * a + Vec3{u(g), u(g), u(g)} * (jitter * R));
-          c.r.push_back(R);
-        }
-  return c;
-}
-
-// Non-overlapping polydisperse spheres in [0, L]^3 (random sequential addition).
+// Non-overlapping polydisperse spheres in [0, L]^3.
 Cloud random_packing(int n, double L, double rmin, double rmax, unsigned seed) {
-  Cloud c;
-  std::mt19937_64 g(seed);
-  std::uniform_real_distribution<double> u(0.0, L), ur(rmin, rmax);
-  for (int tries = 0; static_cast<int>(c.x.size()) < n && tries < 200 * n; ++tries) {
-    const Vec3 p{u(g), u(g), u(g)};
-    const double rp = ur(g);
-    bool ok = true;
-    for (size_t q = 0; q < c.x.size() && ok; ++q) ok = norm(p - c.x[q]) >= rp + c.r[q];
-    if (ok) {
-      c.x.push_back(p);
-      c.r.push_back(rp);
-    }
-  }
-  return c;
+  return labtest::random_packing(n, 0.0, L, rmin, rmax, seed);
 }
+
+int run(const std::string& cmd) { return labtest::run_status(cmd); }
+std::string tmp(const std::string& name) { return labtest::temp_path("lab-porenet", name); }
 
 double f_gap(const Vec3& y, const Vec3* c, const double* r, int n) {
   double f = 1e300;
@@ -86,20 +58,6 @@ std::array<Vec3, 4> tangent_tetrahedron(const std::array<double, 4>& r) {
   const double y3 = (d03 * d03 - d23 * d23 + c[2].x * c[2].x + c[2].y * c[2].y - 2 * x3 * c[2].x) / (2 * c[2].y);
   c[3] = {x3, y3, std::sqrt(d03 * d03 - x3 * x3 - y3 * y3)};
   return c;
-}
-
-int run(const std::string& cmd) { return labtest::run(cmd).exit_code; }
-
-// A refused command: non-zero exit and one stderr line starting with "error:".
-void expect_error(const std::string& cmd) {
-  const labtest::Result r = labtest::run(cmd);
-  EXPECT_NE(r.exit_code, 0) << cmd;
-  EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << cmd << ": " << r.err;
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << cmd << ": " << r.err;
-}
-
-std::string tmp(const std::string& name) {
-  return (fs::temp_directory_path() / ("lab-porenet-" + std::to_string(getpid()) + "-" + name)).string();
 }
 
 }  // namespace

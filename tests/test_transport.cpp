@@ -18,6 +18,7 @@
 #include "io/h5.hpp"
 #include "io/schema.hpp"
 #include "io/state_io.hpp"
+#include "geom_helpers.hpp"
 #include "test_helpers.hpp"
 #include "transport/network_file.hpp"
 #include "transport/propagation.hpp"
@@ -48,34 +49,15 @@ Network hand_network() {
   return n;
 }
 
-int run(const std::string& cmd) { return labtest::run(cmd).exit_code; }
-
-// A refused command: non-zero exit and one stderr line starting with "error:".
-void expect_error(const std::string& cmd) {
-  const labtest::Result r = labtest::run(cmd);
-  EXPECT_NE(r.exit_code, 0) << cmd;
-  EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << cmd << ": " << r.err;
-  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << cmd << ": " << r.err;
-}
-
-std::string tmp(const std::string& name) {
-  return (fs::temp_directory_path() / ("lab-transport-" + std::to_string(getpid()) + "-" + name)).string();
-}
+int run(const std::string& cmd) { return labtest::run_status(cmd); }
+std::string tmp(const std::string& name) { return labtest::temp_path("lab-transport", name); }
+using labtest::expect_error;
 
 // Non-overlapping polydisperse spheres in [-L/2, L/2]^3.
 void random_packing(int n, double L, unsigned seed, std::vector<Vec3>& x, std::vector<double>& r) {
-  std::mt19937_64 g(seed);
-  std::uniform_real_distribution<double> u(-0.5 * L, 0.5 * L), ur(0.03 * L, 0.06 * L);
-  for (int tries = 0; static_cast<int>(x.size()) < n && tries < 200 * n; ++tries) {
-    const Vec3 p{u(g), u(g), u(g)};
-    const double rp = ur(g);
-    bool ok = true;
-    for (size_t q = 0; q < x.size() && ok; ++q) ok = norm(p - x[q]) >= rp + r[q];
-    if (ok) {
-      x.push_back(p);
-      r.push_back(rp);
-    }
-  }
+  labtest::Cloud c = labtest::random_packing(n, -0.5 * L, 0.5 * L, 0.03 * L, 0.06 * L, seed);
+  x = std::move(c.x);
+  r = std::move(c.r);
 }
 
 // The network of a random packing as porenet builds it (core 0.8).

@@ -14,36 +14,16 @@
 
 #include "core/error.hpp"
 #include "geom/regular_triangulation.hpp"
+#include "geom_helpers.hpp"
 
 using namespace lab;
 using lab::geom::RegularTriangulation;
 
 namespace {
 
-struct Cloud {
-  std::vector<Vec3> x;
-  std::vector<double> r;
-};
+using labtest::Cloud;
+using labtest::fcc;
 
-// FCC lattice of n x n x n cubic cells of edge a (all corner and face points
-// inside [0, n a]^3), touching spheres of radius a / (2 sqrt 2).
-Cloud fcc(int n, double a, double jitter, unsigned seed) {
-  Cloud c;
-  std::mt19937_64 g(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  const double R = a / (2.0 * std::sqrt(2.0));
-  const Vec3 basis[4] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
-  for (int i = 0; i <= n; ++i)
-    for (int j = 0; j <= n; ++j)
-      for (int k = 0; k <= n; ++k)
-        for (const Vec3& b : basis) {
-          const Vec3 p = Vec3{double(i), double(j), double(k)} + b;
-          if (p.x > n || p.y > n || p.z > n) continue;
-          c.x.push_back(p * a + Vec3{u(g), u(g), u(g)} * (jitter * R));
-          c.r.push_back(R);
-        }
-  return c;
-}
 
 // Random spheres in [0, L]^3 plus the 8 cube corners (so the hull is the cube).
 Cloud random_cloud(int n, double L, unsigned seed) {
