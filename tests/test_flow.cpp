@@ -12,6 +12,7 @@
 #include <numeric>
 #include <random>
 
+#include "core/error.hpp"
 #include "dem/sample_prep.hpp"
 #include "flow/cholmod_solver.hpp"
 #include "flow/pfv_flow.hpp"
@@ -591,4 +592,121 @@ TEST(PfvGeometry, SectionClippedByOppositeEdge) {
   const double segment = 0.5 * 0.64 * (theta - std::sin(theta));
   EXPECT_NEAR(g.section[0], M_PI / 4 * 0.64 - segment, 1e-14);
   EXPECT_NEAR(g.fluid_area, 0.5 - (M_PI / 4 * 0.64 - segment) - 2 * (M_PI / 4) * 0.01 / 2, 1e-14);
+}
+
+namespace {
+
+// A coupled run that re-triangulates (every 700 steps), solves the transient
+// every 10 steps (tolerance 0) and extracts (K1 = 300, K2 = 600): the
+// checkpoint at step 1000 falls 300 steps into a mesh, with a transient field.
+SeepSpec resumable_spec() {
+  SeepSpec spec;
+  spec.gradient = 5.0;
+  spec.axis = 0;
+  spec.coupled = true;
+  spec.extract = true;
+  spec.predict_every = 300;
+  spec.delete_every = 600;
+  spec.retriangulate_every = 700;
+  spec.fluid_every = 10;
+  spec.solve_tolerance = 0.0;
+  spec.duration = 5000 * packing().timestep;  // beyond the 2,500-step budget; a history row every 25 steps
+  return spec;
+}
+
+void expect_same_result(const SeepResult& a, const SeepResult& b) {
+  EXPECT_EQ(a.pore_pressure, b.pore_pressure);
+  ASSERT_EQ(a.particle_force.size(), b.particle_force.size());
+  for (size_t p = 0; p < a.particle_force.size(); ++p)
+    for (int c = 0; c < 3; ++c) ASSERT_EQ(a.particle_force[p][c], b.particle_force[p][c]) << p;
+  EXPECT_EQ(a.flux_in, b.flux_in);
+  EXPECT_EQ(a.flux_out, b.flux_out);
+  EXPECT_EQ(a.permeability, b.permeability);
+  EXPECT_EQ(a.track_id, b.track_id);
+  EXPECT_EQ(a.d_true, b.d_true);
+  EXPECT_EQ(a.d_short, b.d_short);
+  EXPECT_EQ(a.extracted, b.extracted);
+  EXPECT_EQ(a.eroded_mass, b.eroded_mass);
+  EXPECT_EQ(a.force_stats.edges, b.force_stats.edges);
+  EXPECT_EQ(a.force_stats.density, b.force_stats.density);
+}
+
+}  // namespace
+
+// Crash/resume of the coupled driver (as labtest::expect_crash_resume_exact):
+// a run interrupted after its checkpoint at step 1000 (mid-mesh, transient
+// field on) and resumed from the file (state + /seep_resume) ends at step
+// 2,500 exactly where the uninterrupted run ends: particles, contacts,
+// walls, history, run values, pressure field, fluid forces, tracking.
+TEST(Seep, CoupledCrashResumeIsExact) {
+  namespace fs = std::filesystem;
+  const std::string ckpt = fs::temp_directory_path() / ("lab-seep-resume-" + std::to_string(getpid()) + ".h5");
+  const SeepSpec spec = resumable_spec();
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  State straight = packing();
+  SeepCarry carry;
+  RunOptions with_ckpt;
+  with_ckpt.max_steps = 2500;
+  with_ckpt.checkpoint_every = 1000;
+  bool written = false;
+  with_ckpt.checkpoint = [&](const State& st) {
+    if (written) return;
+    EXPECT_TRUE(carry.valid);
+    EXPECT_GT(carry.since_mesh, 0);
+    EXPECT_TRUE(carry.transient);
+    write_state(ckpt, st, Provenance{"test", "", {}, 1, std::nullopt},
+                [&](H5Writer& w) { write_seep_carry(w, carry); });
+    written = true;
+  };
+  const SeepResult a = run_seep(straight, spec, with_ckpt, nullptr, &carry);
+  ASSERT_TRUE(written);
+  EXPECT_GE(a.triangulations, 4);  // t = 0, 700, 1400, 2100 (and after deletions)
+  EXPECT_GT(straight.history.rows(), 50u);
+  EXPECT_GT(a.eroded_mass, 0.0);  // particles were extracted inside the window
+  State resumed = read_state(ckpt);
+  SeepCarry back = read_seep_carry(ckpt);
+  ASSERT_TRUE(back.valid);
+  RunOptions plain;
+  plain.max_steps = with_ckpt.max_steps;
+  const SeepResult b = run_seep(resumed, spec, plain, nullptr, &back);
+  omp_set_num_threads(threads);
+  fs::remove(ckpt);
+  labtest::expect_same_particles(straight, resumed);
+  ASSERT_EQ(straight.history.rows(), resumed.history.rows());
+  for (const auto& col : straight.history.columns) EXPECT_EQ(col.values, *resumed.history.find(col.name)) << col.name;
+  EXPECT_EQ(straight.run_values, resumed.run_values);
+  expect_same_result(a, b);
+  // A resumed state without its carry is refused, not run inexactly.
+  State again = packing();
+  again.run_values["run_steps"] = 1000;
+  EXPECT_THROW(run_seep(again, spec, plain, nullptr, nullptr), InputError);
+}
+
+// The tool: `seep --mode coupled` stopped by --max-steps (checkpoint left)
+// and resumed with --resume writes the same output as one uninterrupted run.
+TEST(Seep, ToolCoupledResumeIsExact) {
+  namespace fs = std::filesystem;
+  const std::string dir = fs::temp_directory_path() / ("lab-seep-tres-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string in = dir + "/in.h5", one = dir + "/one.h5", two = dir + "/two.h5";
+  write_state(in, packing(), Provenance{"test", "test", {}, 1, std::nullopt});
+  const std::string args = " --gradient 5 --direction x --mode coupled --duration " +
+                           std::to_string(1200 * packing().timestep) +
+                           " --retriangulate-every 500 --solve-tolerance 0 --threads 1 --quiet -o ";
+  auto run = [](const std::string& cmd) {
+    const int st = std::system((cmd + " > /dev/null 2>&1").c_str());
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  };
+  ASSERT_EQ(run(labtest::bin("seep") + " " + in + args + one), 0);
+  ASSERT_EQ(run(labtest::bin("seep") + " " + in + args + two + " --max-steps 700 --checkpoint-every 300"), 0);
+  ASSERT_TRUE(fs::exists(dir + "/two.ckpt.h5"));
+  ASSERT_EQ(run(labtest::bin("seep") + " " + in + args + two + " --resume"), 0);
+  EXPECT_FALSE(fs::exists(dir + "/two.ckpt.h5"));
+  H5Reader a(one), b(two);
+  for (const char* d : {"/particles/position", "/particles/velocity", "/flow/pore_pressure", "/flow/particle_force",
+                        "/tracking/d_true", "/tracking/d_short", "/history/core_pressure", "/history/stress_xx"})
+    EXPECT_EQ(a.read_doubles(d), b.read_doubles(d)) << d;
+  EXPECT_EQ(a.attr_double("/", "permeability"), b.attr_double("/", "permeability"));
+  fs::remove_all(dir);
 }

@@ -93,15 +93,18 @@ int main(int argc, char** argv) {
     const std::string fp = cli::fingerprint(argc, argv);
     Provenance prov{"seep", cli::command_line(argc, argv), {input}, cli::thread_count(), std::nullopt};
     State s = cli::start_state(c, fp, input);
+    // A resumed coupled run continues from the driver state of its checkpoint.
+    SeepCarry carry;
+    if (spec.coupled && s.run_values.count("run_steps")) carry = read_seep_carry(cli::checkpoint_path(c.out));
     if (save_prefix.empty())
       save_prefix = c.out.size() > 3 && c.out.substr(c.out.size() - 3) == ".h5" ? c.out.substr(0, c.out.size() - 3) : c.out;
     auto save = [&](const std::string& label, const State& st) {
       write_state(save_prefix + "-" + label + ".h5", st, prov);
     };
     const RunOptions options = cli::run_options(c, "seep", fp, [&](const std::string& p, const State& st) {
-      write_state(p, st, prov);
+      write_state(p, st, prov, [&](H5Writer& w) { write_seep_carry(w, carry); });
     });
-    const SeepResult r = run_seep(s, spec, options, save);
+    const SeepResult r = run_seep(s, spec, options, save, spec.coupled ? &carry : nullptr);
     s.run_values["permeability"] = r.permeability;
     s.run_values["flux_in"] = r.flux_in;
     s.run_values["flux_out"] = r.flux_out;

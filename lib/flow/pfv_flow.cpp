@@ -219,6 +219,11 @@ void FlowNetwork::solve(const std::vector<double>& volume_rate) {
     if (unknown_[c] >= 0) pressure_[c] = x_[unknown_[c]];
 }
 
+void FlowNetwork::set_pressure(const std::vector<double>& pressure) {
+  if (pressure.size() != kind_.size()) throw std::invalid_argument("FlowNetwork::set_pressure: wrong size");
+  pressure_ = pressure;
+}
+
 void FlowNetwork::fluid_volumes(const std::vector<Vec3>& position, const std::vector<double>& radius,
                                 const Walls& walls, std::vector<double>& out) const {
   const Mesh& m = *mesh_;

@@ -72,6 +72,26 @@ class FlowNetwork {
   // Solves for the pressures with a volume-rate source (m^3/s per cell,
   // dV_i^f/dt; empty for steady flow). Fills pressure() for every cell.
   void solve(const std::vector<double>& volume_rate = {});
+  // Sets the cell pressures (a saved solution of this mesh, cell_count()
+  // values), as a solve would have left them.
+  void set_pressure(const std::vector<double>& pressure);
+
+  // What build() carries from one mesh to the next (the inherited
+  // elimination order): saved before a build and restored on a fresh network,
+  // the same build gives the same factor, bit for bit (resumed runs).
+  struct OrderMemory {
+    std::vector<std::array<int32_t, 4>> key;
+    std::vector<int32_t> rank;
+    double metis_fill = 0;
+    bool refresh = false;
+  };
+  OrderMemory order_memory() const { return {old_key_, old_rank_, metis_fill_, refresh_order_}; }
+  void restore_order_memory(const OrderMemory& m) {
+    old_key_ = m.key;
+    old_rank_ = m.rank;
+    metis_fill_ = m.metis_fill;
+    refresh_order_ = m.refresh;
+  }
 
   // Fluid volumes of the cells at the given positions and walls (same mesh).
   void fluid_volumes(const std::vector<Vec3>& position, const std::vector<double>& radius, const Walls& walls,

@@ -151,14 +151,20 @@ double upstream_pressure(const State& s, const SeepSpec& spec) {
   return spec.gradient * spec.fluid_density * spec.gravity * s.walls.length(spec.axis);  // eq. 3.17
 }
 
-SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, const SaveState& save) {
+SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, const SaveState& save,
+                    SeepCarry* carry) {
   const double start = now();
   if (!(spec.gradient >= 0) || !std::isfinite(spec.gradient)) throw InputError("--gradient must be >= 0");
   if (spec.axis < 0 || spec.axis > 2) throw InputError("--direction must be x, y or z");
   if (!(spec.viscosity > 0)) throw InputError("--viscosity must be > 0");
   if (s.particles.size() < 4) throw InputError("seep: needs at least 4 particles");
   SeepResult res;
-  const double p0 = upstream_pressure(s, spec);
+  // Coupled: p0 is that of the box at the start of the run, kept when the
+  // run is resumed (the box has moved since).
+  const auto kept = s.run_values.find("seep_upstream_pressure");
+  const double p0 = spec.coupled && kept != s.run_values.end() && s.run_values.count("run_steps")
+                        ? kept->second
+                        : upstream_pressure(s, spec);
   res.upstream_pressure = p0;
   FlowSettings fs;
   fs.axis = spec.axis;
@@ -187,6 +193,8 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
   if (!(spec.duration > 0)) throw InputError("--duration must be > 0 in coupled mode");
   const int down = fs.downstream_wall();
   const bool fresh = !s.run_values.count("run_steps");
+  if (!fresh && !(carry && carry->valid))
+    throw InputError("seep: resumed coupled run without its flow state (/seep_resume missing from the checkpoint)");
   if (fresh) {
     // Fig. 3.18 / 5.2: downstream wall fixed, the others keep the effective
     // stress of the input state.
@@ -207,27 +215,117 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
     s.walls.servo_max_speed = 0.5 * 0.1 * lmin;  // strain rate cap 0.1 /s, as stabilize
     s.reference_length = {s.walls.length(0), s.walls.length(1), s.walls.length(2)};  // incremental strain (Fig. 5.3)
     s.run_values["seep_start_time"] = s.time;
+    s.run_values["seep_upstream_pressure"] = p0;
   }
   Engine engine(s);
-  Runner runner(s, engine, options);
+  // Checkpoints carry the driver's state (SeepCarry), filled just before.
+  std::function<void()> fill_carry;
+  RunOptions ropt = options;
+  if (options.checkpoint)
+    ropt.checkpoint = [&fill_carry, write = options.checkpoint](const State& st) {
+      if (fill_carry) fill_carry();
+      write(st);
+    };
+  Runner runner(s, engine, ropt);
   const double dt = engine.timestep();
   const int64_t total_steps = std::max<int64_t>(1, static_cast<int64_t>(std::ceil(spec.duration / dt - 1e-9)));
   const int64_t history_every = std::max<int64_t>(1, total_steps / std::max(1, spec.history_rows));
   const double t_start = s.run_values["seep_start_time"];
 
-  build_flow(flow, s, fs, res);
-  std::vector<Vec3> fext = flow.steady_force;
-  std::array<Vec3, 6> fwall = flow.steady_wall;
-  engine.set_external_force(&fext);
-  res.force_stats = force_statistics(fext, spec.histogram_bins);
+  // The mesh is a function of the positions it is built from and of the
+  // order memory of the previous build: both are kept for the checkpoints.
+  pfv::FlowNetwork::OrderMemory order_before;
+  std::vector<Vec3> mesh_position = s.particles.position;
+  std::array<double, 6> mesh_walls = s.walls.position;
   bool transient = false;
   double ev_mesh = volumetric_strain(s.walls, s.reference_length);
   int64_t since_mesh = 0;
-
-  // Tracking: current index -> row of the tracking arrays.
-  std::vector<size_t> row(n0);
+  std::vector<size_t> row(n0);  // tracking: current index -> row of the tracking arrays
   for (size_t p = 0; p < n0; ++p) row[p] = p;
   std::vector<Vec3> x_start = s.particles.position, x_last = s.particles.position;
+  std::vector<Vec3> fext;
+  std::array<Vec3, 6> fwall{};
+  std::vector<int64_t> candidates;  // extraction bookkeeping by particle id
+  std::unordered_set<int64_t> marked;
+  double transient_ratio = 0;
+  std::array<double, 6> wall_fluid = s.walls.position;
+  std::vector<Vec3> x_fluid = s.particles.position;
+  if (fresh) {
+    build_flow(flow, s, fs, res);
+    fext = flow.steady_force;
+    fwall = flow.steady_wall;
+    res.force_stats = force_statistics(fext, spec.histogram_bins);
+  } else {
+    // Resume: the same mesh and factor as the interrupted run, then its
+    // transient field and bookkeeping.
+    const SeepCarry& c = *carry;
+    const size_t n = s.particles.size();
+    if (c.mesh_position.size() != n || c.x_fluid.size() != n || c.row.size() != n || c.track_id.empty())
+      throw InputError("seep: /seep_resume does not match the checkpoint's particles");
+    order_before = c.order;
+    flow.net.restore_order_memory(order_before);
+    mesh_position = c.mesh_position;
+    mesh_walls = c.mesh_walls;
+    State at_mesh = s;
+    at_mesh.particles.position = mesh_position;
+    at_mesh.walls.position = mesh_walls;
+    build_flow(flow, at_mesh, fs, res);
+    fext = flow.steady_force;
+    fwall = flow.steady_wall;
+    transient = c.transient;
+    if (transient) {
+      if (c.pressure.size() != flow.net.cell_count())
+        throw InputError("seep: /seep_resume pressure does not match the rebuilt mesh");
+      flow.net.set_pressure(c.pressure);
+      flow.net.forces(fext, fwall);
+    }
+    since_mesh = c.since_mesh;
+    ev_mesh = c.ev_mesh;
+    transient_ratio = c.transient_ratio;
+    res.eroded_mass = c.eroded_mass;
+    res.track_id = c.track_id;
+    res.track_radius = c.track_radius;
+    res.d_true = c.d_true;
+    res.d_short = c.d_short;
+    res.extracted = c.extracted;
+    x_start = c.x_start;
+    x_last = c.x_last;
+    row.assign(c.row.begin(), c.row.end());
+    candidates = c.candidates;
+    marked.insert(c.marked.begin(), c.marked.end());
+    x_fluid = c.x_fluid;
+    wall_fluid = c.wall_fluid;
+    res.force_stats = c.force_stats;
+  }
+  engine.set_external_force(&fext);
+  fill_carry = [&]() {
+    if (!carry) return;
+    SeepCarry& c = *carry;
+    c.valid = true;
+    c.since_mesh = since_mesh;
+    c.ev_mesh = ev_mesh;
+    c.transient = transient;
+    c.transient_ratio = transient_ratio;
+    c.eroded_mass = res.eroded_mass;
+    c.mesh_position = mesh_position;
+    c.mesh_walls = mesh_walls;
+    c.order = order_before;
+    c.pressure = flow.net.pressure();
+    c.x_fluid = x_fluid;
+    c.wall_fluid = wall_fluid;
+    c.track_id = res.track_id;
+    c.row.assign(row.begin(), row.end());
+    c.track_radius = res.track_radius;
+    c.d_true = res.d_true;
+    c.d_short = res.d_short;
+    c.x_start = x_start;
+    c.x_last = x_last;
+    c.extracted = res.extracted;
+    c.candidates = candidates;
+    c.marked.assign(marked.begin(), marked.end());
+    std::sort(c.marked.begin(), c.marked.end());
+    c.force_stats = res.force_stats;
+  };
   auto track = [&]() {
     for (size_t p = 0; p < s.particles.size(); ++p) {
       const Vec3& x = s.particles.position[p];
@@ -237,7 +335,6 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
     }
   };
 
-  double transient_ratio = 0;
   History& h = s.history;
   auto record = [&]() {
     record_history(s, engine);
@@ -269,16 +366,13 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
   };
   if (fresh) record();
 
-  // Extraction bookkeeping by particle id.
-  std::vector<int64_t> candidates;
-  std::unordered_set<int64_t> marked;
   const Vec3 nd = pfv::Frame::outward(down);
   size_t next_save = 0;
   while (next_save < spec.save_times.size() && spec.save_times[next_save] <= s.time - t_start) ++next_save;
 
-  std::array<double, 6> wall_velocity{}, wall_fluid = s.walls.position;
+  std::array<double, 6> wall_velocity{};
   std::vector<double> rate;
-  std::vector<Vec3> x_fluid = s.particles.position, mean_velocity(s.particles.size());
+  std::vector<Vec3> mean_velocity(s.particles.size());
   while (runner.run_steps() < total_steps) {
     const double t0 = now();
     if (!runner.step()) break;
@@ -334,6 +428,9 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
 
     const double ev = volumetric_strain(s.walls, s.reference_length);
     if (remesh || since_mesh >= spec.retriangulate_every || std::abs(ev - ev_mesh) > spec.retriangulate_strain) {
+      order_before = flow.net.order_memory();
+      mesh_position = s.particles.position;
+      mesh_walls = s.walls.position;
       build_flow(flow, s, fs, res);
       fext = flow.steady_force;
       fwall = flow.steady_wall;
@@ -395,6 +492,7 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
     }
     runner.end_of_step();
   }
+  fill_carry();  // before the last tracking sample: a resumed run samples where this one would have
   track();
   runner.sync();
   engine.export_contacts();
@@ -405,6 +503,131 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
   res.factorizations = res.triangulations;
   res.time_total = now() - start;
   return res;
+}
+
+namespace {
+
+std::vector<double> flat3(const std::vector<Vec3>& v) {
+  std::vector<double> out;
+  out.reserve(3 * v.size());
+  for (const Vec3& a : v) {
+    out.push_back(a.x);
+    out.push_back(a.y);
+    out.push_back(a.z);
+  }
+  return out;
+}
+
+std::vector<Vec3> unflat3(const std::vector<double>& v) {
+  std::vector<Vec3> out(v.size() / 3);
+  for (size_t i = 0; i < out.size(); ++i) out[i] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
+  return out;
+}
+
+const char* const kCarry = "/seep_resume";
+
+}  // namespace
+
+void write_seep_carry(H5Writer& w, const SeepCarry& c) {
+  if (!c.valid) return;
+  const std::string g = kCarry;
+  w.group(g);
+  w.attr(g, "since_mesh", c.since_mesh);
+  w.attr(g, "ev_mesh", c.ev_mesh);
+  w.attr(g, "transient", int64_t{c.transient ? 1 : 0});
+  w.attr(g, "transient_ratio", c.transient_ratio);
+  w.attr(g, "eroded_mass", c.eroded_mass);
+  w.attr(g, "order_metis_fill", c.order.metis_fill);
+  w.attr(g, "order_refresh", int64_t{c.order.refresh ? 1 : 0});
+  const size_t n = c.mesh_position.size(), nt = c.track_id.size();
+  w.write(g + "/mesh_position", flat3(c.mesh_position), {n, 3}, "m", "particle positions the current mesh was built from");
+  w.write(g + "/mesh_walls", std::vector<double>(c.mesh_walls.begin(), c.mesh_walls.end()), {6}, "m",
+          "wall positions the current mesh was built from");
+  std::vector<int64_t> key;
+  key.reserve(4 * c.order.key.size());
+  for (const auto& k : c.order.key) key.insert(key.end(), k.begin(), k.end());
+  w.write(g + "/order_key", key, {c.order.key.size(), 4}, "1", "cells (sorted vertices) of the mesh before the current one");
+  w.write(g + "/order_rank", std::vector<int64_t>(c.order.rank.begin(), c.order.rank.end()), {c.order.rank.size()}, "1",
+          "their elimination ranks");
+  w.write(g + "/pressure", c.pressure, {c.pressure.size()}, "Pa", "pore pressures of the current mesh");
+  w.write(g + "/x_fluid", flat3(c.x_fluid), {n, 3}, "m", "positions at the last fluid update");
+  w.write(g + "/wall_fluid", std::vector<double>(c.wall_fluid.begin(), c.wall_fluid.end()), {6}, "m",
+          "wall positions at the last fluid update");
+  w.write(g + "/track_id", c.track_id, {nt}, "1", "tracking rows: particle id");
+  w.write(g + "/row", c.row, {c.row.size()}, "1", "tracking row of each current particle");
+  w.write(g + "/track_radius", c.track_radius, {nt}, "m", "tracking rows: radius");
+  w.write(g + "/d_true", c.d_true, {nt}, "m", "D_true so far (eq. 3.18)");
+  w.write(g + "/d_short", c.d_short, {nt}, "m", "D_short so far (eq. 3.18)");
+  w.write(g + "/x_start", flat3(c.x_start), {nt, 3}, "m", "tracking start positions");
+  w.write(g + "/x_last", flat3(c.x_last), {nt, 3}, "m", "positions at the last tracking sample");
+  w.write(g + "/extracted", c.extracted, {nt}, "1", "1 if extracted");
+  w.write(g + "/candidates", c.candidates, {c.candidates.size()}, "1", "extraction candidates (ids)");
+  w.write(g + "/marked", c.marked, {c.marked.size()}, "1", "particles marked for extraction (ids)");
+  const auto& fs = c.force_stats;
+  w.write(g + "/fs_mean", std::vector<double>(fs.mean.begin(), fs.mean.end()), {3}, "N", "t = 0 force statistics");
+  w.write(g + "/fs_stddev", std::vector<double>(fs.stddev.begin(), fs.stddev.end()), {3}, "N", "t = 0 force statistics");
+  w.write(g + "/fs_edges", fs.edges, {fs.edges.size()}, "N", "t = 0 force statistics");
+  w.write(g + "/fs_density", fs.density, {fs.density.size()}, "1/N", "t = 0 force statistics");
+}
+
+SeepCarry read_seep_carry(const std::string& path) {
+  SeepCarry c;
+  H5Reader r(path);
+  const std::string g = kCarry;
+  if (!r.has(g)) return c;
+  auto d = [&](const char* name) { return r.read_doubles(g + "/" + name); };
+  auto i = [&](const char* name) { return r.read_int64(g + "/" + name); };
+  auto six = [&](const char* name) {
+    const auto v = d(name);
+    if (v.size() != 6) throw InputError(path + ": " + g + "/" + name + ": expected 6 values");
+    std::array<double, 6> a{};
+    std::copy(v.begin(), v.end(), a.begin());
+    return a;
+  };
+  c.since_mesh = r.attr_int64(g, "since_mesh");
+  c.ev_mesh = r.attr_double(g, "ev_mesh");
+  c.transient = r.attr_int64(g, "transient") != 0;
+  c.transient_ratio = r.attr_double(g, "transient_ratio");
+  c.eroded_mass = r.attr_double(g, "eroded_mass");
+  c.order.metis_fill = r.attr_double(g, "order_metis_fill");
+  c.order.refresh = r.attr_int64(g, "order_refresh") != 0;
+  c.mesh_position = unflat3(d("mesh_position"));
+  c.mesh_walls = six("mesh_walls");
+  const auto key = i("order_key");
+  c.order.key.resize(key.size() / 4);
+  for (size_t k = 0; k < c.order.key.size(); ++k)
+    for (int j = 0; j < 4; ++j) c.order.key[k][j] = static_cast<int32_t>(key[4 * k + j]);
+  const auto rank = i("order_rank");
+  c.order.rank.assign(rank.begin(), rank.end());
+  c.pressure = d("pressure");
+  c.x_fluid = unflat3(d("x_fluid"));
+  c.wall_fluid = six("wall_fluid");
+  c.track_id = i("track_id");
+  c.row = i("row");
+  c.track_radius = d("track_radius");
+  c.d_true = d("d_true");
+  c.d_short = d("d_short");
+  c.x_start = unflat3(d("x_start"));
+  c.x_last = unflat3(d("x_last"));
+  const auto ex = i("extracted");
+  c.extracted.assign(ex.begin(), ex.end());
+  c.candidates = i("candidates");
+  c.marked = i("marked");
+  auto& fs = c.force_stats;
+  const auto m = d("fs_mean"), sd = d("fs_stddev");
+  if (m.size() != 3 || sd.size() != 3) throw InputError(path + ": " + g + ": bad force statistics");
+  std::copy(m.begin(), m.end(), fs.mean.begin());
+  std::copy(sd.begin(), sd.end(), fs.stddev.begin());
+  fs.edges = d("fs_edges");
+  fs.density = d("fs_density");
+  const size_t nt = c.track_id.size();
+  if (c.track_radius.size() != nt || c.d_true.size() != nt || c.d_short.size() != nt || c.x_start.size() != nt ||
+      c.x_last.size() != nt || c.extracted.size() != nt || c.order.rank.size() != c.order.key.size())
+    throw InputError(path + ": " + g + ": inconsistent sizes");
+  for (int64_t v : c.row)
+    if (v < 0 || static_cast<size_t>(v) >= nt) throw InputError(path + ": " + g + "/row: row out of range");
+  c.valid = true;
+  return c;
 }
 
 }  // namespace lab

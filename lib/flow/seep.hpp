@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "dem/runner.hpp"
+#include "io/h5.hpp"
 #include "flow/pfv_flow.hpp"
 #include "state/state.hpp"
 
@@ -99,9 +100,43 @@ struct SeepResult {
 
 using SaveState = std::function<void(const std::string& label, const State&)>;
 
+// What a coupled run needs besides the State to continue exactly as if never
+// stopped (checkpoint/resume): the positions the current mesh was built from
+// and the elimination-order memory of the build before it (the same build
+// then gives the same mesh and factor), the transient pressure field, the
+// fluid-update reference positions, the tracking arrays (eq. 3.18), the
+// extraction candidates and marks, and the t = 0 force statistics. Written
+// into the checkpoint as the group /seep_resume.
+struct SeepCarry {
+  bool valid = false;
+  int64_t since_mesh = 0;  // steps since the last mesh
+  double ev_mesh = 0;      // volumetric strain at the last mesh
+  bool transient = false;  // fext holds the transient solution of `pressure`
+  double transient_ratio = 0, eroded_mass = 0;
+  std::vector<Vec3> mesh_position;  // m, particle positions of the last mesh build
+  std::array<double, 6> mesh_walls{};
+  pfv::FlowNetwork::OrderMemory order;  // before the last mesh build
+  std::vector<double> pressure;         // Pa, per cell of the current mesh
+  std::vector<Vec3> x_fluid;            // m, positions at the last fluid update
+  std::array<double, 6> wall_fluid{};
+  std::vector<int64_t> track_id, row;   // tracking rows; current particle -> row
+  std::vector<double> track_radius, d_true, d_short;
+  std::vector<Vec3> x_start, x_last;
+  std::vector<int32_t> extracted;
+  std::vector<int64_t> candidates, marked;  // particle ids
+  ForceStatistics force_stats;
+};
+void write_seep_carry(H5Writer& w, const SeepCarry& c);
+// The carry of a checkpoint file (valid = false when the file has none).
+SeepCarry read_seep_carry(const std::string& path);
+
 // Runs seep on the state (coupled: advanced in place). Throws InputError for
-// bad input (no particles, gradient < 0, ...).
-SeepResult run_seep(State& state, const SeepSpec& spec, const RunOptions& options, const SaveState& save);
+// bad input (no particles, gradient < 0, ...). `carry` (coupled mode): on a
+// resumed state (run_values has run_steps) the carry of its checkpoint,
+// required; it is updated before every checkpoint options.checkpoint writes
+// and at the end of the run (for the checkpoint of an unfinished run).
+SeepResult run_seep(State& state, const SeepSpec& spec, const RunOptions& options, const SaveState& save,
+                    SeepCarry* carry = nullptr);
 
 // Pressure p0 of eq. 3.17 for the state's box.
 double upstream_pressure(const State& s, const SeepSpec& spec);
