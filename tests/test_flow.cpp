@@ -710,3 +710,32 @@ TEST(Seep, ToolCoupledResumeIsExact) {
   EXPECT_EQ(a.attr_double("/", "permeability"), b.attr_double("/", "permeability"));
   fs::remove_all(dir);
 }
+
+// Re-triangulation gate: with a displacement threshold no particle reaches
+// (100 radii) the K-step rebuilds are all skipped and the mesh of t = 0 is
+// kept; with 0 the mesh is rebuilt every K steps; the default threshold
+// (1e-4 radii) rebuilds on this packing, whose particles still move.
+TEST(Seep, RebuildSkippedOnlyWhileNothingMoved) {
+  SeepSpec spec;
+  spec.gradient = 1.0;
+  spec.axis = 2;
+  spec.coupled = true;
+  spec.retriangulate_every = 100;
+  spec.retriangulate_strain = 1.0;  // interval only
+  spec.duration = 300.5 * packing().timestep;
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  auto run = [&](double d) {
+    State s = packing();
+    SeepSpec sp = spec;
+    sp.retriangulate_displacement = d;
+    return run_seep(s, sp, RunOptions{}, nullptr);
+  };
+  const SeepResult frozen = run(100.0), always = run(0.0), dflt = run(SeepSpec{}.retriangulate_displacement);
+  omp_set_num_threads(threads);
+  EXPECT_EQ(frozen.triangulations, 1);
+  EXPECT_EQ(frozen.skipped_rebuilds, 3);
+  EXPECT_EQ(always.triangulations, 4);
+  EXPECT_EQ(always.skipped_rebuilds, 0);
+  EXPECT_EQ(dflt.triangulations, 4);
+}

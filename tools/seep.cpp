@@ -34,7 +34,8 @@ int main(int argc, char** argv) {
       "  one-way: pressure field on the input geometry (for transport --pressure).\n"
       "  coupled: DEM + flow for --duration; downstream wall fixed, the other walls keep the effective\n"
       "           stress of the input (compression positive). Mesh rebuilt every --retriangulate-every\n"
-      "           steps or when the volumetric strain since the last mesh exceeds --retriangulate-strain;\n"
+      "           steps (skipped while nothing moved more than --retriangulate-displacement radii) or\n"
+      "           when the volumetric strain since the last mesh exceeds --retriangulate-strain;\n"
       "           every --fluid-every steps the transient (dV/dt) pressure is solved if sum|dV/dt|\n"
       "           exceeds --solve-tolerance times the through flux (1 and 0: every step, as YADE).\n"
       "Output: the final state plus /flow (pore_center m, pore_pressure Pa, ...), root attributes\n"
@@ -68,6 +69,10 @@ int main(int argc, char** argv) {
   app.add_option("--retriangulate-strain", spec.retriangulate_strain,
                  "rebuild the mesh when the volumetric strain since the last one exceeds this, 1")
       ->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--retriangulate-displacement", spec.retriangulate_displacement,
+                 "skip the K-step rebuild while no particle moved more than this fraction of its radius "
+                 "(walls: of the mean radius) since the last mesh; 0: always rebuild, 1")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--fluid-every", spec.fluid_every,
                  "coupled: steps between transient pressure updates (from the displacements since the last one)")
       ->check(CLI::PositiveNumber)->capture_default_str();

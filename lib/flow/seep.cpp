@@ -298,6 +298,21 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
     res.force_stats = c.force_stats;
   }
   engine.set_external_force(&fext);
+  auto moved_since_mesh = [&]() {
+    const double d = spec.retriangulate_displacement;
+    if (!(d > 0)) return true;
+    double mean_radius = 0;
+    for (double r : s.particles.radius) mean_radius += r;
+    mean_radius /= static_cast<double>(s.particles.size());
+    for (int w = 0; w < 6; ++w)
+      if (std::abs(s.walls.position[w] - mesh_walls[w]) > d * mean_radius) return true;
+    const size_t n = s.particles.size();
+    for (size_t p = 0; p < n; ++p) {
+      const double r = d * s.particles.radius[p];
+      if (norm2(s.particles.position[p] - mesh_position[p]) > r * r) return true;
+    }
+    return false;
+  };
   fill_carry = [&]() {
     if (!carry) return;
     SeepCarry& c = *carry;
@@ -373,6 +388,7 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
   std::array<double, 6> wall_velocity{};
   std::vector<double> rate;
   std::vector<Vec3> mean_velocity(s.particles.size());
+  res.time_setup = now() - start;
   while (runner.run_steps() < total_steps) {
     const double t0 = now();
     if (!runner.step()) break;
@@ -427,7 +443,13 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
     }
 
     const double ev = volumetric_strain(s.walls, s.reference_length);
-    if (remesh || since_mesh >= spec.retriangulate_every || std::abs(ev - ev_mesh) > spec.retriangulate_strain) {
+    // The K-step rebuild, unless nothing moved since the last mesh (checked
+    // every K steps).
+    if (!remesh && since_mesh >= spec.retriangulate_every && since_mesh % spec.retriangulate_every == 0) {
+      if (moved_since_mesh()) remesh = true;
+      else ++res.skipped_rebuilds;
+    }
+    if (remesh || std::abs(ev - ev_mesh) > spec.retriangulate_strain) {
       order_before = flow.net.order_memory();
       mesh_position = s.particles.position;
       mesh_walls = s.walls.position;

@@ -52,6 +52,11 @@ struct SeepSpec {
   bool slip_walls = false;      // walls not wetted (YADE's slipBoundary)
   int64_t retriangulate_every = 1000;
   double retriangulate_strain = 1e-3;  // volumetric strain since the last mesh
+  // The K-step rebuild is skipped while no particle has moved more than this
+  // fraction of its radius (nor a wall more than this fraction of the mean
+  // radius) since the last mesh: the new mesh would be the same to that
+  // order. 0: rebuild every K steps regardless.
+  double retriangulate_displacement = 1e-4;
   int64_t fluid_every = 10;            // steps between transient pressure updates
   double solve_tolerance = 1e-3;       // sum|dV/dt| / Q above which the transient is solved
   bool extract = false;
@@ -93,6 +98,8 @@ struct SeepResult {
   double eroded_mass = 0;
   // Counters and timings (s).
   int64_t triangulations = 0, factorizations = 0, solves = 0, steps = 0;
+  int64_t skipped_rebuilds = 0;  // K-step rebuilds skipped (nothing moved, retriangulate_displacement)
+  double time_setup = 0;          // s, coupled: before the first step (first mesh, METIS order)
   double time_triangulate = 0, time_geometry = 0, time_assemble = 0, time_factorize = 0, time_solve = 0,
          time_forces = 0, time_dem = 0, time_total = 0;
   bool target_reached = false;
