@@ -7,6 +7,11 @@
 #                          (CHOLMOD) -> out/bench/<packing>-yade-flow-bench.txt with
 #                          both permeabilities and the cost ratios.
 #
+# Also, at seep's default re-triangulation policy (interval 1000 steps), the
+# dry and coupled steps on the benchmark packing as it is (F_unb 1e-3, still
+# moving) and on the same packing stabilized to F_unb 1e-5 (SEEP_BENCH_REST,
+# made by `stabilize` once; at rest).
+#
 # Variables: SEEP_BENCH_STEPS (timed steps per variant, default 1000),
 # SEEP_BENCH_RETRI (re-triangulation interval, default 200, as the YADE
 # reference figure), SEEP_BENCH_THREADS (default 1, the YADE run is -j1).
@@ -14,6 +19,8 @@
 SEEP_BENCH_STEPS ?= 1000
 SEEP_BENCH_RETRI ?= 200
 SEEP_BENCH_THREADS ?= 1
+SEEP_BENCH_DEFAULT_STEPS ?= 3000
+SEEP_BENCH_REST ?= $(BENCH_TAG)-rest.h5
 SEEP_BENCH_BIN := $(OBJDIR)/bench/seep-bench
 SEEP_BENCH_OBJ := $(OBJDIR)/tests/bench/seep_bench.o
 
@@ -23,8 +30,12 @@ $(SEEP_BENCH_BIN): $(SEEP_BENCH_OBJ) $(OBJDIR)/liblab.a
 	@mkdir -p $(@D)
 	$(CXX) $(LDFLAGS) $^ $(LDLIBS) -o $@
 
-bench-seep: $(SEEP_BENCH_BIN) $(BENCH_PACKING)
+$(SEEP_BENCH_REST): $(BENCH_PACKING) | bin/stabilize
+	bin/stabilize $(BENCH_PACKING) --funb 1e-5 --max-steps 300000 --threads $(SEEP_BENCH_THREADS) --quiet -o $@
+
+bench-seep: $(SEEP_BENCH_BIN) $(BENCH_PACKING) $(SEEP_BENCH_REST)
 	$(SEEP_BENCH_BIN) $(BENCH_PACKING) --steps $(SEEP_BENCH_STEPS) --retriangulate $(SEEP_BENCH_RETRI) \
+	  --rest $(SEEP_BENCH_REST) --default-steps $(SEEP_BENCH_DEFAULT_STEPS) \
 	  --threads $(SEEP_BENCH_THREADS) --out $(BENCH_TAG)-seep-bench.txt
 	@if command -v $(YADE) >/dev/null 2>&1; then \
 	  $(YADE) -j1 -n -x tests/bench/yade_flow_bench.py $(BENCH_PACKING) --steps $(SEEP_BENCH_STEPS) \

@@ -44,7 +44,7 @@ void seep_walls(lab::State& s, int downstream) {
 
 int main(int argc, char** argv) {
   CLI::App app{"seep-bench: PFV flow costs on a packing", "seep-bench"};
-  std::string input, out;
+  std::string input, out, rest;
   int64_t steps = 1000, retri = 200;
   int threads = 0;
   double gradient = 1.0;
@@ -54,6 +54,11 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "OpenMP threads (0: all)")->capture_default_str();
   app.add_option("--gradient", gradient, "hydraulic gradient along x")->capture_default_str();
   app.add_option("--out", out, "also write the report here");
+  app.add_option("--rest", rest, "a packing at rest (same sample, stabilized further): dry and coupled steps at the "
+                 "default re-triangulation interval on it too")->check(CLI::ExistingFile);
+  int64_t long_steps = 3000;
+  app.add_option("--default-steps", long_steps, "timed steps of the runs at seep's default interval")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   if (threads > 0) omp_set_num_threads(threads);
   threads = omp_get_max_threads();
@@ -125,32 +130,83 @@ int main(int argc, char** argv) {
     const double perm = permeability(false, q), perm_slip = permeability(true, q_slip);
 
     // Dry steps.
-    lab::State dry = loaded;
-    seep_walls(dry, 1);
-    lab::Engine e(dry);
-    e.run(50);
-    a = now();
-    e.run(steps);
-    const double t_dry = (now() - a) / steps;
+    auto dry_step = [&](const lab::State& from, int64_t k) {
+      lab::State dry = from;
+      seep_walls(dry, 1);
+      lab::Engine e(dry);
+      e.run(50);
+      const double a0 = now();
+      e.run(k);
+      return (now() - a0) / k;
+    };
+    const double t_dry = dry_step(loaded, steps);
 
-    auto coupled = [&](int64_t every, double tol, int64_t& solves_out, int64_t& tri_out) {
-      lab::State s = loaded;
+    // Coupled steps: per step after the set-up (first mesh, METIS order),
+    // as YADE's figure is taken after its first step; the re-triangulations
+    // inside the run are included.
+    struct Coupled {
+      double step = 0, solve = 0, mesh = 0;  // s per step: all, solves, rebuilds
+      int64_t solves = 0, meshes = 0, skipped = 0;
+    };
+    auto coupled = [&](const lab::State& from, int64_t k, int64_t interval, double strain, int64_t every, double tol) {
+      lab::State s = from;
+      s.run_values.clear();
+      s.run_text.clear();
+      s.history = lab::History{};
       lab::SeepSpec sp = spec;
       sp.coupled = true;
-      sp.retriangulate_every = retri;
-      sp.retriangulate_strain = 1.0;  // interval only, as YADE's meshUpdateInterval
+      sp.retriangulate_every = interval;
+      sp.retriangulate_strain = strain;
       sp.fluid_every = every;
       sp.solve_tolerance = tol;
-      sp.duration = (steps + 0.5) * s.timestep;
+      sp.duration = (k + 0.5) * s.timestep;
       sp.history_rows = 10;
       const lab::SeepResult r = lab::run_seep(s, sp, lab::RunOptions{}, nullptr);
-      solves_out = r.solves;
-      tri_out = r.triangulations;
-      return r.time_total / static_cast<double>(r.steps);
+      Coupled c;
+      const double steps_done = static_cast<double>(r.steps);
+      c.step = (r.time_total - r.time_setup) / steps_done;
+      c.solve = r.time_solve / steps_done;
+      c.mesh = (r.time_triangulate + r.time_geometry + r.time_assemble + r.time_factorize) / steps_done;
+      c.solves = r.solves;
+      c.meshes = r.triangulations;
+      c.skipped = r.skipped_rebuilds;
+      return c;
     };
-    int64_t s1 = 0, s2 = 0, r1 = 0, r2 = 0;
-    const double t_c1 = coupled(spec.fluid_every, spec.solve_tolerance, s1, r1);
-    const double t_c2 = coupled(1, 0.0, s2, r2);
+    // At the YADE interval, mesh on the interval only (YADE's meshUpdateInterval).
+    const Coupled c1 = coupled(loaded, steps, retri, 1.0, spec.fluid_every, spec.solve_tolerance);
+    const Coupled c2 = coupled(loaded, steps, retri, 1.0, 1, 0.0);
+    const double t_c1 = c1.step, t_c2 = c2.step;
+    const int64_t s1 = c1.solves, s2 = c2.solves, r1 = c1.meshes, r2 = c2.meshes;
+    // seep's defaults (interval 1000, strain 1e-3, displacement gate).
+    const lab::SeepSpec d;
+    auto report_default = [&](const char* tag, const lab::State& from, std::ostringstream& o) {
+      const double td = dry_step(from, long_steps);
+      const Coupled c = coupled(from, long_steps, d.retriangulate_every, d.retriangulate_strain, d.fluid_every,
+                                d.solve_tolerance);
+      char line[1024];
+      std::snprintf(line, sizeof line,
+                    "# %s, seep defaults (re-triangulation every %lld steps or strain %g, skipped below %g radii; "
+                    "fluid every %lld, tol %g), %lld timed steps: %lld solves (%.3f ms/step), %lld meshes "
+                    "(%.3f ms/step), %lld rebuilds skipped\n"
+                    "%s_dry_step_ms %.4f\n"
+                    "%s_coupled_step_ms %.4f  ratio to dry %.2f\n",
+                    tag, (long long)d.retriangulate_every, d.retriangulate_strain, d.retriangulate_displacement,
+                    (long long)d.fluid_every, d.solve_tolerance, (long long)long_steps, (long long)c.solves,
+                    1e3 * c.solve, (long long)c.meshes, 1e3 * c.mesh, (long long)c.skipped, tag, 1e3 * td, tag,
+                    1e3 * c.step, c.step / td);
+      o << line;
+    };
+    std::ostringstream defaults;
+    report_default("moving", loaded, defaults);
+    if (!rest.empty()) {
+      lab::State r = lab::read_state(rest);
+      char line[256];
+      const auto it = r.run_values.find("funb");
+      std::snprintf(line, sizeof line, "# at rest: %s (F_unb %.3g)\n", rest.c_str(),
+                    it == r.run_values.end() ? -1.0 : it->second);
+      defaults << line;
+      report_default("rest", r, defaults);
+    }
 
     char buf[4096];
     std::snprintf(buf, sizeof buf,
@@ -173,7 +229,7 @@ int main(int argc, char** argv) {
                   (long long)steps, 1e3 * t_dry, 1e3 * t_c1, (long long)spec.fluid_every, spec.solve_tolerance,
                   (long long)s1, (long long)r1, t_c1 / t_dry, 1e3 * t_c2, (long long)s2, (long long)r2,
                   t_c2 / t_dry, perm, perm_slip);
-    rep << buf;
+    rep << buf << defaults.str();
     std::cout << rep.str();
     if (!out.empty()) std::ofstream(out) << rep.str();
   } catch (const std::exception& ex) {
