@@ -9,8 +9,8 @@
 #
 # Also, at seep's default re-triangulation policy (interval 1000 steps), the
 # dry and coupled steps on the benchmark packing as it is (F_unb 1e-3, still
-# moving) and on the same packing stabilized to F_unb 1e-5 (SEEP_BENCH_REST,
-# made by `stabilize` once; at rest).
+# moving) and on the same packing stabilized further (SEEP_BENCH_REST, made
+# once by `stabilize --funb 1e-5` within 150,000 steps: F_unb 3.9e-4 reached).
 #
 # Variables: SEEP_BENCH_STEPS (timed steps per variant, default 1000),
 # SEEP_BENCH_RETRI (re-triangulation interval, default 200, as the YADE
@@ -31,7 +31,7 @@ $(SEEP_BENCH_BIN): $(SEEP_BENCH_OBJ) $(OBJDIR)/liblab.a
 	$(CXX) $(LDFLAGS) $^ $(LDLIBS) -o $@
 
 $(SEEP_BENCH_REST): $(BENCH_PACKING) | bin/stabilize
-	bin/stabilize $(BENCH_PACKING) --funb 1e-5 --max-steps 300000 --threads $(SEEP_BENCH_THREADS) --quiet -o $@
+	bin/stabilize $(BENCH_PACKING) --funb 1e-5 --max-steps 150000 --threads $(SEEP_BENCH_THREADS) --quiet -o $@
 
 bench-seep: $(SEEP_BENCH_BIN) $(BENCH_PACKING) $(SEEP_BENCH_REST)
 	$(SEEP_BENCH_BIN) $(BENCH_PACKING) --steps $(SEEP_BENCH_STEPS) --retriangulate $(SEEP_BENCH_RETRI) \
