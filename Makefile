@@ -5,6 +5,7 @@
 #   make BUILD=debug | BUILD=asan   debug / AddressSanitizer+UBSan build
 #   make deps       install the Debian packages the build needs (as root)
 #   make test       the test suite; ends with "N passed, M failed"
+#                   (TEST_SUITES= for the unit and tool tests only)
 #   make demo       gen-sample -> triaxial -> stabilize on ~2,000 spheres
 #   make bench      DEM cost per particle-step (see pipelines/bench.mk)
 
@@ -104,15 +105,18 @@ deps:
 	fi
 
 # Tests call the tools, so they are built first; LAB_BIN tells the tests where.
+# After the unit and tool tests come the pipeline suites (pipelines/common.mk);
+# `make test TEST_SUITES=` runs the unit and tool tests only.
+TEST_SUITES ?= test-pipelines test-chapters test-slurm
 test: deps
 	@$(MAKE) --no-print-directory -j$$(nproc) all $(TEST_BIN)
-	LAB_BIN=$(abspath $(BINDIR)) OMP_NUM_THREADS=$${OMP_NUM_THREADS:-2} $(TEST_BIN)
+	@LAB_BIN=$(abspath $(BINDIR)) BUILD=$(BUILD) tests/run_all.sh $(TEST_BIN) "$(TEST_SUITES)"
 
 clean:
 	rm -rf build bin
 
 help:
-	@sed -n '1,12p' Makefile | sed 's/^# \{0,1\}//'
+	@sed -n '1,13p' Makefile | sed 's/^# \{0,1\}//'
 
 -include pipelines/*.mk
 -include $(LIB_OBJ:.o=.d) $(TEST_OBJ:.o=.d) $(TOOL_SRC:%.cpp=$(OBJDIR)/%.d)
