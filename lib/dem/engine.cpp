@@ -105,7 +105,6 @@ void Engine::reset() {
   pairs_ = PairList{};
   shear_.clear();
   pair_force_.clear();
-  pair_reaction_.clear();
   pair_arm_.clear();
   touching_.clear();
   rebuild();
@@ -120,7 +119,7 @@ void Engine::reset() {
     const size_t c = it - pairs_.j.begin();
     const double rsum = s_.particles.radius[i] + s_.particles.radius[j];
     if (norm2(s_.particles.position[j] - s_.particles.position[i]) >= rsum * rsum) continue;
-    shear_[c] = cs.shear_displacement[k];
+    shear_.set(c, cs.shear_displacement[k]);
     touching_[c] = 1;
   }
   // Wall forces are a function of positions only: recompute them.
@@ -197,7 +196,7 @@ void Engine::rebuild() {
   const Particles& P = s_.particles;
   const size_t n = P.size();
   std::swap(pairs_, old_pairs_);
-  std::swap(shear_, old_shear_);
+  shear_.swap(old_shear_);
   std::swap(touching_, old_touching_);
   double rmax = 0.0;
   for (double r : P.radius) rmax = std::max(rmax, r);
@@ -210,7 +209,6 @@ void Engine::rebuild() {
   const size_t np = pairs_.size();
   shear_.resize(np);
   pair_force_.resize(np);
-  pair_reaction_.resize(np);
   pair_arm_.resize(np);
   touching_.resize(np);
 
@@ -223,7 +221,9 @@ void Engine::rebuild() {
     for (int32_t c = pairs_.first[i]; c < pairs_.first[i + 1]; ++c) {
       while (o < oend && old_pairs_.j[o] < pairs_.j[c]) ++o;
       const bool kept = o < oend && old_pairs_.j[o] == pairs_.j[c];
-      shear_[c] = kept ? old_shear_[o] : Vec3{};
+      shear_.x[c] = kept ? old_shear_.x[o] : 0.0;
+      shear_.y[c] = kept ? old_shear_.y[o] : 0.0;
+      shear_.z[c] = kept ? old_shear_.z[o] : 0.0;
       touching_[c] = kept ? old_touching_[o] : 0;
     }
   }
@@ -249,7 +249,7 @@ namespace {
 struct ContactLaw {
   const Vec3 *x, *v, *w;
   const double* r;
-  Vec3* shear;
+  double *shx, *shy, *shz;  // shear history, component arrays
   int32_t* touching;  // not a char type: stores through it must not alias the doubles
   double young, kt_ratio, tan_phi, dt;
 
@@ -261,16 +261,25 @@ struct ContactLaw {
 // do not touch get zero history and zero results. The geometry follows
 // pair_geometry() operation for operation, so pair_result() gives the same
 // bits.
+struct PairResults {
+  double *fx, *fy, *fz;  // force on i
+  double *ax, *ay, *az;  // n x F
+};
 void evaluate_pairs(const ContactLaw& L, const int32_t* pi, const int32_t* pj, int64_t c0, int64_t c1,
-                    Vec3* force, Vec3* reaction, Vec3* arm) {
+                    const PairResults& out) {
   const double* x = flat(L.x);
   const double* v = flat(L.v);
   const double* w = flat(L.w);
   const double* r = L.r;
-  double* sh = flat(L.shear);
-  double* fo = flat(force);
-  double* ro = flat(reaction);
-  double* ao = flat(arm);
+  double* __restrict shx = L.shx;
+  double* __restrict shy = L.shy;
+  double* __restrict shz = L.shz;
+  double* __restrict fox = out.fx;
+  double* __restrict foy = out.fy;
+  double* __restrict foz = out.fz;
+  double* __restrict aox = out.ax;
+  double* __restrict aoy = out.ay;
+  double* __restrict aoz = out.az;
   int32_t* touch = L.touching;
   const double young = L.young, kt_ratio = L.kt_ratio, tan_phi = L.tan_phi, dt = L.dt;
 #pragma omp simd
@@ -287,7 +296,7 @@ void evaluate_pairs(const ContactLaw& L, const int32_t* pi, const int32_t* pj, i
     const double kn = young * 2.0 * ri * rj * (dist * inv);
     const double fn = kn * (rsum - dist);
     const double kt = kt_ratio * kn;
-    double ux = sh[3 * c], uy = sh[3 * c + 1], uz = sh[3 * c + 2];
+    double ux = shx[c], uy = shy[c], uz = shz[c];
     // Delta u^r: rotation with the contact plane at constant |u|.
     const double before = ux * ux + uy * uy + uz * uz;
     const double un = ux * nx + uy * ny + uz * nz;
@@ -328,22 +337,20 @@ void evaluate_pairs(const ContactLaw& L, const int32_t* pi, const int32_t* pj, i
     uy *= cap;
     uz *= cap;
     const double fx = ux * kt, fy = uy * kt, fz = uz * kt;
-    sh[3 * c] = touches ? ux : 0.0;
-    sh[3 * c + 1] = touches ? uy : 0.0;
-    sh[3 * c + 2] = touches ? uz : 0.0;
+    shx[c] = touches ? ux : 0.0;
+    shy[c] = touches ? uy : 0.0;
+    shz[c] = touches ? uz : 0.0;
     touch[c] = touches ? 1 : 0;
     // -0 for pairs that do not touch: x + (-0) = x exactly for every x, so
     // the sums can add every listed pair without a test.
     const double Fx = fx - nx * fn, Fy = fy - ny * fn, Fz = fz - nz * fn;
-    fo[3 * c] = touches ? Fx : -0.0;
-    fo[3 * c + 1] = touches ? Fy : -0.0;
-    fo[3 * c + 2] = touches ? Fz : -0.0;
-    ro[3 * c] = touches ? -Fx : -0.0;
-    ro[3 * c + 1] = touches ? -Fy : -0.0;
-    ro[3 * c + 2] = touches ? -Fz : -0.0;
-    ao[3 * c] = touches ? ny * fz - nz * fy : -0.0;
-    ao[3 * c + 1] = touches ? nz * fx - nx * fz : -0.0;
-    ao[3 * c + 2] = touches ? nx * fy - ny * fx : -0.0;
+    // (F - (-0) = F + 0 = F as well, for the reaction on j.)
+    fox[c] = touches ? Fx : -0.0;
+    foy[c] = touches ? Fy : -0.0;
+    foz[c] = touches ? Fz : -0.0;
+    aox[c] = touches ? ny * fz - nz * fy : -0.0;
+    aoy[c] = touches ? nz * fx - nx * fz : -0.0;
+    aoz[c] = touches ? nx * fy - ny * fx : -0.0;
   }
 }
 
@@ -353,7 +360,7 @@ void Engine::compute_forces(double shear_dt) {
   Particles& P = s_.particles;
   const Material& m = s_.material;
   const ContactLaw law{P.position.data(), P.velocity.data(), P.angular_velocity.data(), P.radius.data(),
-                       shear_.data(), touching_.data(), m.young, m.stiffness_ratio,
+                       shear_.x.data(), shear_.y.data(), shear_.z.data(), touching_.data(), m.young, m.stiffness_ratio,
                        std::tan(m.friction_deg * kPi / 180.0), shear_dt};
   const double* r = P.radius.data();
   const int32_t* first = pairs_.first.data();
@@ -399,9 +406,9 @@ void Engine::compute_forces(double shear_dt) {
   const int32_t* pi = pairs_.i.data();
   const int32_t* aj_start = pairs_.as_j_start.data();
   const int32_t* aj = pairs_.as_j.data();
-  Vec3* pf = pair_force_.data();
-  Vec3* pr = pair_reaction_.data();
-  Vec3* pa = pair_arm_.data();
+  const PairResults res{pair_force_.x.data(), pair_force_.y.data(), pair_force_.z.data(),
+                        pair_arm_.x.data(),   pair_arm_.y.data(),   pair_arm_.z.data()};
+  const double *pfx = res.fx, *pfy = res.fy, *pfz = res.fz, *pax = res.ax, *pay = res.ay, *paz = res.az;
   const int32_t* bounds = range_start_.data();
 
   auto sum_range = [&](int32_t lo, int32_t hi) {
@@ -410,8 +417,12 @@ void Engine::compute_forces(double shear_dt) {
       if (lo > 0)
         for (int32_t k = aj_start[p]; k < aj_start[p + 1] && pi[aj[k]] < lo; ++k) {
           const int32_t c = aj[k];
-          f += pr[c];
-          tq += pa[c];
+          f.x -= pfx[c];  // the reaction: the same bits as adding -F
+          f.y -= pfy[c];
+          f.z -= pfz[c];
+          tq.x += pax[c];
+          tq.y += pay[c];
+          tq.z += paz[c];
         }
       F[p] = f;
       T[p] = tq;
@@ -419,12 +430,13 @@ void Engine::compute_forces(double shear_dt) {
     for (int32_t i = lo; i < hi; ++i) {
       Vec3 fi = F[i], ti = T[i];
       for (int32_t c = first[i]; c < first[i + 1]; ++c) {
-        fi += pf[c];
-        ti += pa[c];
+        const Vec3 fc{pfx[c], pfy[c], pfz[c]}, ac{pax[c], pay[c], paz[c]};
+        fi += fc;
+        ti += ac;
         const int32_t j = pj[c];
         if (j >= hi) continue;
-        F[j] += pr[c];  // the same bits as F[j] -= pf[c]
-        T[j] += pa[c];
+        F[j] -= fc;  // the reaction: the same bits as adding -F
+        T[j] += ac;
       }
       if (ext) fi += ext[i];
       F[i] = fi;
@@ -433,13 +445,13 @@ void Engine::compute_forces(double shear_dt) {
   };
 
   if (threads == 1) {
-    evaluate_pairs(law, pi, pj, 0, np, pf, pr, pa);
+    evaluate_pairs(law, pi, pj, 0, np, res);
     sum_range(0, static_cast<int32_t>(n));
   } else {
 #pragma omp parallel num_threads(threads)
     {
       const int t = omp_get_thread_num();
-      evaluate_pairs(law, pi, pj, np * t / threads, np * (t + 1) / threads, pf, pr, pa);
+      evaluate_pairs(law, pi, pj, np * t / threads, np * (t + 1) / threads, res);
 #pragma omp barrier
       sum_range(bounds[t], bounds[t + 1]);
     }
@@ -455,7 +467,7 @@ Engine::PairOut Engine::pair_result(size_t c) const {
   const int32_t i = pairs_.i[c], j = pairs_.j[c];
   const Vec3 d = P.position[j] - P.position[i];
   const PairGeometry g = pair_geometry(d, norm2(d), P.radius[i], P.radius[j], s_.material.young);
-  const Vec3 ft = shear_[c] * (s_.material.stiffness_ratio * g.kn);
+  const Vec3 ft = shear_.get(c) * (s_.material.stiffness_ratio * g.kn);
   return {ft - g.n * g.fn, cross(g.n, ft)};
 }
 
@@ -513,9 +525,9 @@ void Engine::export_contacts() {
     if (!touching_[c]) continue;
     const int32_t i = pairs_.i[c], j = pairs_.j[c];
     const double kt = kt_ratio * young * 2.0 * r[i] * r[j] / (r[i] + r[j]);
-    const Vec3 ft = shear_[c] * kt;
+    const Vec3 ft = shear_.get(c) * kt;
     cs.pair.push_back({i, j});
-    cs.shear_displacement.push_back(shear_[c]);
+    cs.shear_displacement.push_back(shear_.get(c));
     cs.shear_force.push_back(ft);
     cs.normal_force.push_back(pair_result(c).force - ft);
   }
@@ -554,7 +566,7 @@ double Engine::elastic_energy() const {
     const double delta = rsum - norm(P.position[j] - P.position[i]);
     if (delta <= 0) return 0.0;
     const double kn = young * 2.0 * P.radius[i] * P.radius[j] / rsum;
-    return 0.5 * kn * delta * delta + 0.5 * kt_ratio * kn * norm2(shear_[c]);
+    return 0.5 * kn * delta * delta + 0.5 * kt_ratio * kn * norm2(shear_.get(c));
   });
   for (int w = 0; w < 6; ++w) {
     const int ax = Walls::axis(w);

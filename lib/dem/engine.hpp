@@ -89,12 +89,23 @@ class Engine {
   void set_mass(size_t p, double mass, double r);
   double dt_ = 0.0;
 
+  // Per-pair vectors as three component arrays (structure of arrays), so
+  // that the SIMD pair kernel loads and stores them contiguously.
+  struct Soa3 {
+    std::vector<double> x, y, z;
+    void resize(size_t n) { x.resize(n); y.resize(n); z.resize(n); }
+    void clear() { x.clear(); y.clear(); z.clear(); }
+    Vec3 get(size_t c) const { return {x[c], y[c], z[c]}; }
+    void set(size_t c, const Vec3& v) { x[c] = v.x; y[c] = v.y; z[c] = v.z; }
+    void swap(Soa3& o) { x.swap(o.x); y.swap(o.y); z.swap(o.z); }
+  };
+
   PairList pairs_;
-  std::vector<Vec3> shear_;       // per pair: u_tau (eq. 2.21), capped by Coulomb
-  // Per pair, from the last force evaluation: the total force on i, its
-  // opposite (the force on j) and n x F (the torque per unit radius, the same
-  // for both members); -0 for pairs that do not touch.
-  std::vector<Vec3> pair_force_, pair_reaction_, pair_arm_;
+  Soa3 shear_;       // per pair: u_tau (eq. 2.21), capped by Coulomb
+  // Per pair, from the last force evaluation: the total force on i (the force
+  // on j is its opposite) and n x F (the torque per unit radius, the same for
+  // both members); -0 for pairs that do not touch.
+  Soa3 pair_force_, pair_arm_;
   struct PairOut {
     Vec3 force, arm;
   };
@@ -117,7 +128,7 @@ class Engine {
   double wall_contact_force_sum_ = 0.0;
   // Scratch for pair-list rebuilds (kept to avoid reallocation).
   PairList old_pairs_;
-  std::vector<Vec3> old_shear_;
+  Soa3 old_shear_;
   std::vector<int32_t> old_touching_;
 };
 
