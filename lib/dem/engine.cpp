@@ -13,6 +13,11 @@ namespace lab {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+// Near-level skin over the candidate skin (see Engine::refilter).
+#ifndef LAB_NEAR_SKIN
+#define LAB_NEAR_SKIN 0.25
+#endif
+constexpr double kNearSkin = LAB_NEAR_SKIN;
 
 // Branch-free sign (the damping test is unpredictable, so a branch would miss half the time).
 inline double sign(double x) { return static_cast<double>((x > 0) - (x < 0)); }
@@ -100,9 +105,11 @@ void Engine::reset() {
   // A tenth of the smallest radius: quasi-static runs rebuild every few
   // hundred steps while the list holds few non-touching pairs.
   skin_ = 0.1 * rmin;
+  near_skin_ = kNearSkin * skin_;
 
   old_pairs_ = PairList{};
   pairs_ = PairList{};
+  candidates_ = PairList{};
   shear_.clear();
   pair_force_.clear();
   pair_arm_.clear();
@@ -129,7 +136,10 @@ void Engine::reset() {
 void Engine::step() {
   integrate();
   move_walls();
-  if (needs_rebuild()) rebuild();
+  if (needs_rebuild())
+    rebuild();
+  else if (needs_refilter())
+    refilter();
   compute_forces(dt_);
   s_.time += dt_;
   ++s_.step;
@@ -156,10 +166,15 @@ void Engine::integrate() {
   }
   const Vec3* xp = P.position.data();
   const Vec3* x0 = x_at_build_.data();
-  double max_d2 = max_disp2_;
-#pragma omp parallel for simd schedule(static) reduction(max : max_d2) if (n >= kParallelMin)
-  for (int64_t p = 0; p < n; ++p) max_d2 = std::max(max_d2, norm2(xp[p] - x0[p]));
+  const Vec3* x1 = x_at_filter_.data();
+  double max_d2 = max_disp2_, max_f2 = max_fdisp2_;
+#pragma omp parallel for simd schedule(static) reduction(max : max_d2, max_f2) if (n >= kParallelMin)
+  for (int64_t p = 0; p < n; ++p) {
+    max_d2 = std::max(max_d2, norm2(xp[p] - x0[p]));
+    max_f2 = std::max(max_f2, norm2(xp[p] - x1[p]));
+  }
   max_disp2_ = max_d2;
+  max_fdisp2_ = max_f2;
 }
 
 void Engine::move_walls() {
@@ -192,12 +207,13 @@ bool Engine::needs_rebuild() const {
   return 2.0 * surface_motion >= skin_ || surface_motion + wall_motion >= skin_;
 }
 
+bool Engine::needs_refilter() const {
+  return 2.0 * (std::sqrt(max_fdisp2_) + radius_growth_filter_) >= near_skin_;
+}
+
 void Engine::rebuild() {
   const Particles& P = s_.particles;
   const size_t n = P.size();
-  std::swap(pairs_, old_pairs_);
-  shear_.swap(old_shear_);
-  std::swap(touching_, old_touching_);
   double rmax = 0.0;
   for (double r : P.radius) rmax = std::max(rmax, r);
   Vec3 lo, hi;
@@ -205,7 +221,33 @@ void Engine::rebuild() {
     lo[ax] = s_.walls.position[2 * ax] - rmax - skin_;
     hi[ax] = s_.walls.position[2 * ax + 1] + rmax + skin_;
   }
-  build_pair_list(P.position, P.radius, skin_, lo, hi, pairs_);
+  build_pair_list(P.position, P.radius, skin_, lo, hi, candidates_);
+  refilter();
+
+  for (int w = 0; w < 6; ++w) {
+    const int ax = Walls::axis(w);
+    const double inward = Walls::is_max(w) ? -1.0 : 1.0;
+    wall_candidates_[w].clear();
+    for (size_t p = 0; p < n; ++p)
+      if (inward * (P.position[p][ax] - s_.walls.position[w]) < P.radius[p] + skin_)
+        wall_candidates_[w].push_back(static_cast<int32_t>(p));
+    wall_at_build_[w] = s_.walls.position[w];
+  }
+  x_at_build_ = P.position;
+  max_disp2_ = 0.0;
+  radius_growth_ = 0.0;
+  ++rebuilds_;
+}
+
+// The evaluated pairs: candidates within near_skin_, with the shear history
+// carried over from the previous list.
+void Engine::refilter() {
+  const Particles& P = s_.particles;
+  const size_t n = P.size();
+  std::swap(pairs_, old_pairs_);
+  shear_.swap(old_shear_);
+  std::swap(touching_, old_touching_);
+  filter_pair_list(candidates_, P.position, P.radius, near_skin_, pairs_);
   const size_t np = pairs_.size();
   shear_.resize(np);
   pair_force_.resize(np);
@@ -227,20 +269,10 @@ void Engine::rebuild() {
       touching_[c] = kept ? old_touching_[o] : 0;
     }
   }
-
-  for (int w = 0; w < 6; ++w) {
-    const int ax = Walls::axis(w);
-    const double inward = Walls::is_max(w) ? -1.0 : 1.0;
-    wall_candidates_[w].clear();
-    for (size_t p = 0; p < n; ++p)
-      if (inward * (P.position[p][ax] - s_.walls.position[w]) < P.radius[p] + skin_)
-        wall_candidates_[w].push_back(static_cast<int32_t>(p));
-    wall_at_build_[w] = s_.walls.position[w];
-  }
-  x_at_build_ = P.position;
-  max_disp2_ = 0.0;
-  radius_growth_ = 0.0;
-  ++rebuilds_;
+  x_at_filter_ = P.position;  // same size: no allocation
+  max_fdisp2_ = 0.0;
+  radius_growth_filter_ = 0.0;
+  ++filters_;
 }
 
 namespace {
@@ -381,12 +413,12 @@ void Engine::compute_forces(double shear_dt) {
   // serial one for any number of threads, so the sums are identical bit for
   // bit.
   const int threads = np < kParallelMin ? 1 : std::max(1, omp_get_max_threads());
-  if (threads != range_threads_ || ranges_built_at_ != rebuilds_) {
+  if (threads != range_threads_ || ranges_built_at_ != filters_) {
     // Particle ranges change only with the pair list; balanced by estimated
     // cost: a touching pair about five times a listed one that does not
     // touch, plus a constant per particle.
     range_threads_ = threads;
-    ranges_built_at_ = rebuilds_;
+    ranges_built_at_ = filters_;
     range_start_.assign(threads + 1, static_cast<int32_t>(n));
     range_start_[0] = 0;
     auto cost = [&](int32_t i) {
@@ -513,7 +545,10 @@ void Engine::scale_radii(double factor) {
     const double mass = m.density * 4.0 / 3.0 * kPi * r * r * r;
     set_mass(p, mass, r);
   }
-  if (factor > 1.0) radius_growth_ += (factor - 1.0) / factor * rmax;
+  if (factor > 1.0) {
+    radius_growth_ += (factor - 1.0) / factor * rmax;
+    radius_growth_filter_ += (factor - 1.0) / factor * rmax;
+  }
 }
 
 void Engine::export_contacts() {

@@ -77,6 +77,8 @@ class Engine {
  private:
   void rebuild();
   bool needs_rebuild() const;
+  void refilter();
+  bool needs_refilter() const;
   void integrate();
   void move_walls();
   void compute_forces(double shear_dt);
@@ -100,6 +102,11 @@ class Engine {
     void swap(Soa3& o) { x.swap(o.x); y.swap(o.y); z.swap(o.z); }
   };
 
+  // Two Verlet levels: candidates_ (gap below skin_, from the cell grid) and
+  // pairs_ (candidates with gap below near_skin_, refreshed from the
+  // candidates when particles have moved near_skin_ / 2). Only pairs_ is
+  // evaluated; it holds every touching pair.
+  PairList candidates_;
   PairList pairs_;
   Soa3 shear_;       // per pair: u_tau (eq. 2.21), capped by Coulomb
   // Per pair, from the last force evaluation: the total force on i (the force
@@ -112,7 +119,7 @@ class Engine {
   PairOut pair_result(size_t c) const;
   std::vector<int32_t> range_start_;  // particle range of each thread
   int range_threads_ = 0;
-  int64_t ranges_built_at_ = -1;      // rebuild count the ranges belong to
+  int64_t ranges_built_at_ = -1;      // refilter count the ranges belong to
   std::vector<int32_t> touching_;  // pair had a contact force at the last evaluation
   // Walls: candidate particles within reach at the last rebuild, ascending.
   std::vector<int32_t> wall_candidates_[6];
@@ -124,6 +131,12 @@ class Engine {
   double max_disp2_ = 0.0;
   double skin_ = 0.0;
   int64_t rebuilds_ = 0;
+  // The same for the near level (pairs_).
+  std::vector<Vec3> x_at_filter_;
+  double radius_growth_filter_ = 0.0;
+  double max_fdisp2_ = 0.0;
+  double near_skin_ = 0.0;
+  int64_t filters_ = 0;
   int64_t wall_contacts_ = 0;
   double wall_contact_force_sum_ = 0.0;
   // Scratch for pair-list rebuilds (kept to avoid reallocation).

@@ -7,6 +7,8 @@
 
 namespace lab {
 
+static void transpose(int32_t n, PairList& out);
+
 namespace {
 
 struct Grid {
@@ -104,6 +106,35 @@ void build_pair_list(const std::vector<Vec3>& position, const std::vector<double
     std::fill(out.i.begin() + out.first[i], out.i.begin() + out.first[i + 1], i);
   }
 
+  transpose(n, out);
+}
+
+void filter_pair_list(const PairList& candidates, const std::vector<Vec3>& position,
+                      const std::vector<double>& radius, double skin, PairList& out) {
+  const int32_t n = static_cast<int32_t>(candidates.first.size()) - 1;
+  out.first.assign(n + 1, 0);
+  out.i.resize(candidates.size());
+  out.j.resize(candidates.size());
+  int32_t k = 0;
+  for (int32_t i = 0; i < n; ++i) {
+    const Vec3 xi = position[i];
+    const double ri = radius[i];
+    for (int32_t c = candidates.first[i]; c < candidates.first[i + 1]; ++c) {
+      const int32_t j = candidates.j[c];
+      const double reach = ri + radius[j] + skin;
+      out.i[k] = i;  // branch-free append: overwritten unless kept
+      out.j[k] = j;
+      k += norm2(position[j] - xi) < reach * reach;
+    }
+    out.first[i + 1] = k;
+  }
+  out.i.resize(k);
+  out.j.resize(k);
+  transpose(n, out);
+}
+
+static void transpose(int32_t n, PairList& out) {
+  const size_t npairs = out.i.size();
   // Transpose: pairs seen from their second member, increasing first member.
   out.as_j_start.assign(n + 1, 0);
   for (size_t c = 0; c < npairs; ++c) ++out.as_j_start[out.j[c] + 1];

@@ -27,4 +27,10 @@ struct PairList {
 void build_pair_list(const std::vector<Vec3>& position, const std::vector<double>& radius, double skin,
                      const Vec3& lo, const Vec3& hi, PairList& out);
 
+// The pairs of `candidates` whose gap is below `skin` (a second, tighter
+// Verlet level: refreshing it is a pass over the candidates, no grid), with
+// the same ordering and transpose as build_pair_list.
+void filter_pair_list(const PairList& candidates, const std::vector<Vec3>& position,
+                      const std::vector<double>& radius, double skin, PairList& out);
+
 }  // namespace lab
