@@ -1,0 +1,594 @@
+// PFV flow (lib/flow): cell and facet geometry on hand-built tetrahedra with
+// closed-form values, the CHOLMOD wrapper on a known SPD system, and the flow
+// problem on random packings: mass conservation, linearity, scaling,
+// Kozeny-Carman, momentum balance.
+#include <gtest/gtest.h>
+#include <omp.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <numeric>
+#include <random>
+
+#include "dem/sample_prep.hpp"
+#include "flow/cholmod_solver.hpp"
+#include "flow/pfv_flow.hpp"
+#include "flow/pfv_geometry.hpp"
+#include "flow/pfv_mesh.hpp"
+#include "flow/seep.hpp"
+#include "io/h5.hpp"
+#include "io/schema.hpp"
+#include "io/state_io.hpp"
+#include "test_helpers.hpp"
+
+using namespace lab;
+using namespace lab::pfv;
+
+namespace {
+
+// Regular tetrahedron of edge a centred at the origin.
+std::vector<Vec3> regular_tet(double a) {
+  const double s = a / (2.0 * std::sqrt(2.0));
+  return {{s, s, s}, {s, -s, -s}, {-s, s, -s}, {-s, -s, s}};
+}
+
+Frame frame(const std::vector<Vec3>& x, const std::vector<double>& r, double half) {
+  Frame f;
+  f.centre = x.data();
+  f.radius = r.data();
+  f.sphere_count = static_cast<int32_t>(x.size());
+  for (int w = 0; w < 6; ++w) f.wall[w] = (w % 2) ? half : -half;
+  return f;
+}
+
+const double kOmegaTet = std::acos(23.0 / 27.0);  // solid angle at a corner of a regular tetrahedron
+
+}  // namespace
+
+// Solid angles: an octant is pi/2 (cube corner), a regular tetrahedron
+// corner arccos(23/27); the formula is independent of edge lengths.
+TEST(PfvGeometry, SolidAngles) {
+  EXPECT_NEAR(solid_angle({1, 0, 0}, {0, 2, 0}, {0, 0, 3}), M_PI / 2, 1e-14);
+  const auto t = regular_tet(1.0);
+  EXPECT_NEAR(solid_angle(t[1] - t[0], t[2] - t[0], 5.0 * (t[3] - t[0])), kOmegaTet, 1e-14);
+  // The four corner solid angles of a tetrahedron lie in (0, 2 pi).
+  EXPECT_NEAR(angle({1, 0, 0}, {1, 1, 0}), M_PI / 4, 1e-15);
+}
+
+// Regular tetrahedron of edge a with four spheres of radius r: volume
+// a^3/(6 sqrt 2), solid part 4 Omega r^3/3; the power centre of equal
+// spheres is the circumcentre (origin).
+TEST(PfvGeometry, TetrahedronFluidVolume) {
+  const double a = 2.0, r = 0.8;
+  const auto x = regular_tet(a);
+  const std::vector<double> rad(4, r);
+  const Frame f = frame(x, rad, 10.0);
+  const CellGeometry g = cell_geometry(f, {0, 1, 2, 3});
+  EXPECT_NEAR(g.volume, a * a * a / (6 * std::sqrt(2.0)), 1e-14);
+  EXPECT_NEAR(g.solid, 4 * kOmegaTet * r * r * r / 3, 1e-14);
+  EXPECT_NEAR(norm(g.centre), 0.0, 1e-14);
+  // Unequal radii: equal power |P - c_k|^2 - r_k^2 with respect to the four spheres.
+  const std::vector<double> r2{0.5, 0.7, 0.6, 0.9};
+  const Vec3 p = pore_centre(frame(x, r2, 10.0), {0, 1, 2, 3});
+  const double pw0 = norm2(p - x[0]) - r2[0] * r2[0];
+  for (int k = 1; k < 4; ++k) EXPECT_NEAR(norm2(p - x[k]) - r2[k] * r2[k], pw0, 1e-13);
+}
+
+// Equilateral facet of edge a with three spheres r: fluid area
+// sqrt(3) a^2/4 - 3 (pi/3) r^2/2, each sphere's section pi r^2/6. Between
+// two regular tetrahedra (a bipyramid) the pore centres are at the inradius
+// a/sqrt(24) on each side, each sphere's sector in the double pyramid spans
+// 2/3 of a tetrahedron corner (the centre splits the corner into 3 equal
+// cones), so R_h = (V - 2 Omega r^3/3) / (2 Omega r^2) (eq. 2.33).
+TEST(PfvGeometry, FacetAreaAndHydraulicRadius) {
+  const double a = 2.0, r = 0.7;
+  auto x = regular_tet(a);
+  x.push_back(-1.0 * x[3]);  // apex mirrored through the origin is not the bipyramid; build it explicitly:
+  const Vec3 centroid = (1.0 / 3.0) * (x[0] + x[1] + x[2]);
+  x[4] = 2.0 * centroid - x[3];  // reflection of vertex 3 through the facet (0, 1, 2)
+  const std::vector<double> rad(5, r);
+  const Frame f = frame(x, rad, 10.0);
+  const Vec3 pi = pore_centre(f, {0, 1, 2, 3}), pj = pore_centre(f, {0, 1, 2, 4});
+  const FacetGeometry g = facet_geometry(f, {0, 1, 2}, pi, pj, x[3], false);
+  const double area = std::sqrt(3.0) / 4 * a * a;
+  EXPECT_NEAR(g.area, area, 1e-14);
+  EXPECT_NEAR(g.fluid_area, area - M_PI * r * r / 2, 1e-14);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(g.section[k], M_PI * r * r / 6, 1e-14);
+  const double inr = a / std::sqrt(24.0);
+  EXPECT_NEAR(g.distance, 2 * inr, 1e-14);
+  const double vol = 2 * area * inr / 3;
+  const double rh = (vol - 2 * kOmegaTet * r * r * r / 3) / (2 * kOmegaTet * r * r);
+  EXPECT_NEAR(g.hydraulic_radius, rh, 1e-14);
+  // Normal from cell i (apex x3) to cell j (apex x4).
+  EXPECT_GT(dot(g.normal, x[4] - x[3]), 0.0);
+  // Conductance with alpha = 1/2 and R_h squared (SPEC sec. 5).
+  EXPECT_DOUBLE_EQ(conductance(g.fluid_area, rh, g.distance, 1e-3), 0.5 * g.fluid_area * rh * rh / (1e-3 * g.distance));
+}
+
+// Boundary cells: a sphere at heights (h1, h2, h3) from three walls forms with
+// them the box cell of volume h1 h2 h3 and a quarter... an octant of its
+// sphere; its pore centre is the box corner. A prism cell (three spheres and
+// a wall) has volume A_proj * mean height.
+TEST(PfvGeometry, WallCells) {
+  const double half = 1.0;
+  const std::vector<Vec3> x{{-0.7, -0.6, -0.8}, {0.1, -0.5, -0.6}, {-0.3, 0.2, -0.4}};
+  const std::vector<double> r{0.1, 0.15, 0.12};
+  const Frame f = frame(x, r, half);
+  const int32_t W0 = 3;  // wall vertices: 3 + w
+  const CellGeometry box = cell_geometry(f, {0, W0 + 0, W0 + 2, W0 + 4});
+  EXPECT_NEAR(box.volume, 0.3 * 0.4 * 0.2, 1e-14);
+  EXPECT_NEAR(box.solid, M_PI / 2 * r[0] * r[0] * r[0] / 3, 1e-14);
+  EXPECT_NEAR(norm(box.centre - Vec3{-1, -1, -1}), 0.0, 1e-14);
+  const CellGeometry prism = cell_geometry(f, {0, 1, 2, W0 + 4});  // zmin wall
+  const double aproj = 0.5 * std::abs(cross(x[1] - x[0], x[2] - x[0]).z);
+  const double hmean = ((x[0].z + 1) + (x[1].z + 1) + (x[2].z + 1)) / 3;
+  EXPECT_NEAR(prism.volume, aproj * hmean, 1e-14);
+  // The wall face is the projected triangle, pointing out of the box.
+  EXPECT_NEAR(prism.wall_area[3].z, -aproj, 1e-14);
+  EXPECT_NEAR(prism.centre.z, -1.0, 1e-14);
+  const double pw0 = norm2(prism.centre - x[0]) - r[0] * r[0];
+  for (int k = 1; k < 3; ++k) EXPECT_NEAR(norm2(prism.centre - x[k]) - r[k] * r[k], pw0, 1e-13);
+}
+
+// CHOLMOD: a 3D grid Laplacian with a Dirichlet shift (SPD) against a dense
+// Cholesky; the factor is reused for several right-hand sides.
+TEST(PfvSolver, CholmodMatchesDenseCholesky) {
+  const int m = 6, n = m * m * m;
+  std::vector<int32_t> row, col;
+  std::vector<double> val;
+  std::vector<std::vector<double>> A(n, std::vector<double>(n, 0.0));
+  auto id = [m](int i, int j, int k) { return (i * m + j) * m + k; };
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.5, 2.0);
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j)
+      for (int k = 0; k < m; ++k) {
+        const int a = id(i, j, k);
+        A[a][a] += 0.1;  // Dirichlet-like shift keeps it definite
+        const int nb[3] = {i + 1 < m ? id(i + 1, j, k) : -1, j + 1 < m ? id(i, j + 1, k) : -1,
+                           k + 1 < m ? id(i, j, k + 1) : -1};
+        for (int b : nb) {
+          if (b < 0) continue;
+          const double g = u(rng);
+          A[a][a] += g;
+          A[b][b] += g;
+          A[a][b] -= g;
+          A[b][a] -= g;
+          row.push_back(std::max(a, b));
+          col.push_back(std::min(a, b));
+          val.push_back(-g);
+        }
+      }
+  for (int a = 0; a < n; ++a) {
+    row.push_back(a);
+    col.push_back(a);
+    val.push_back(A[a][a]);
+  }
+  SparseCholesky chol;
+  chol.factorize(n, row, col, val);
+  // Dense reference: textbook Cholesky A = L L^T.
+  std::vector<std::vector<double>> L(n, std::vector<double>(n, 0.0));
+  for (int j = 0; j < n; ++j) {
+    double d = A[j][j];
+    for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k];
+    L[j][j] = std::sqrt(d);
+    for (int i = j + 1; i < n; ++i) {
+      double s = A[i][j];
+      for (int k = 0; k < j; ++k) s -= L[i][k] * L[j][k];
+      L[i][j] = s / L[j][j];
+    }
+  }
+  auto dense_solve = [&](const std::vector<double>& b) {
+    std::vector<double> y(n), x(n);
+    for (int i = 0; i < n; ++i) {
+      double s = b[i];
+      for (int k = 0; k < i; ++k) s -= L[i][k] * y[k];
+      y[i] = s / L[i][i];
+    }
+    for (int i = n - 1; i >= 0; --i) {
+      double s = y[i];
+      for (int k = i + 1; k < n; ++k) s -= L[k][i] * x[k];
+      x[i] = s / L[i][i];
+    }
+    return x;
+  };
+  for (int rep = 0; rep < 3; ++rep) {
+    std::vector<double> b(n), x;
+    for (double& v : b) v = u(rng) - 1.0;
+    chol.solve(b, x);
+    const std::vector<double> ref = dense_solve(b);
+    double big = 0;
+    for (double v : ref) big = std::max(big, std::abs(v));
+    for (int a = 0; a < n; ++a) EXPECT_NEAR(x[a], ref[a], 1e-12 * big);
+  }
+  EXPECT_EQ(chol.factorizations(), 1);
+  EXPECT_EQ(chol.solves(), 3);
+  // A matrix that is not positive definite is refused.
+  std::vector<double> bad(val.size(), -1.0);
+  EXPECT_THROW(chol.factorize(n, row, col, bad), std::runtime_error);
+}
+
+namespace {
+
+// A jammed frictionless packing of 400 spheres (r_max = 2 r_min), built once.
+const State& packing() {
+  static const State s = [] {
+    SampleSpec spec;
+    spec.count = 400;
+    spec.radius_ratio = 2.0;
+    spec.funb = 1e-2;
+    spec.seed = 3;
+    spec.material.friction_deg = 0.0;
+    State st = make_cloud(spec);
+    // One thread: a small sample gains nothing from two, and a loaded
+    // machine makes spinning OpenMP threads slow (results do not depend on it).
+    const int threads = omp_get_max_threads();
+    omp_set_num_threads(1);
+    prepare_sample(st, spec, RunOptions{});
+    omp_set_num_threads(threads);
+    // As cli::start_state: the next tool starts without the previous results.
+    st.run_values.clear();
+    st.run_text.clear();
+    st.history = History{};
+    return st;
+  }();
+  return s;
+}
+
+struct Solved {
+  Mesh mesh;
+  FlowNetwork net;
+};
+
+std::unique_ptr<Solved> solve_flow(const State& s, int axis, double p0, double mu) {
+  auto out = std::make_unique<Solved>();
+  out->mesh = build_mesh(s);
+  FlowSettings fs;
+  fs.axis = axis;
+  fs.upstream_pressure = p0;
+  fs.viscosity = mu;
+  out->net.build(out->mesh, s.particles.position, s.particles.radius, s.walls, fs);
+  out->net.solve();
+  return out;
+}
+
+double permeability(const State& s, const FlowNetwork& net, int axis, double p0, double mu) {
+  const double q = 0.5 * (net.flux_in() + net.flux_out());
+  return q * mu * s.walls.length(axis) / (s.walls.area(axis) * p0);
+}
+
+}  // namespace
+
+// Cells tile the box (their volumes sum to the box volume); the net flux over
+// all boundaries vanishes to 1e-10 of the through flux (direct solve: the
+// residual is at rounding level); every unknown cell balances its fluxes.
+TEST(PfvFlow, MassConservation) {
+  const State& s = packing();
+  auto f = solve_flow(s, 0, 1000.0, 1e-3);
+  const auto& net = f->net;
+  std::vector<double> fluid;
+  net.fluid_volumes(s.particles.position, s.particles.radius, s.walls, fluid);
+  const double vf = std::accumulate(fluid.begin(), fluid.end(), 0.0);
+  // The cell polyhedra partition the box: fluid volumes sum to box - solids
+  // (sphere-wall overlaps, ignored, are below 1e-6 of it here).
+  EXPECT_NEAR(vf, s.walls.volume() - solid_volume(s), 1e-6 * vf);
+  EXPECT_EQ(f->mesh.excluded_cells, 0);
+  EXPECT_GT(net.flux_in(), 0.0);
+  EXPECT_LT(std::abs(net.flux_in() - net.flux_out()), 1e-10 * net.flux_in());
+  EXPECT_LT(net.max_balance_residual(), 1e-10 * net.flux_in());
+}
+
+// Darcy linearity: flux proportional to the pressure drop and to 1/mu
+// (exactly, up to rounding: the conductances do not depend on p0, and mu only
+// scales them); scaling every length by s scales k by s^2 (A R_h^2 / l ~ L^3,
+// k = Q mu L / (A dp)).
+TEST(PfvFlow, LinearityAndScaling) {
+  const State& s = packing();
+  auto f1 = solve_flow(s, 0, 1000.0, 1e-3);
+  auto f2 = solve_flow(s, 0, 3000.0, 1e-3);
+  auto f3 = solve_flow(s, 0, 1000.0, 4e-3);
+  EXPECT_NEAR(f2->net.flux_in() / f1->net.flux_in(), 3.0, 1e-12);
+  EXPECT_NEAR(f3->net.flux_in() / f1->net.flux_in(), 0.25, 1e-12);
+  State big = s;
+  const double sc = 3.0;
+  for (auto& x : big.particles.position) x = sc * x;
+  for (auto& r : big.particles.radius) r *= sc;
+  for (auto& w : big.walls.position) w *= sc;
+  auto f4 = solve_flow(big, 0, 1000.0, 1e-3);
+  const double k1 = permeability(s, f1->net, 0, 1000.0, 1e-3), k4 = permeability(big, f4->net, 0, 1000.0, 1e-3);
+  EXPECT_NEAR(k4 / k1, sc * sc, 1e-8 * sc * sc);
+}
+
+// Homogeneous packing: the slab-averaged pore pressure follows the linear
+// profile p0 (1 - x/L) within 10 % of p0 (Fig. 3.23 shows deviations of a few
+// percent on 10,000 spheres, larger near the more porous walls; this sample
+// is 7 particles across, so its wall layers weigh more); the permeability is within a factor 2 of Kozeny-Carman,
+// k = d^2 n^3 / (180 (1 - n)^2) with the Sauter diameter d = sum d^3 / sum d^2
+// and the porosity n; the fluid force on the particles balances p0 times the
+// cross-section within 1 % and the forces on particles and walls sum to zero
+// (closed cells: the momentum balance of the fluid is exact).
+TEST(PfvFlow, LinearProfileKozenyCarmanAndForceBalance) {
+  const State& s = packing();
+  for (int axis = 0; axis < 3; ++axis) {
+    const double p0 = 1000.0;
+    auto f = solve_flow(s, axis, p0, 1e-3);
+    const auto& net = f->net;
+    const double lo = s.walls.position[2 * axis], L = s.walls.length(axis);
+    const int bins = 6;
+    std::vector<double> sum(bins, 0.0), cnt(bins, 0.0);
+    for (size_t c = 0; c < net.cell_count(); ++c) {
+      const double xi = (net.centre()[c][axis] - lo) / L;
+      const int b = std::clamp(static_cast<int>(xi * bins), 0, bins - 1);
+      sum[b] += net.pressure()[c];
+      cnt[b] += 1;
+    }
+    for (int b = 0; b < bins; ++b) {
+      const double xm = (b + 0.5) / bins;
+      EXPECT_NEAR(sum[b] / cnt[b], p0 * (1 - xm), 0.1 * p0) << "axis " << axis << " bin " << b;
+    }
+    double d2 = 0, d3 = 0;
+    for (double r : s.particles.radius) { d2 += 4 * r * r; d3 += 8 * r * r * r; }
+    const double d = d3 / d2, n = 1 - solid_volume(s) / s.walls.volume();
+    const double kkc = d * d * n * n * n / (180 * (1 - n) * (1 - n));
+    const double k = permeability(s, net, axis, p0, 1e-3);
+    EXPECT_GT(k / kkc, 0.5);
+    EXPECT_LT(k / kkc, 2.0);
+    std::vector<Vec3> fp;
+    std::array<Vec3, 6> fw;
+    net.forces(fp, fw);
+    Vec3 tot{};
+    for (const auto& v : fp) tot += v;
+    Vec3 all = tot;
+    for (const auto& v : fw) all += v;
+    const double drive = p0 * s.walls.area(axis);
+    // Particles and the four no-flux walls (their no-slip share of the
+    // viscous force) carry p0 A; the upstream wall takes -p0 A.
+    Vec3 carried = tot;
+    for (int w = 0; w < 6; ++w)
+      if (Walls::axis(w) != axis) carried += fw[w];
+    EXPECT_NEAR(carried[axis], drive, 0.01 * drive);
+    EXPECT_NEAR(-fw[2 * axis][axis], drive, 0.01 * drive);
+    EXPECT_NEAR(fw[2 * axis + 1][axis], 0.0, 1e-12 * drive);  // p = 0 downstream
+    // Particles alone: most of it (the walls' wetted surface is a small part).
+    EXPECT_GT(tot[axis], 0.9 * drive);
+    EXPECT_LT(tot[axis], drive);
+    EXPECT_LT(norm(all), 1e-9 * drive);
+  }
+}
+
+// Volume rates: the frozen gradients give the first-order change of the cell
+// volumes for a small displacement (checked against recomputed volumes, the
+// second-order remainder being ~1e-6 relative for displacements of 1e-6 r),
+// and the transient solve conserves mass: flux_in - flux_out equals the total
+// volume rate of the unknown cells and every cell balances (eq. 2.30).
+TEST(PfvFlow, VolumeRatesAndTransientMassBalance) {
+  const State& s = packing();
+  auto f = solve_flow(s, 0, 1000.0, 1e-3);
+  auto& net = f->net;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const double rmean = std::accumulate(s.particles.radius.begin(), s.particles.radius.end(), 0.0) / s.particles.size();
+  std::vector<Vec3> v(s.particles.size());
+  for (auto& a : v) a = {g(rng), g(rng), g(rng)};
+  std::array<double, 6> wv{0.3, -0.2, 0.1, 0.0, -0.4, 0.2};
+  std::vector<double> rate;
+  net.volume_rate(v, wv, rate);
+  // Displace by h * v and compare the change of total cell volumes.
+  const double h = 1e-6 * rmean;
+  State moved = s;
+  for (size_t p = 0; p < v.size(); ++p) moved.particles.position[p] += h * v[p];
+  for (int w = 0; w < 6; ++w) moved.walls.position[w] += h * wv[w];
+  Frame f0, f1;
+  f0.centre = s.particles.position.data();
+  f0.radius = s.particles.radius.data();
+  f0.sphere_count = f->mesh.sphere_count;
+  f0.wall = s.walls.position;
+  f1 = f0;
+  f1.centre = moved.particles.position.data();
+  f1.wall = moved.walls.position;
+  double worst = 0, scale = 0;
+  for (size_t c = 0; c < net.cell_count(); ++c) {
+    if (net.kind()[c] != CellKind::Unknown) continue;
+    const double dv = (cell_volume(f1, f->mesh.cell[c]) - cell_volume(f0, f->mesh.cell[c])) / h;
+    worst = std::max(worst, std::abs(dv - rate[c]));
+    scale = std::max(scale, std::abs(rate[c]));
+  }
+  EXPECT_LT(worst, 1e-4 * scale);
+  // Scale the rates to 10 % of the through flux and solve.
+  const double q0 = net.flux_in();
+  double total = 0;
+  for (size_t c = 0; c < net.cell_count(); ++c) total += std::abs(rate[c]);
+  for (double& r : rate) r *= 0.1 * q0 / total;
+  net.solve(rate);
+  double net_rate = 0;
+  for (size_t c = 0; c < net.cell_count(); ++c)
+    if (net.kind()[c] == CellKind::Unknown) net_rate += rate[c];
+  EXPECT_NEAR(net.flux_in() - net.flux_out(), net_rate, 1e-10 * q0);
+  EXPECT_LT(net.max_balance_residual(rate), 1e-10 * q0);
+}
+
+// seep one-way and coupled (lib/flow/seep.hpp).
+
+// The one-way pressure map is the field the coupled run starts with: after
+// one coupled step (no transient update yet) pressures and fluid forces are
+// identical, bit for bit, and so is the permeability.
+TEST(Seep, OneWayEqualsFirstCoupledStep) {
+  State a = packing(), b = packing();
+  SeepSpec spec;
+  spec.gradient = 2.0;
+  spec.axis = 2;
+  const SeepResult one = run_seep(a, spec, RunOptions{}, nullptr);
+  spec.coupled = true;
+  spec.duration = 1.0;
+  RunOptions opt;
+  opt.max_steps = 1;
+  const SeepResult two = run_seep(b, spec, opt, nullptr);
+  EXPECT_EQ(two.steps, 1);
+  EXPECT_FALSE(two.target_reached);
+  ASSERT_EQ(one.pore_pressure.size(), two.pore_pressure.size());
+  EXPECT_EQ(one.pore_pressure, two.pore_pressure);
+  for (size_t p = 0; p < one.particle_force.size(); ++p)
+    EXPECT_EQ(norm(one.particle_force[p] - two.particle_force[p]), 0.0);
+  EXPECT_EQ(one.flux_in, two.flux_in);
+  // The walls moved by one servo step: the box size in k differs by ~1e-9.
+  EXPECT_NEAR(one.permeability, two.permeability, 1e-6 * one.permeability);
+  EXPECT_DOUBLE_EQ(one.upstream_pressure, 2.0 * 1000 * 9.81 * packing().walls.length(2));  // eq. 3.17
+}
+
+// Extraction (sec. 5.2.3): a free particle thrown at the downstream wall is a
+// candidate at the prediction check, has bounced (v . n < 0) at the next one,
+// and is deleted at the deletion step; its mass is the eroded mass and its
+// tracking row is flagged. Nothing else is removed.
+TEST(Seep, ExtractionOfAParticleBouncingOnTheDownstreamWall) {
+  State s = packing();
+  const auto& rr = s.particles.radius;
+  const double rnew = 0.8 * *std::min_element(rr.begin(), rr.end());
+  const double xw = s.walls.position[1];
+  const double gap = 0.3 * rnew;
+  // A spot by the xmax wall with room along the last stretch to the wall.
+  Vec3 spot{};
+  bool found = false;
+  for (int i = 1; i < 40 && !found; ++i)
+    for (int j = 1; j < 40 && !found; ++j) {
+      const Vec3 x{xw - rnew - gap, s.walls.position[2] + s.walls.length(1) * i / 40.0,
+                   s.walls.position[4] + s.walls.length(2) * j / 40.0};
+      bool clear = true;
+      for (size_t p = 0; p < s.particles.size() && clear; ++p) {
+        Vec3 d = s.particles.position[p] - x;
+        // Clearance for the sphere at x and at x + gap along +x.
+        const double need = rr[p] + rnew + 0.05 * rnew;
+        Vec3 d2 = d;
+        d2.x -= gap;
+        clear = norm(d) > need && norm(d2) > need;
+      }
+      if (clear) { spot = x; found = true; }
+    }
+  ASSERT_TRUE(found);
+  const size_t p = s.particles.size();
+  s.particles.resize(p + 1);
+  s.particles.id[p] = 100000;
+  s.particles.radius[p] = rnew;
+  s.particles.position[p] = spot;
+  // Reaches the wall after about 30 steps: still approaching at the
+  // prediction (step 20), bounced back at the correction (step 40).
+  s.particles.velocity[p] = {gap / (30 * s.timestep), 0, 0};
+  SeepSpec spec;
+  spec.gradient = 1.0;
+  spec.axis = 0;
+  spec.coupled = true;
+  spec.extract = true;
+  spec.predict_every = 20;
+  spec.delete_every = 40;
+  spec.duration = 60 * s.timestep;
+  const size_t n0 = s.particles.size();
+  const SeepResult r = run_seep(s, spec, RunOptions{}, nullptr);
+  EXPECT_TRUE(r.target_reached);
+  ASSERT_EQ(s.particles.size(), n0 - 1);
+  for (int64_t id : s.particles.id) EXPECT_NE(id, 100000);
+  EXPECT_NEAR(r.eroded_mass, s.material.density * 4.0 / 3.0 * M_PI * rnew * rnew * rnew, 1e-15);
+  EXPECT_EQ(r.extracted[p], 1);
+  EXPECT_EQ(std::accumulate(r.extracted.begin(), r.extracted.end(), 0), 1);
+  EXPECT_GT(r.d_true[p], 0.0);
+  EXPECT_GE(r.d_true[p], r.d_short[p]);
+  EXPECT_EQ(s.history.find("eroded_mass")->back(), r.eroded_mass);
+}
+
+// The tool: a one-way output is a state file plus the seep part, both valid
+// against their schemas, with the contract's root attributes; bad input
+// exits non-zero and leaves no output.
+TEST(Seep, ToolOneWayOutputAndErrors) {
+  namespace fs = std::filesystem;
+  const std::string dir = fs::temp_directory_path() / ("lab-seep-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string in = dir + "/in.h5", out = dir + "/out.h5", bad = dir + "/bad.h5";
+  write_state(in, packing(), Provenance{"test", "test", {}, 1, std::nullopt});
+  auto run = [](const std::string& cmd) {
+    const int st = std::system((cmd + " > /dev/null 2>&1").c_str());
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  };
+  ASSERT_EQ(run(labtest::bin("seep") + " " + in + " --gradient 1 --direction y -o " + out), 0);
+  {
+    H5Reader r(out);
+    validate_against_schema(r, "state-v1");
+    validate_against_schema(r, "seep-v1");
+    const double k = r.attr_double("/", "permeability");
+    const double qin = r.attr_double("/", "flux_in"), qout = r.attr_double("/", "flux_out");
+    EXPECT_GT(k, 0.0);
+    EXPECT_NEAR(qin, qout, 1e-10 * qin);
+    EXPECT_EQ(r.read_doubles("/flow/pore_pressure").size() * 3, r.read_doubles("/flow/pore_center").size());
+  }
+  EXPECT_NE(run(labtest::bin("seep") + " " + in + " --gradient 1 --direction w -o " + bad), 0);
+  EXPECT_NE(run(labtest::bin("seep") + " " + in + " --gradient 1 --direction x --mode coupled -o " + bad), 0);
+  EXPECT_NE(run(labtest::bin("seep") + " " + dir + "/missing.h5 --gradient 1 --direction x -o " + bad), 0);
+  EXPECT_FALSE(fs::exists(bad));
+  fs::remove_all(dir);
+}
+
+// Re-triangulation with the inherited elimination order (no METIS): same
+// pressures as a fresh METIS factorization of the same matrix, to rounding.
+TEST(PfvFlow, InheritedOrderingGivesTheSameSolution) {
+  const State& s = packing();
+  FlowSettings fs;
+  fs.axis = 1;
+  fs.upstream_pressure = 500.0;
+  Mesh m0 = build_mesh(s);
+  FlowNetwork net;
+  net.build(m0, s.particles.position, s.particles.radius, s.walls, fs);
+  EXPECT_FALSE(net.timings().inherited_order);
+  State moved = s;
+  for (size_t p = 0; p < moved.particles.size(); ++p)
+    moved.particles.position[p].x += 2e-3 * moved.particles.radius[p] * std::sin(1.0 * p);
+  Mesh m1 = build_mesh(moved);
+  net.build(m1, moved.particles.position, moved.particles.radius, moved.walls, fs);
+  EXPECT_TRUE(net.timings().inherited_order);
+  net.solve();
+  FlowNetwork fresh;
+  fresh.build(m1, moved.particles.position, moved.particles.radius, moved.walls, fs, false);
+  EXPECT_FALSE(fresh.timings().inherited_order);
+  fresh.solve();
+  for (size_t c = 0; c < net.cell_count(); ++c) EXPECT_NEAR(net.pressure()[c], fresh.pressure()[c], 1e-9 * 500.0);
+  // The fill stays close to METIS'.
+  EXPECT_LT(net.factor_nonzeros(), 1.5 * fresh.factor_nonzeros());
+}
+
+// Slip walls (YADE's default): the walls take no viscous share, so the
+// particles alone carry p0 A (within 1 %) and the lateral walls no force
+// along the flow; the wall layers conduct more, so k increases.
+TEST(PfvFlow, SlipWalls) {
+  const State& s = packing();
+  FlowSettings fs;
+  fs.axis = 0;
+  fs.upstream_pressure = 1000.0;
+  Mesh m = build_mesh(s);
+  FlowNetwork a, b;
+  a.build(m, s.particles.position, s.particles.radius, s.walls, fs);
+  fs.slip_walls = true;
+  b.build(m, s.particles.position, s.particles.radius, s.walls, fs);
+  a.solve();
+  b.solve();
+  EXPECT_GT(b.flux_in(), 1.2 * a.flux_in());
+  std::vector<Vec3> fp;
+  std::array<Vec3, 6> fw;
+  b.forces(fp, fw);
+  Vec3 tot{};
+  for (const auto& v : fp) tot += v;
+  const double drive = 1000.0 * s.walls.area(0);
+  EXPECT_NEAR(tot.x, drive, 0.01 * drive);
+  for (int w = 2; w < 6; ++w) EXPECT_NEAR(fw[w].x, 0.0, 1e-12 * drive);
+}
+
+// A large sphere crossing the opposite edge of its facet: its section is the
+// quarter disc minus the circular segment beyond the edge (r = 0.8 at the
+// right-angle corner of the unit right triangle, edge at distance 1/sqrt 2).
+TEST(PfvGeometry, SectionClippedByOppositeEdge) {
+  const std::vector<Vec3> x{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.3, 0.3, 1}, {0.3, 0.3, -1}};
+  const std::vector<double> r{0.8, 0.1, 0.1, 0.1, 0.1};
+  const Frame f = frame(x, r, 10.0);
+  const FacetGeometry g = facet_geometry(f, {0, 1, 2}, {0.3, 0.3, 0.5}, {0.3, 0.3, -0.5}, x[3], false);
+  const double h = 1 / std::sqrt(2.0), theta = 2 * std::acos(h / 0.8);
+  const double segment = 0.5 * 0.64 * (theta - std::sin(theta));
+  EXPECT_NEAR(g.section[0], M_PI / 4 * 0.64 - segment, 1e-14);
+  EXPECT_NEAR(g.fluid_area, 0.5 - (M_PI / 4 * 0.64 - segment) - 2 * (M_PI / 4) * 0.01 / 2, 1e-14);
+}
