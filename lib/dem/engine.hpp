@@ -7,7 +7,10 @@
 //   1. leapfrog: v(t + dt/2) = v(t - dt/2) + a(t) dt with damped a (eq. 2.13,
 //      2.27), x(t + dt) = x(t) + v(t + dt/2) dt (eq. 2.14); same for rotations;
 //   2. walls move by their servo (from the wall forces at t);
-//   3. the pair list is rebuilt if something could have come into contact;
+//   3. the candidate pair list (gap below the skin) is rebuilt if something
+//      could have come into contact, else the evaluated list (candidates with
+//      gap below a quarter of the skin) is refreshed from the candidates if a
+//      pair outside it could touch;
 //   4. contact forces at x(t + dt), shear increments from v(t + dt/2).
 // The state is therefore consistent at every step boundary (forces match the
 // positions), and saving it and reloading continues bit for bit.
