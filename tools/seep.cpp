@@ -34,7 +34,8 @@ int main(int argc, char** argv) {
       "  one-way: pressure field on the input geometry (for transport --pressure).\n"
       "  coupled: DEM + flow for --duration; downstream wall fixed, the other walls keep the effective\n"
       "           stress of the input (compression positive). Mesh rebuilt every --retriangulate-every\n"
-      "           steps or when the volumetric strain since the last mesh exceeds --retriangulate-strain;\n"
+      "           steps (skipped while nothing moved more than --retriangulate-displacement radii) or\n"
+      "           when the volumetric strain since the last mesh exceeds --retriangulate-strain;\n"
       "           every --fluid-every steps the transient (dV/dt) pressure is solved if sum|dV/dt|\n"
       "           exceeds --solve-tolerance times the through flux (1 and 0: every step, as YADE).\n"
       "Output: the final state plus /flow (pore_center m, pore_pressure Pa, ...), root attributes\n"
@@ -68,6 +69,10 @@ int main(int argc, char** argv) {
   app.add_option("--retriangulate-strain", spec.retriangulate_strain,
                  "rebuild the mesh when the volumetric strain since the last one exceeds this, 1")
       ->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--retriangulate-displacement", spec.retriangulate_displacement,
+                 "skip the K-step rebuild while no particle moved more than this fraction of its radius "
+                 "(walls: of the mean radius) since the last mesh; 0: always rebuild, 1")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--fluid-every", spec.fluid_every,
                  "coupled: steps between transient pressure updates (from the displacements since the last one)")
       ->check(CLI::PositiveNumber)->capture_default_str();
@@ -93,15 +98,18 @@ int main(int argc, char** argv) {
     const std::string fp = cli::fingerprint(argc, argv);
     Provenance prov{"seep", cli::command_line(argc, argv), {input}, cli::thread_count(), std::nullopt};
     State s = cli::start_state(c, fp, input);
+    // A resumed coupled run continues from the driver state of its checkpoint.
+    SeepCarry carry;
+    if (spec.coupled && s.run_values.count("run_steps")) carry = read_seep_carry(cli::checkpoint_path(c.out));
     if (save_prefix.empty())
       save_prefix = c.out.size() > 3 && c.out.substr(c.out.size() - 3) == ".h5" ? c.out.substr(0, c.out.size() - 3) : c.out;
     auto save = [&](const std::string& label, const State& st) {
       write_state(save_prefix + "-" + label + ".h5", st, prov);
     };
     const RunOptions options = cli::run_options(c, "seep", fp, [&](const std::string& p, const State& st) {
-      write_state(p, st, prov);
+      write_state(p, st, prov, [&](H5Writer& w) { write_seep_carry(w, carry); });
     });
-    const SeepResult r = run_seep(s, spec, options, save);
+    const SeepResult r = run_seep(s, spec, options, save, spec.coupled ? &carry : nullptr);
     s.run_values["permeability"] = r.permeability;
     s.run_values["flux_in"] = r.flux_in;
     s.run_values["flux_out"] = r.flux_out;
