@@ -7,7 +7,10 @@
 //   1. leapfrog: v(t + dt/2) = v(t - dt/2) + a(t) dt with damped a (eq. 2.13,
 //      2.27), x(t + dt) = x(t) + v(t + dt/2) dt (eq. 2.14); same for rotations;
 //   2. walls move by their servo (from the wall forces at t);
-//   3. the pair list is rebuilt if something could have come into contact;
+//   3. the candidate pair list (gap below the skin) is rebuilt if something
+//      could have come into contact, else the evaluated list (candidates with
+//      gap below a quarter of the skin) is refreshed from the candidates if a
+//      pair outside it could touch;
 //   4. contact forces at x(t + dt), shear increments from v(t + dt/2).
 // The state is therefore consistent at every step boundary (forces match the
 // positions), and saving it and reloading continues bit for bit.
@@ -77,6 +80,8 @@ class Engine {
  private:
   void rebuild();
   bool needs_rebuild() const;
+  void refilter();
+  bool needs_refilter() const;
   void integrate();
   void move_walls();
   void compute_forces(double shear_dt);
@@ -89,19 +94,35 @@ class Engine {
   void set_mass(size_t p, double mass, double r);
   double dt_ = 0.0;
 
+  // Per-pair vectors as three component arrays (structure of arrays), so
+  // that the SIMD pair kernel loads and stores them contiguously.
+  struct Soa3 {
+    std::vector<double> x, y, z;
+    void resize(size_t n) { x.resize(n); y.resize(n); z.resize(n); }
+    void clear() { x.clear(); y.clear(); z.clear(); }
+    Vec3 get(size_t c) const { return {x[c], y[c], z[c]}; }
+    void set(size_t c, const Vec3& v) { x[c] = v.x; y[c] = v.y; z[c] = v.z; }
+    void swap(Soa3& o) { x.swap(o.x); y.swap(o.y); z.swap(o.z); }
+  };
+
+  // Two Verlet levels: candidates_ (gap below skin_, from the cell grid) and
+  // pairs_ (candidates with gap below near_skin_, refreshed from the
+  // candidates when particles have moved near_skin_ / 2). Only pairs_ is
+  // evaluated; it holds every touching pair.
+  PairList candidates_;
   PairList pairs_;
-  std::vector<Vec3> shear_;       // per pair: u_tau (eq. 2.21), capped by Coulomb
-  // Per pair, from the last force evaluation: the total force on i, its
-  // opposite (the force on j) and n x F (the torque per unit radius, the same
-  // for both members); -0 for pairs that do not touch.
-  std::vector<Vec3> pair_force_, pair_reaction_, pair_arm_;
+  Soa3 shear_;       // per pair: u_tau (eq. 2.21), capped by Coulomb
+  // Per pair, from the last force evaluation: the total force on i (the force
+  // on j is its opposite) and n x F (the torque per unit radius, the same for
+  // both members); -0 for pairs that do not touch.
+  Soa3 pair_force_, pair_arm_;
   struct PairOut {
     Vec3 force, arm;
   };
   PairOut pair_result(size_t c) const;
   std::vector<int32_t> range_start_;  // particle range of each thread
   int range_threads_ = 0;
-  int64_t ranges_built_at_ = -1;      // rebuild count the ranges belong to
+  int64_t ranges_built_at_ = -1;      // refilter count the ranges belong to
   std::vector<int32_t> touching_;  // pair had a contact force at the last evaluation
   // Walls: candidate particles within reach at the last rebuild, ascending.
   std::vector<int32_t> wall_candidates_[6];
@@ -113,11 +134,17 @@ class Engine {
   double max_disp2_ = 0.0;
   double skin_ = 0.0;
   int64_t rebuilds_ = 0;
+  // The same for the near level (pairs_).
+  std::vector<Vec3> x_at_filter_;
+  double radius_growth_filter_ = 0.0;
+  double max_fdisp2_ = 0.0;
+  double near_skin_ = 0.0;
+  int64_t filters_ = 0;
   int64_t wall_contacts_ = 0;
   double wall_contact_force_sum_ = 0.0;
   // Scratch for pair-list rebuilds (kept to avoid reallocation).
   PairList old_pairs_;
-  std::vector<Vec3> old_shear_;
+  Soa3 old_shear_;
   std::vector<int32_t> old_touching_;
 };
 
