@@ -21,3 +21,13 @@ def load_packing(path):
         m = p["material"]
         p["dt"] = m.get("timestep_safety", 0.6) * float(p["radius"].min()) * math.sqrt(m["density"] / m["young_modulus"])
     return p
+
+
+def yade_materials(O, FrictMat, mat):
+    """YADE materials for our contact law: spheres with the packing's modulus,
+    stiffness ratio (YADE's `poisson` is k_t/k_n), friction and density, and
+    frictionless walls. Returns (sphere_material_id, wall_material_id)."""
+    common = dict(young=mat["young_modulus"], poisson=mat["stiffness_ratio"], density=mat["density"])
+    spheres = O.materials.append(FrictMat(frictionAngle=math.radians(mat["friction_angle"]), label="spheres", **common))
+    walls = O.materials.append(FrictMat(frictionAngle=0.0, label="walls", **common))
+    return spheres, walls

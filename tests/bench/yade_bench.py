@@ -40,7 +40,7 @@ ap.add_argument("--out", default="", help="also write the report to this file")
 args = ap.parse_args(sys.argv[1:])
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))  # under yade, __file__ is yade itself
-from packing import load_packing  # noqa: E402
+from packing import load_packing, yade_materials  # noqa: E402
 
 pk = load_packing(args.state)
 radius, pos, vel, angvel = pk["radius"], pk["position"], pk["velocity"], pk["angular_velocity"]
@@ -50,12 +50,7 @@ cpair, cshear = pk["contact_pair"], pk["contact_shear_force"]
 n = len(radius)
 rmin = float(radius.min())
 
-E = mat["young_modulus"]
-sphere_mat = O.materials.append(FrictMat(young=E, poisson=mat["stiffness_ratio"],
-                                         frictionAngle=math.radians(mat["friction_angle"]),
-                                         density=mat["density"], label="spheres"))
-wall_mat = O.materials.append(FrictMat(young=E, poisson=mat["stiffness_ratio"], frictionAngle=0.0,
-                                       density=mat["density"], label="walls"))
+sphere_mat, wall_mat = yade_materials(O, FrictMat, mat)
 
 ids = O.bodies.append([utils.sphere(tuple(map(float, pos[p])), float(radius[p]), material=sphere_mat)
                        for p in range(n)])

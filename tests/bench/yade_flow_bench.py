@@ -30,19 +30,14 @@ ap.add_argument("--out", default="")
 args = ap.parse_args(sys.argv[1:])
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))
-from packing import load_packing  # noqa: E402
+from packing import load_packing, yade_materials  # noqa: E402
 
 pk = load_packing(args.state)
 radius, pos, vel = pk["radius"], pk["position"], pk["velocity"]
 walls, mat, dt = pk["walls"], pk["material"], pk["dt"]
 n = len(radius)
 rmin = float(radius.min())
-E = mat["young_modulus"]
-sphere_mat = O.materials.append(FrictMat(young=E, poisson=mat["stiffness_ratio"],
-                                         frictionAngle=math.radians(mat["friction_angle"]),
-                                         density=mat["density"], label="spheres"))
-wall_mat = O.materials.append(FrictMat(young=E, poisson=mat["stiffness_ratio"], frictionAngle=0.0,
-                                       density=mat["density"], label="walls"))
+sphere_mat, wall_mat = yade_materials(O, FrictMat, mat)
 # Walls as thin boxes (FlowEngine takes the boundary planes from the wall bodies).
 lo = [float(walls[0]), float(walls[2]), float(walls[4])]
 hi = [float(walls[1]), float(walls[3]), float(walls[5])]
