@@ -14,7 +14,12 @@
 #   graded/stable/eta<v>.h5      stabilize; eta0 is the sample at sigma_0
 #   graded/flow/eta<v>_I<I>_<d>.h5   seep coupled --extract: eroded mass (Fig. 5.19-5.24)
 #   graded/after/eta<v>_I<I>_<d>.h5  the eroded sample re-stabilized dry
-#   probe/..., envelope/...      directional analyses before and after flow (Fig. 5.25-5.27)
+#   probe/..., envelope/...      directional analyses before and after flow (Fig. 5.19, 5.26-5.27)
+#   porenet/eta<v>_all.h5        pore network of the stabilized state at each CH5_FLOW_ETAS, all particles
+#   porenet/eta<v>_nonfree.h5    the same without the free particles (porenet --exclude-free, Fig. 5.23c)
+#   sweep/eta<v>_all.h5          transport --sweep CH5_SWEEP_DIRECTIONS at r = CH5_SWEEP_RADIUS r_mean,
+#                                linear pressure: lower bound of the mean D_short per direction (Fig. 5.25)
+#   sweep/eta<v>_nonfree.h5      the same on the non-free network: upper bound (Fig. 5.25)
 #   report.html
 
 include $(dir $(lastword $(MAKEFILE_LIST)))common.mk
@@ -94,6 +99,23 @@ CH5_RESULTS += $(foreach f,$(CH5_FLOWS),$(CH5_DIR)/envelope/after_$(f).h5)
 endif
 endif
 
+ifneq ($(and $(call have,porenet),$(call have,transport)),)
+# Directional analysis of transport (5.2.4, Fig. 5.25) on the states that
+# the flows start from: bounds of the shortest mean travel distance for
+# theta = 360 k / CH5_SWEEP_DIRECTIONS in the (x, z) plane, on the network of
+# all particles (lower) and of the non-free particles only (upper).
+$(CH5_DIR)/porenet/eta%_all.h5: $(CH5_G)/stable/eta%.h5 $(call uses,porenet)
+	@mkdir -p $(@D)
+	$(call tool,porenet) $< -o $@
+$(CH5_DIR)/porenet/eta%_nonfree.h5: $(CH5_G)/stable/eta%.h5 $(call uses,porenet)
+	@mkdir -p $(@D)
+	$(call tool,porenet) $< --exclude-free -o $@
+$(CH5_DIR)/sweep/eta%.h5: $(CH5_DIR)/porenet/eta%.h5 $(call params,$(CH5_DIR),CH5_SWEEP_RADIUS CH5_SWEEP_DIRECTIONS) $(call uses,transport)
+	@mkdir -p $(@D)
+	$(call tool,transport) $< --radii $(CH5_SWEEP_RADIUS) --sweep $(CH5_SWEEP_DIRECTIONS) -o $@
+CH5_RESULTS += $(foreach e,$(CH5_FLOW_ETAS),$(foreach n,all nonfree,$(CH5_DIR)/porenet/eta$(e)_$(n).h5 $(CH5_DIR)/sweep/eta$(e)_$(n).h5))
+endif
+
 $(CH5_DIR)/report.html: $(CH5_RESULTS) $(REPORT_PY) | deps
 	$(call report,5,$(CH5_DIR))
 
@@ -103,6 +125,8 @@ chapter5: $(CH5_DIR)/report.html
 	$(call skipped,chapter5,erode,the chapter 4 sample without rattlers)
 	$(call skipped,chapter5,probe,directional analyses before and after flow)
 	$(call skipped,chapter5,w2env,W2 envelopes)
+	$(call skipped,chapter5,porenet,pore networks of the directional transport analysis)
+	$(call skipped,chapter5,transport,directional analysis of the travel distances)
 	@echo "chapter5: open $(CH5_DIR)/report.html"
 
 chapter5-clean:

@@ -555,6 +555,109 @@ def _sweep_eta(d):
 
 # ---------------------------------------------------------------- chapter 5
 
+FLOW_THETA = {"x": 0.0, "z": 90.0, "-x": 180.0, "-z": 270.0}  # the (e_x, e_z) plane of transport --sweep
+
+
+def sweep_bound(path):
+    """transport --sweep output: theta (deg), mean D_short / r_mean of its
+    first radius per direction, that radius / r_mean."""
+    with h5py.File(path, "r") as f:
+        rm = float(attr(f, "r_mean"))
+        return (np.asarray(f["sweep/theta"][()], float), np.asarray(f["sweep/d_short"][()], float)[:, 0] / rm,
+                float(f["mean/radius_over_rmean"][0]), rm)
+
+
+def effective_short(path):
+    """Mean of seep's tracked D_short (eq. 3.18) over the particles present
+    at the start of a coupled run (None when the file has no /tracking), and
+    the flow's duration (s; None without /run seep_start_time)."""
+    with h5py.File(path, "r") as f:
+        v = dataset(f, "tracking/d_short")
+        t0, t = run_attr(f, "seep_start_time"), attr(f, "time")
+    dur = float(t) - float(t0) if t0 is not None and t is not None else None
+    return (float(np.mean(v)) if v is not None and len(v) else None), dur
+
+
+def ratio(v):
+    lo, hi = float(np.min(v)), float(np.max(v))
+    return hi / lo if lo > 0 else float("nan")
+
+
+def transport_sweep(r, d, g, head):
+    """Fig. 5.25: bounds of the shortest mean travel distance against the flow
+    direction, with the coupled runs' effective values as points."""
+    etas = sorted({number("eta{}_all.h5", p) for p in files(d, "sweep/eta*_all.h5")} &
+                  {number("eta{}_nonfree.h5", p) for p in files(d, "sweep/eta*_nonfree.h5")})
+    data = {e: (sweep_bound(os.path.join(d, "sweep", f"eta{e:g}_all.h5")),
+                sweep_bound(os.path.join(d, "sweep", f"eta{e:g}_nonfree.h5"))) for e in etas}
+    points, absent, durations = {}, [], set()  # eta -> [(theta, D / r_mean, I, direction)]
+    for e in etas:
+        rm = data[e][0][3]
+        have = set()
+        for p in files(g, f"flow/eta{e:g}_I*_*.h5"):
+            key = os.path.basename(p)[:-3]
+            _, gi, dr = key.split("_", 2)
+            v, dur = effective_short(p)
+            if dr in FLOW_THETA and v is not None:
+                if dur is not None:
+                    durations.add(f"{dur:.3g}")
+                points.setdefault(e, []).append((FLOW_THETA[dr], v / rm, f"{gi[1:]}", dr))
+                have.add(dr)
+        absent += [f"eta = {e:g} along {dr}" for dr in ("x", "z") if dr not in have]
+    radius = sorted({f"{b[2]:g}" for pair in data.values() for b in pair})
+    marks = "oDs^v"
+    def draw(fig):
+        ax = fig.add_subplot(1, 1, 1, projection="polar")
+        for i, e in enumerate(etas):
+            c = f"C{i}"
+            for (t, v, _, _), ls, lab in ((data[e][0], "--", "lower bound (all particles)"),
+                                           (data[e][1], "-", "upper bound (non-free particles)")):
+                o = np.argsort(t)
+                ax.plot(np.radians(np.append(t[o], t[o][0] + 360)), np.append(v[o], v[o][0]), ls, color=c,
+                        marker=".", label=f"eta = {e:g}, {lab}")
+            pts = sorted(points.get(e, []))
+            for t, v, gi, dr in pts:
+                first = float(gi) == min(float(q[2]) for q in pts)
+                ax.plot([np.radians(t)], [v], marks[i % len(marks)], color=c, ms=7, mfc=c if first else "white",
+                        label=f"eta = {e:g}, DEM/PFV I = {gi} along {dr}")
+        ax.set_rlim(0, None)
+        ax.set_title(r"$\bar D^{short} / r_{mean}$ against $\theta$ ($\theta = 0$: $e_x$, 90: $e_z$)", fontsize=10)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.08, 1.0), fontsize=7)
+    shown = "; ".join(f"eta = {e:g}: " + ", ".join(f"I = {gi} along {dr} {v:.3g}" for t, v, gi, dr in sorted(points[e]))
+                      for e in etas if e in points)
+    cap = ("Lower (dashed: pore network of all particles, Fig. 5.23b) and upper (solid: network of the non-free particles "
+           "only, porenet --exclude-free, Fig. 5.23c) bounds of the shortest mean travel distance D_short (eq. 3.16, "
+           f"in r_mean) of a particle of radius r = {', '.join(radius) or 'n/a'} r_mean (r_min of the scale's sample) "
+           "against the flow direction theta in the (e_x, e_z) plane, linear pressure map (transport --sweep, "
+           "theta = 360 k / N), for the stabilized graded samples at "
+           + (", ".join(f"eta = {e:g}" for e in etas) or "the flow stress ratios") + ". "
+           "Points: effective mean shortest travel distance of all particles (eq. 3.18, seep /tracking/d_short) of the "
+           "coupled DEM/PFV runs at theta = 0 (flow along x) and 90 deg (along z); one marker per eta (round, then "
+           "diamond), filled for the smallest gradient"
+           + (f" ({shown})" if shown else "")
+           + (f"; flow duration {', '.join(sorted(durations))} s (thesis 1 s): the bounds are complete paths, so a "
+              "run too short for the particles to finish their paths puts its points inside the lower bound"
+              if durations else "") + ". "
+           + (f"No coupled run at this scale for {', '.join(absent)}: no point there. " if absent else "")
+           + "Thesis (r = r_min = 0.48 r_mean, eta = 0.7 and 0.9, 36 directions): the polar plots of both bounds are "
+           "nearly isotropic, while the coupled runs transport more along z; the simplified model is too rough to "
+           "capture that anisotropy.")
+    r.figure("fig5_25", "Fig. 5.25: directional analysis of the bounds of the shortest mean travel distance", cap,
+             [([os.path.join(d, "sweep", f"eta{e:g}_{n}.h5") for e in etas for n in ("all", "nonfree")],
+               "sweep/eta*_all.h5 and sweep/eta*_nonfree.h5 (porenet, transport --sweep)")], draw, size=(7.5, 5))
+    rows = []
+    for e in etas:
+        (tl, lo, rr, rm), (tu, up, _, _) = data[e]
+        eff = {dr: v for t, v, gi, dr in sorted(points.get(e, []), key=lambda q: float(q[2]), reverse=True)}
+        rows.append([f"{e:g}", f"{rr:g}", f"{lo.min():.3g}-{lo.max():.3g}", fmt(ratio(lo)), f"{up.min():.3g}-{up.max():.3g}",
+                     fmt(ratio(up)), fmt(eff.get("x")), fmt(eff.get("z"))])
+        head.append([f"D_short bound anisotropy max/min (lower, upper), eta = {e:g}", f"{fmt(ratio(lo))}, {fmt(ratio(up))}",
+                     "about 1 (nearly isotropic)"])
+    r.table("Directional analysis of transport (Fig. 5.25), D_short in r_mean",
+            ["eta", "r / r_mean", "lower bound min-max", "lower max/min", "upper bound min-max", "upper max/min",
+             "DEM/PFV along x (smallest I)", "DEM/PFV along z (smallest I)"], rows)
+
+
 def chapter5(r):
     d = r.dir
     g = r.path("graded")
@@ -640,6 +743,8 @@ def chapter5(r):
         with h5py.File(p, "r") as f:
             if "history/eroded_mass" in f and len(f["history/eroded_mass"]):
                 head.append([f"eroded mass, {os.path.basename(p)[:-3]}", fmt(float(f["history/eroded_mass"][-1]) * 1e6) + " mg", ""])
+    transport_sweep(r, d, g, head)
+
     after = sorted(files(d, "envelope/after_*.h5"))
     def draw_after(fig):
         curves = []

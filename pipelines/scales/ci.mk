@@ -102,3 +102,10 @@ CH5_THETAS := 0 90 180 270
 CH5_PROBE_MAGNITUDE := 5e3
 CH5_PROBE_RATE := 1558e3
 CH5_PROBE_FUNB := 1e-3
+# directional analysis of transport (Fig. 5.25) on the stabilized states at
+# CH5_FLOW_ETAS: transport --sweep N, theta = 360 k / N (8: 45 deg apart,
+# with 0 = x and 90 = z, the flow directions, among them); particle radius
+# r = r_min in r_mean (thesis 0.48 for its PSD; radii uniform by number with
+# r_max / r_min = 4 give r_min = 2 / (1 + 4) r_mean = 0.4 r_mean)
+CH5_SWEEP_DIRECTIONS := 8
+CH5_SWEEP_RADIUS := 0.4

@@ -43,3 +43,7 @@ CH5_FLOW_DIRECTIONS := z x
 CH5_FLOW_DURATION := 0.05
 CH5_THETAS := $(CH4_THETAS)
 CH5_PROBE_FUNB := 1e-4
+# transport sweep (Fig. 5.25): 12 directions 30 deg apart, at r = r_min
+# (radius ratio 5 uniform by number: r_min = 2 / (1 + 5) r_mean)
+CH5_SWEEP_DIRECTIONS := 12
+CH5_SWEEP_RADIUS := 0.333

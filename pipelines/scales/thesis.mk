@@ -109,3 +109,7 @@ CH5_THETAS := $(CH4_THETAS)
 CH5_PROBE_MAGNITUDE := 5e3
 CH5_PROBE_RATE := 3090e3
 CH5_PROBE_FUNB := 1e-5
+# transport sweep (Fig. 5.25): 36 directions 10 deg apart, theta in [0, 360),
+# at r = r_min = 0.48 r_mean
+CH5_SWEEP_DIRECTIONS := 36
+CH5_SWEEP_RADIUS := 0.48

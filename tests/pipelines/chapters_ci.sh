@@ -5,7 +5,13 @@
 # page must load every figure it shows (the report's own load check,
 # #image-check, reads img.complete and naturalWidth), and each report must
 # draw at least the figures of the tools in this tree (the triaxial tests).
-# Prints the wall time of the chapters.
+# Chapter 5's directional transport analysis (Fig. 5.25): for every
+# CH5_FLOW_ETAS the two sweep files exist with the datasets of
+# data-schema/README.md ("Transport files"), CH5_SWEEP_DIRECTIONS directions
+# 360 k / N at r = CH5_SWEEP_RADIUS r_mean, and the bounds are positive and
+# ordered (all-particle network <= non-free network in every direction); the
+# report draws the figure; changing CH5_SWEEP_DIRECTIONS reruns the two
+# sweeps per eta and the report only. Prints the wall time of the chapters.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 out=$(mktemp -d "${TMPDIR:-/tmp}/lab-chapters.XXXXXX")
@@ -17,6 +23,50 @@ make --no-print-directory all-chapters SCALE=ci OUT_ROOT="$out" THREADS=1 -j"${J
   || { tail -40 "$out/log"; fail "make all-chapters SCALE=ci failed"; }
 echo "all-chapters SCALE=ci: $(( $(date +%s) - start )) s wall (-j${JOBS:-2}, THREADS=1)"
 grep -E 'skipped|report.html:' "$out/log" || true
+
+c5="$out/chapter5/ci"
+sweep=$([ -f tools/porenet.cpp ] && [ -f tools/transport.cpp ] && echo 1 || true)
+# CH5_FLOW_ETAS of the ci scale (no command uses it alone, so it has no stamp)
+flow_etas=$(make --no-print-directory -s SCALE=ci OUT_ROOT="$out" --eval 'print-%: ; @echo $($*)' print-CH5_FLOW_ETAS)
+if [ -n "$sweep" ]; then
+  ${PYTHON:-/usr/bin/python3} - "$c5" $flow_etas <<'PY' || fail "chapter 5: transport sweep files (Fig. 5.25)"
+import os, sys
+import h5py
+import numpy as np
+d = sys.argv[1]
+par = lambda n: open(os.path.join(d, ".params", n + ".param")).read().split()
+n, radius = int(par("CH5_SWEEP_DIRECTIONS")[0]), float(par("CH5_SWEEP_RADIUS")[0])
+etas = sys.argv[2:]
+assert etas, "no CH5_FLOW_ETAS"
+s = lambda v: v.decode() if isinstance(v, bytes) else v
+for e in etas:
+    b = {}
+    for net in ("all", "nonfree"):
+        p = os.path.join(d, "sweep", f"eta{e}_{net}.h5")
+        assert os.path.isfile(p), f"missing {p}"
+        with h5py.File(p, "r") as f:
+            assert s(f.attrs["schema"]) == "granular-lab/transport", p
+            for k in ("mean/radius", "mean/radius_over_rmean", "mean/d_short", "sweep/theta", "sweep/d_true",
+                      "sweep/d_short", "sweep/tortuosity", "sweep/percolation"):
+                assert k in f, f"{p}: no /{k}"
+            for k, u in (("sweep/theta", "deg"), ("sweep/d_true", "m"), ("sweep/d_short", "m"), ("sweep/tortuosity", "1")):
+                assert s(f[k].attrs["unit"]) == u, f"{p}: /{k} unit {f[k].attrs['unit']}"
+            assert np.allclose(f["mean/radius_over_rmean"][()], [radius]), f"{p}: radius"
+            th = f["sweep/theta"][()]
+            assert np.allclose(th, 360.0 * np.arange(n) / n), f"{p}: theta {th}"
+            assert f["sweep/d_short"].shape == (n, 1), f"{p}: shape {f['sweep/d_short'].shape}"
+            ds, dt = f["sweep/d_short"][()][:, 0], f["sweep/d_true"][()][:, 0]
+            assert np.all(dt >= ds * (1 - 1e-12)), f"{p}: mean D_true < mean D_short"
+            b[net] = ds / f.attrs["r_mean"]
+    lo, up = b["all"], b["nonfree"]
+    assert np.all(lo > 0), f"eta {e}: lower bound not positive: {lo}"
+    assert np.all(lo <= up), f"eta {e}: lower bound above the upper bound: {lo} {up}"
+    print(f"chapter 5: sweep eta = {e}, r = {radius:g} r_mean, {n} directions: mean D_short lower bound "
+          f"{lo.min():.3f}-{lo.max():.3f}, upper {up.min():.3f}-{up.max():.3f} r_mean")
+PY
+  grep -A1 "<figure id='fig5_25'>" "$c5/report.html" | grep -q "<img src='figures/fig5_25.svg'" \
+    && [ -s "$c5/figures/fig5_25.svg" ] || fail "chapter 5: Fig. 5.25 not drawn"
+fi
 
 if ! command -v chromium >/dev/null; then
   echo "installing Debian package chromium"
@@ -38,4 +88,17 @@ for ch in 3 4 5; do
   [ "$failed" = 0 ] && [ "$loaded" = "$nimg" ] || fail "chapter $ch: ${line#*>}"
   echo "chapter $ch: ${line#*>}"
 done
+if [ -n "$sweep" ]; then
+  # a changed sweep parameter reruns the sweeps and the report, nothing else
+  snap() { (cd "$c5" && find . \( -name '*.h5' -o -name report.html \) -printf '%p %T@\n' | sort); }
+  s1=$(snap); sleep 1.1
+  start=$(date +%s)
+  make --no-print-directory chapter5 SCALE=ci OUT_ROOT="$out" THREADS=1 CH5_SWEEP_DIRECTIONS=4 > "$out/log-sweep" 2>&1 \
+    || { cat "$out/log-sweep"; fail "make chapter5 CH5_SWEEP_DIRECTIONS=4 failed"; }
+  c=$({ diff <(echo "$s1") <(snap) || true; } | sed -n 's/^> \.\/\([^ ]*\) .*/\1/p' | sort | tr '\n' ' ')
+  want=$({ for e in $flow_etas; do echo "sweep/eta${e}_all.h5"; echo "sweep/eta${e}_nonfree.h5"; done
+           echo report.html; } | sort | tr '\n' ' ')
+  [ "$c" = "$want" ] || fail "CH5_SWEEP_DIRECTIONS=4 changed '$c', expected '$want'"
+  echo "chapter 5: CH5_SWEEP_DIRECTIONS=4 reran only $c($(( $(date +%s) - start )) s)"
+fi
 echo "test-chapters: passed"

@@ -171,6 +171,21 @@ def main():
     p = cp(os.path.join(src, "triaxial.h5"), os.path.join(g, "flow", key + ".h5"))
     with h5py.File(p, "r+") as f:
         f["history/eroded_mass"] = np.linspace(0, 2e-6, len(f["history/time"]))
+        m = len(f["particles/radius"])
+        f["tracking/radius"], f["tracking/d_short"] = f["particles/radius"][()], rng.uniform(0, 0.01, m)
+    # transport --sweep on the two networks of the flow state (Fig. 5.25)
+    # max/min of the bounds: 1.05 / 0.95 and 1.1 / 0.9 (the report's headline anisotropy)
+    for net, scale, amp in (("all", 0.6, 0.05), ("nonfree", 1.1, 0.1)):
+        p = os.path.join(d5, "sweep", f"eta0.3_{net}.h5")
+        os.makedirs(os.path.dirname(p), exist_ok=True)
+        with h5py.File(p, "w") as f:
+            rm = 4.5e-3
+            th = np.arange(8) * 45.0
+            f.attrs["r_mean"] = rm
+            f["mean/radius_over_rmean"], f["mean/radius"] = np.array([0.48]), np.array([0.48 * rm])
+            f["sweep/theta"] = th
+            f["sweep/d_short"] = (scale * rm * (1 + amp * np.cos(np.radians(2 * th))))[:, None]
+            f["sweep/d_true"] = 1.1 * f["sweep/d_short"][()]
     cp(st["0.3"], os.path.join(g, "after", key + ".h5"))
     envelope(os.path.join(d5, "envelope", f"after_{key}.h5"), 0.5)
 

@@ -3,7 +3,9 @@
 # (tests/pipelines/synth_outputs.py, from a tiny chapter 4 run): each report
 # draws all its figures with no failure, and the headline table finds the
 # instability cone that the synthetic envelopes have (W2 < 0 for theta in
-# 180-270 deg from eta = 0.3 on) at the right eta. A report whose inputs are
+# 180-270 deg from eta = 0.3 on) at the right eta, and chapter 5 the
+# anisotropy of the synthetic transport bounds (Fig. 5.25) and the flow
+# direction without a coupled run. A report whose inputs are
 # missing lists the figures as not computed instead of failing.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -28,6 +30,10 @@ rep4="$out/chapter4/synth/report.html"
 grep -q '<td>first eta with a cone</td><td>0.3</td>' "$rep4" || fail "chapter 4: first eta with a cone is not 0.3"
 grep -q '<td>cone range at that eta</td><td>180-270 deg</td>' "$rep4" || fail "chapter 4: cone range is not 180-270 deg"
 grep -q '<td>0.3</td><td>80</td><td>95</td><td>0.2</td>' "$rep4" || fail "chapter 4: elasto-plastic fit table"
+rep5="$out/chapter5/synth/report.html"
+grep -q '<td>D_short bound anisotropy max/min (lower, upper), eta = 0.3</td><td>1.11, 1.22</td>' "$rep5" \
+  || fail "chapter 5: anisotropy of the transport bounds (Fig. 5.25) is not 1.11, 1.22"
+grep -q 'No coupled run at this scale for eta = 0.3 along x' "$rep5" || fail "chapter 5: Fig. 5.25 does not name the missing direction"
 # cone(): a range across 0 deg is one range, not two
 $PY - <<'EOF' || fail "cone() ranges"
 import sys
