@@ -115,19 +115,23 @@ RunOptions run_options(const Common& c, const std::string& tool, const std::stri
     copy.run_text["checkpoint_of"] = fp;
     write(ckpt, copy);
   };
-  if (!c.quiet && isatty(STDERR_FILENO)) {
+  if (!c.quiet) {
+    // A terminal gets one line rewritten twice a second; a log file (make,
+    // srun, nohup) a new line every 30 s, so that short runs leave none.
+    const bool tty = isatty(STDERR_FILENO);
+    const double period = tty ? 0.5 : 30.0;
     auto start = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
-    auto last = std::make_shared<double>(-1.0);
-    o.progress = [tool, start, last](const State& s, double funb, double fraction) {
+    auto last = std::make_shared<double>(tty ? -1.0 : 0.0);
+    o.progress = [tool, start, last, tty, period](const State& s, double funb, double fraction) {
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - *start).count();
-      if (elapsed - *last < 0.5) return;
+      if (elapsed - *last < period) return;
       *last = elapsed;
       const auto sig = wall_stress(s.walls);
       char eta[32] = "?";
       if (fraction > 0) std::snprintf(eta, sizeof eta, "%.0fs", elapsed * (1.0 - fraction) / fraction);
-      std::fprintf(stderr, "\r%s: step %lld  t %.4g s  F_unb %.2e  stress (%.4g, %.4g, %.4g) kPa  ETA %s   ",
-                   tool.c_str(), static_cast<long long>(s.step), s.time, funb, sig[0] / 1e3, sig[4] / 1e3,
-                   sig[8] / 1e3, eta);
+      std::fprintf(stderr, "%s%s: step %lld  t %.4g s  F_unb %.2e  stress (%.4g, %.4g, %.4g) kPa  ETA %s%s",
+                   tty ? "\r" : "", tool.c_str(), static_cast<long long>(s.step), s.time, funb, sig[0] / 1e3,
+                   sig[4] / 1e3, sig[8] / 1e3, eta, tty ? "   " : "\n");
       std::fflush(stderr);
     };
   }
@@ -179,7 +183,7 @@ namespace lab::cli {
 
 void finish_dynamic(const Common& c, const RunOptions& options, const State& state, bool target_reached,
                     const std::function<void(const std::string&, const State&)>& write) {
-  if (options.progress) std::fputc('\n', stderr);
+  if (options.progress && isatty(STDERR_FILENO)) std::fputc('\n', stderr);
   write(c.out, state);
   if (target_reached) std::remove(checkpoint_path(c.out).c_str());
   else options.checkpoint(state);
