@@ -122,8 +122,11 @@ TEST(Erode, AddedRattlersOverlapNothing) {
     EXPECT_GT(r[p], 0.5 * rmin);
     for (const auto& pore : pores)
       if (norm(pore.centre - x[p]) == 0.0 && r[p] <= pore.radius) { ++matched; break; }
-    for (size_t q = 0; q < s.particles.size(); ++q)
-      if (q != p) EXPECT_GE(norm(x[p] - x[q]), r[p] + r[q] - 1e-12 * r[p]) << p << " " << q;
+    for (size_t q = 0; q < s.particles.size(); ++q) {
+      if (q != p) {
+        EXPECT_GE(norm(x[p] - x[q]), r[p] + r[q] - 1e-12 * r[p]) << p << " " << q;
+      }
+    }
     for (int w = 0; w < 6; ++w) {
       const double h = Walls::is_max(w) ? s.walls.position[w] - x[p][Walls::axis(w)] : x[p][Walls::axis(w)] - s.walls.position[w];
       EXPECT_GE(h, r[p] * (1 - 1e-12));

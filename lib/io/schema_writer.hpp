@@ -34,6 +34,21 @@ class SchemaWriter {
     if (e.unit != "-") w_.attr(obj, e.attribute + "_unit", e.unit);
   }
 
+  // The same for an object that shares the layout of a documented one
+  // (`/axis_y/h` written with the entry of `/axis_x/h`): entry `p` at `where`.
+  template <class T>
+  void put_at(const std::string& where, const std::string& p, const std::vector<T>& data,
+              const std::vector<size_t>& dims) {
+    const SchemaEntry& e = sc_.at(p);
+    w_.write(prefix + where, data, dims, e.unit, e.description);
+  }
+  template <class T>
+  void put_attr_at(const std::string& object, const std::string& p, const T& value) {
+    const SchemaEntry& e = sc_.at(p);
+    w_.attr(prefix + object, e.attribute, value);
+    if (e.unit != "-") w_.attr(prefix + object, e.attribute + "_unit", e.unit);
+  }
+
   H5Writer& writer() { return w_; }
   const Schema& schema() const { return sc_; }
 
