@@ -502,8 +502,9 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
     if (k % history_every == 0 || k == total_steps) {
       track();
       record();
-      if (runner.check_due()) runner.report(engine.unbalanced_force(), double(k) / double(total_steps));
     }
+    if (options.progress && runner.check_due())
+      runner.report(engine.unbalanced_force(), double(k) / double(total_steps));
     while (next_save < spec.save_times.size() && s.time - t_start >= spec.save_times[next_save] - 0.5 * dt) {
       engine.export_contacts();
       runner.sync();
