@@ -21,17 +21,14 @@ class SchemaWriter {
   // Dataset `p` (a schema path, "/pores/radius") with the schema's unit and description.
   template <class T>
   void put(const std::string& p, const std::vector<T>& data, const std::vector<size_t>& dims) {
-    const SchemaEntry& e = sc_.at(p);
-    w_.write(prefix + p, data, dims, e.unit, e.description);
+    put_at(p, p, data, dims);
   }
 
   // Attribute `p` ("/@r_mean", "/walls@servo_gain"), plus `<name>_unit` unless dimensionless ("-").
   template <class T>
   void put_attr(const std::string& p, const T& value) {
-    const SchemaEntry& e = sc_.at(p);
-    const std::string obj = prefix.empty() ? e.object : prefix + (e.object == "/" ? "" : e.object);
-    w_.attr(obj, e.attribute, value);
-    if (e.unit != "-") w_.attr(obj, e.attribute + "_unit", e.unit);
+    const std::string& object = sc_.at(p).object;  // the root "/" of a prefixed copy is the prefix itself
+    put_attr_at(prefix.empty() || object != "/" ? object : std::string(), p, value);
   }
 
   // The same for an object that shares the layout of a documented one
