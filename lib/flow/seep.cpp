@@ -197,14 +197,15 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
     throw InputError("seep: resumed coupled run without its flow state (/seep_resume missing from the checkpoint)");
   if (fresh) {
     // Fig. 3.18 / 5.2: downstream wall fixed, the others keep the effective
-    // stress of the input state.
-    const auto sigma = wall_stress(s.walls);
+    // stress of the input state, each its own: an input that is itself at
+    // rest under a flow has different stresses on its up- and downstream
+    // walls, and continuing it must not load it again.
     for (int w = 0; w < 6; ++w) {
       if (w == down) {
         s.walls.mode[w] = WallMode::Fixed;
         continue;
       }
-      const double target = sigma[4 * Walls::axis(w)];
+      const double target = s.walls.force[w] / s.walls.area(Walls::axis(w));
       if (!(target > 0))
         throw InputError("seep: the input is not under compression along " + std::string(1, "xyz"[Walls::axis(w)]) +
                          " (coupled mode keeps the effective stress of the input)");

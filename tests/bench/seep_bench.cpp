@@ -31,10 +31,9 @@ namespace {
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 void seep_walls(lab::State& s, int downstream) {
-  const auto sigma = lab::wall_stress(s.walls);
-  for (int w = 0; w < 6; ++w) {
+  for (int w = 0; w < 6; ++w) {  // as seep: each wall keeps its own stress
     s.walls.mode[w] = w == downstream ? lab::WallMode::Fixed : lab::WallMode::Stress;
-    s.walls.target[w] = sigma[4 * lab::Walls::axis(w)];
+    s.walls.target[w] = s.walls.force[w] / s.walls.area(lab::Walls::axis(w));
   }
   const double lmin = std::min({s.walls.length(0), s.walls.length(1), s.walls.length(2)});
   s.walls.servo_max_speed = 0.05 * lmin;
