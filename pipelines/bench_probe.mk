@@ -17,8 +17,9 @@ BENCH_PROBE_STATE := $(BENCH_DIR)/stable-10k-$(BENCH_PROBE_FUNB).h5
 
 .PHONY: bench-probe
 
-$(BENCH_PROBE_STATE): | $(BENCH_DIR)/packing-10k.h5 $(BINDIR)/stabilize
-	$(BINDIR)/stabilize $(BENCH_DIR)/packing-10k.h5 --funb $(BENCH_PROBE_FUNB) --checkpoint-every 100000 --resume --quiet -o $@
+# The benchmark packing stabilized to F_unb < TOL (also used by bench_seep.mk).
+$(BENCH_DIR)/stable-10k-%.h5: | $(BENCH_DIR)/packing-10k.h5 $(BINDIR)/stabilize
+	$(BINDIR)/stabilize $(BENCH_DIR)/packing-10k.h5 --funb $* --checkpoint-every 100000 --resume --quiet -o $@
 
 $(BENCH_PROBE_DIR)/p%.time: $(BENCH_PROBE_STATE) | $(BINDIR)/probe
 	@mkdir -p $(@D)

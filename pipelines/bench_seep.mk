@@ -8,9 +8,11 @@
 #                          both permeabilities and the cost ratios.
 #
 # Also, at seep's default re-triangulation policy (interval 1000 steps), the
-# dry and coupled steps on the benchmark packing as it is (F_unb 1e-3, still
-# moving) and on the same packing stabilized further (SEEP_BENCH_REST, made
-# once by `stabilize --funb 1e-5` within 150,000 steps: F_unb 3.9e-4 reached).
+# dry and coupled steps on the benchmark packing as it is (F_unb 1e-3: the
+# flow sets it moving) and on a packing at rest under the flow
+# (SEEP_BENCH_REST: the packing stabilized to F_unb < 1e-5, then 1 s,
+# 366,000 steps, of coupled flow at I = 1 along x, until the volume-change
+# flux has died out; made once, about an hour of one core each).
 #
 # Variables: SEEP_BENCH_STEPS (timed steps per variant, default 1000),
 # SEEP_BENCH_RETRI (re-triangulation interval, default 200, as the YADE
@@ -20,7 +22,7 @@ SEEP_BENCH_STEPS ?= 1000
 SEEP_BENCH_RETRI ?= 200
 SEEP_BENCH_THREADS ?= 1
 SEEP_BENCH_DEFAULT_STEPS ?= 3000
-SEEP_BENCH_REST ?= $(BENCH_TAG)-rest.h5
+SEEP_BENCH_REST ?= $(BENCH_DIR)/packing-10k-flow-rest.h5
 SEEP_BENCH_BIN := $(OBJDIR)/bench/seep-bench
 SEEP_BENCH_OBJ := $(OBJDIR)/tests/bench/seep_bench.o
 
@@ -30,8 +32,9 @@ $(SEEP_BENCH_BIN): $(SEEP_BENCH_OBJ) $(OBJDIR)/liblab.a
 	@mkdir -p $(@D)
 	$(CXX) $(LDFLAGS) $^ $(LDLIBS) -o $@
 
-$(SEEP_BENCH_REST): $(BENCH_PACKING) | bin/stabilize
-	bin/stabilize $(BENCH_PACKING) --funb 1e-5 --max-steps 150000 --threads $(SEEP_BENCH_THREADS) --quiet -o $@
+$(BENCH_DIR)/packing-10k-flow-rest.h5: | $(BENCH_DIR)/stable-10k-1e-5.h5 bin/seep
+	bin/seep $(BENCH_DIR)/stable-10k-1e-5.h5 --gradient 1 --direction x --mode coupled --duration 1.0 \
+	  --checkpoint-every 50000 --resume --threads $(SEEP_BENCH_THREADS) --quiet -o $@
 
 bench-seep: $(SEEP_BENCH_BIN) $(BENCH_PACKING) $(SEEP_BENCH_REST)
 	$(SEEP_BENCH_BIN) $(BENCH_PACKING) --steps $(SEEP_BENCH_STEPS) --retriangulate $(SEEP_BENCH_RETRI) \
