@@ -10,9 +10,10 @@
 # Also, at seep's default re-triangulation policy (interval 1000 steps), the
 # dry and coupled steps on the benchmark packing as it is (F_unb 1e-3: the
 # flow sets it moving) and on a packing at rest under the flow
-# (SEEP_BENCH_REST: the packing stabilized to F_unb < 1e-5, then 1 s,
-# 366,000 steps, of coupled flow at I = 1 along x, until the volume-change
-# flux has died out; made once, about an hour of one core each).
+# (SEEP_BENCH_REST: the packing stabilized to F_unb < 1e-5, then 1.6 s,
+# 585,000 steps, of coupled flow at I = 1 along x, until the volume-change
+# flux is below 1e-3 of the through flow; made once, 15-40 min of one core
+# each).
 #
 # Variables: SEEP_BENCH_STEPS (timed steps per variant, default 1000),
 # SEEP_BENCH_RETRI (re-triangulation interval, default 200, as the YADE
@@ -33,7 +34,7 @@ $(SEEP_BENCH_BIN): $(SEEP_BENCH_OBJ) $(OBJDIR)/liblab.a
 	$(CXX) $(LDFLAGS) $^ $(LDLIBS) -o $@
 
 $(BENCH_DIR)/packing-10k-flow-rest.h5: | $(BENCH_DIR)/stable-10k-1e-5.h5 bin/seep
-	bin/seep $(BENCH_DIR)/stable-10k-1e-5.h5 --gradient 1 --direction x --mode coupled --duration 1.0 \
+	bin/seep $(BENCH_DIR)/stable-10k-1e-5.h5 --gradient 1 --direction x --mode coupled --duration 1.6 \
 	  --checkpoint-every 50000 --resume --threads $(SEEP_BENCH_THREADS) --quiet -o $@
 
 bench-seep: $(SEEP_BENCH_BIN) $(BENCH_PACKING) $(SEEP_BENCH_REST)
