@@ -4,24 +4,11 @@
 
 #include "cli/cli.hpp"
 #include "core/error.hpp"
+#include "core/flatten.hpp"
 #include "flow/seep.hpp"
 #include "io/h5.hpp"
 #include "io/state_io.hpp"
 
-namespace {
-
-std::vector<double> flat(const std::vector<lab::Vec3>& v) {
-  std::vector<double> out;
-  out.reserve(3 * v.size());
-  for (const auto& a : v) {
-    out.push_back(a.x);
-    out.push_back(a.y);
-    out.push_back(a.z);
-  }
-  return out;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   using namespace lab;
@@ -134,13 +121,13 @@ int main(int argc, char** argv) {
       w.attr("/", "seep_schema", "granular-lab/seep");
       w.attr("/", "seep_schema_version", int64_t{1});
       const size_t nc = r.pore_pressure.size(), np = r.particle_force.size();
-      w.write("/flow/pore_center", flat(r.pore_centre), {nc, 3}, "m", "pore centre P_i (power centre; on the wall plane for wall cells)");
+      w.write("/flow/pore_center", lab::flatten(r.pore_centre), {nc, 3}, "m", "pore centre P_i (power centre; on the wall plane for wall cells)");
       w.write("/flow/pore_pressure", r.pore_pressure, {nc}, "Pa", "pore pressure p_i");
       w.write("/flow/pore_volume", r.pore_volume, {nc}, "m^3", "fluid volume of the cell at the last mesh");
       w.write("/flow/pore_kind", r.pore_kind, {nc}, "1", "0 unknown, 1 upstream (p = p0), 2 downstream (p = 0)");
-      w.write("/flow/particle_force", flat(r.particle_force), {np, 3}, "N", "fluid force on each particle (eq. 2.35 + 2.38)");
+      w.write("/flow/particle_force", lab::flatten(r.particle_force), {np, 3}, "N", "fluid force on each particle (eq. 2.35 + 2.38)");
       std::vector<Vec3> wf(r.wall_force.begin(), r.wall_force.end());
-      w.write("/flow/wall_force", flat(wf), {6, 3}, "N", "fluid force on each wall");
+      w.write("/flow/wall_force", lab::flatten(wf), {6, 3}, "N", "fluid force on each wall");
       const auto& pr = r.profile;
       const size_t nb = pr.position.size();
       w.write("/flow/profile/position", pr.position, {nb}, "m", "slab centre along the flow axis");

@@ -7,6 +7,7 @@
 #include <unordered_set>
 
 #include "core/error.hpp"
+#include "core/flatten.hpp"
 #include "dem/engine.hpp"
 #include "dem/measures.hpp"
 #include "edit/erode.hpp"
@@ -531,23 +532,6 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
 
 namespace {
 
-std::vector<double> flat3(const std::vector<Vec3>& v) {
-  std::vector<double> out;
-  out.reserve(3 * v.size());
-  for (const Vec3& a : v) {
-    out.push_back(a.x);
-    out.push_back(a.y);
-    out.push_back(a.z);
-  }
-  return out;
-}
-
-std::vector<Vec3> unflat3(const std::vector<double>& v) {
-  std::vector<Vec3> out(v.size() / 3);
-  for (size_t i = 0; i < out.size(); ++i) out[i] = {v[3 * i], v[3 * i + 1], v[3 * i + 2]};
-  return out;
-}
-
 const char* const kCarry = "/seep_resume";
 
 }  // namespace
@@ -564,7 +548,7 @@ void write_seep_carry(H5Writer& w, const SeepCarry& c) {
   w.attr(g, "order_metis_fill", c.order.metis_fill);
   w.attr(g, "order_refresh", int64_t{c.order.refresh ? 1 : 0});
   const size_t n = c.mesh_position.size(), nt = c.track_id.size();
-  w.write(g + "/mesh_position", flat3(c.mesh_position), {n, 3}, "m", "particle positions the current mesh was built from");
+  w.write(g + "/mesh_position", flatten(c.mesh_position), {n, 3}, "m", "particle positions the current mesh was built from");
   w.write(g + "/mesh_walls", std::vector<double>(c.mesh_walls.begin(), c.mesh_walls.end()), {6}, "m",
           "wall positions the current mesh was built from");
   std::vector<int64_t> key;
@@ -574,7 +558,7 @@ void write_seep_carry(H5Writer& w, const SeepCarry& c) {
   w.write(g + "/order_rank", std::vector<int64_t>(c.order.rank.begin(), c.order.rank.end()), {c.order.rank.size()}, "1",
           "their elimination ranks");
   w.write(g + "/pressure", c.pressure, {c.pressure.size()}, "Pa", "pore pressures of the current mesh");
-  w.write(g + "/x_fluid", flat3(c.x_fluid), {n, 3}, "m", "positions at the last fluid update");
+  w.write(g + "/x_fluid", flatten(c.x_fluid), {n, 3}, "m", "positions at the last fluid update");
   w.write(g + "/wall_fluid", std::vector<double>(c.wall_fluid.begin(), c.wall_fluid.end()), {6}, "m",
           "wall positions at the last fluid update");
   w.write(g + "/track_id", c.track_id, {nt}, "1", "tracking rows: particle id");
@@ -582,8 +566,8 @@ void write_seep_carry(H5Writer& w, const SeepCarry& c) {
   w.write(g + "/track_radius", c.track_radius, {nt}, "m", "tracking rows: radius");
   w.write(g + "/d_true", c.d_true, {nt}, "m", "D_true so far (eq. 3.18)");
   w.write(g + "/d_short", c.d_short, {nt}, "m", "D_short so far (eq. 3.18)");
-  w.write(g + "/x_start", flat3(c.x_start), {nt, 3}, "m", "tracking start positions");
-  w.write(g + "/x_last", flat3(c.x_last), {nt, 3}, "m", "positions at the last tracking sample");
+  w.write(g + "/x_start", flatten(c.x_start), {nt, 3}, "m", "tracking start positions");
+  w.write(g + "/x_last", flatten(c.x_last), {nt, 3}, "m", "positions at the last tracking sample");
   w.write(g + "/extracted", c.extracted, {nt}, "1", "1 if extracted");
   w.write(g + "/candidates", c.candidates, {c.candidates.size()}, "1", "extraction candidates (ids)");
   w.write(g + "/marked", c.marked, {c.marked.size()}, "1", "particles marked for extraction (ids)");
@@ -615,7 +599,7 @@ SeepCarry read_seep_carry(const std::string& path) {
   c.eroded_mass = r.attr_double(g, "eroded_mass");
   c.order.metis_fill = r.attr_double(g, "order_metis_fill");
   c.order.refresh = r.attr_int64(g, "order_refresh") != 0;
-  c.mesh_position = unflat3(d("mesh_position"));
+  c.mesh_position = unflatten3(d("mesh_position"));
   c.mesh_walls = six("mesh_walls");
   const auto key = i("order_key");
   c.order.key.resize(key.size() / 4);
@@ -624,15 +608,15 @@ SeepCarry read_seep_carry(const std::string& path) {
   const auto rank = i("order_rank");
   c.order.rank.assign(rank.begin(), rank.end());
   c.pressure = d("pressure");
-  c.x_fluid = unflat3(d("x_fluid"));
+  c.x_fluid = unflatten3(d("x_fluid"));
   c.wall_fluid = six("wall_fluid");
   c.track_id = i("track_id");
   c.row = i("row");
   c.track_radius = d("track_radius");
   c.d_true = d("d_true");
   c.d_short = d("d_short");
-  c.x_start = unflat3(d("x_start"));
-  c.x_last = unflat3(d("x_last"));
+  c.x_start = unflatten3(d("x_start"));
+  c.x_last = unflatten3(d("x_last"));
   const auto ex = i("extracted");
   c.extracted.assign(ex.begin(), ex.end());
   c.candidates = i("candidates");
