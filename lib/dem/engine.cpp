@@ -316,8 +316,10 @@ void evaluate_pairs(const ContactLaw& L, const int32_t* pi, const int32_t* pj, i
   const double young = L.young, kt_ratio = L.kt_ratio, tan_phi = L.tan_phi, dt = L.dt;
 #pragma omp simd
   for (int64_t c = c0; c < c1; ++c) {
-    const int64_t i = pi[c], j = pj[c];
-    const double dx = x[3 * j] - x[3 * i], dy = x[3 * j + 1] - x[3 * i + 1], dz = x[3 * j + 2] - x[3 * i + 2];
+    // 32-bit indices: GCC then loads with hardware gathers (dword indices)
+    // instead of element by element.
+    const int32_t i = pi[c], j = pj[c], i3 = 3 * i, j3 = 3 * j;
+    const double dx = x[j3] - x[i3], dy = x[j3 + 1] - x[i3 + 1], dz = x[j3 + 2] - x[i3 + 2];
     const double dist2 = dx * dx + dy * dy + dz * dz, ri = r[i], rj = r[j], rsum = ri + rj;
     const bool touches = dist2 < rsum * rsum;
     // pair_geometry (eq. 2.15-2.17)
@@ -335,7 +337,7 @@ void evaluate_pairs(const ContactLaw& L, const int32_t* pi, const int32_t* pj, i
     ux -= nx * un;
     uy -= ny * un;
     uz -= nz * un;
-    const double wx = w[3 * i] + w[3 * j], wy = w[3 * i + 1] + w[3 * j + 1], wz = w[3 * i + 2] + w[3 * j + 2];
+    const double wx = w[i3] + w[j3], wy = w[i3 + 1] + w[j3 + 1], wz = w[i3 + 2] + w[j3 + 2];
     const double twist = 0.5 * dt * (wx * nx + wy * ny + wz * nz);
     const double cx = ny * uz - nz * uy, cy = nz * ux - nx * uz, cz = nx * uy - ny * ux;
     ux += cx * twist;
@@ -349,11 +351,11 @@ void evaluate_pairs(const ContactLaw& L, const int32_t* pi, const int32_t* pj, i
     {  // unconditional so that the loop has no masked loads; dt = 0 adds +-0
       // Delta u^s, ratcheting-free relative velocity (eq. 2.24-2.25).
       const double alpha = rsum * inv_dist;
-      const double sx = w[3 * i] * ri + w[3 * j] * rj, sy = w[3 * i + 1] * ri + w[3 * j + 1] * rj,
-                   sz = w[3 * i + 2] * ri + w[3 * j + 2] * rj;
-      double vx = (v[3 * j] - v[3 * i]) * alpha - (sy * nz - sz * ny);
-      double vy = (v[3 * j + 1] - v[3 * i + 1]) * alpha - (sz * nx - sx * nz);
-      double vz = (v[3 * j + 2] - v[3 * i + 2]) * alpha - (sx * ny - sy * nx);
+      const double sx = w[i3] * ri + w[j3] * rj, sy = w[i3 + 1] * ri + w[j3 + 1] * rj,
+                   sz = w[i3 + 2] * ri + w[j3 + 2] * rj;
+      double vx = (v[j3] - v[i3]) * alpha - (sy * nz - sz * ny);
+      double vy = (v[j3 + 1] - v[i3 + 1]) * alpha - (sz * nx - sx * nz);
+      double vz = (v[j3 + 2] - v[i3 + 2]) * alpha - (sx * ny - sy * nx);
       const double vn = vx * nx + vy * ny + vz * nz;
       vx -= nx * vn;
       vy -= ny * vn;
