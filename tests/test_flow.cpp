@@ -554,6 +554,61 @@ TEST(PfvFlow, InheritedOrderingGivesTheSameSolution) {
   EXPECT_LT(net.factor_nonzeros(), 1.5 * fresh.factor_nonzeros());
 }
 
+// Factor reuse: a mesh of the same cells on a slightly moved packing adopts
+// the last factor (no factorization) and its solve, conjugate gradients
+// preconditioned by that factor, matches a fresh factorization to the
+// solver tolerance (1e-12 relative residual; 1e-9 p0 leaves room for the
+// conditioning). The adopted factor is replaced once its solves have cost
+// kStaleBacksolves back-substitutions, and never across changed cells.
+TEST(PfvFlow, AdoptedFactorGivesTheSameSolution) {
+  const State& s = packing();
+  FlowSettings fs;
+  fs.axis = 0;
+  fs.upstream_pressure = 500.0;
+  Mesh m0 = build_mesh(s);
+  FlowNetwork net;
+  net.build(m0, s.particles.position, s.particles.radius, s.walls, fs);
+  State moved = s;
+  for (size_t p = 0; p < moved.particles.size(); ++p)
+    moved.particles.position[p].y += 1e-5 * moved.particles.radius[p] * std::sin(1.0 * p);
+  Mesh m1 = build_mesh(moved);
+  ASSERT_EQ(m1.cell.size(), m0.cell.size());
+  net.build(m1, moved.particles.position, moved.particles.radius, moved.walls, fs, true, true);
+  ASSERT_TRUE(net.timings().reused_factor);
+  EXPECT_TRUE(net.factor_adopted());
+  EXPECT_EQ(net.cholesky().factorizations(), 1);
+  net.solve();
+  EXPECT_EQ(net.cholesky().factorizations(), 1);
+  const int64_t per_solve = net.stale_backsolves();
+  EXPECT_GE(per_solve, 1);
+  EXPECT_LE(per_solve, 6);  // near-exact preconditioner: a few iterations
+  FlowNetwork fresh;
+  fresh.build(m1, moved.particles.position, moved.particles.radius, moved.walls, fs, false);
+  fresh.solve();
+  for (size_t c = 0; c < net.cell_count(); ++c) EXPECT_NEAR(net.pressure()[c], fresh.pressure()[c], 1e-9 * 500.0);
+  EXPECT_NEAR(net.flux_in(), fresh.flux_in(), 1e-9 * fresh.flux_in());
+  // Solves until the back-substitutions reach the cap, then one factorization.
+  int solves = 1;
+  while (net.factor_adopted() && solves < 100) {
+    net.solve();
+    ++solves;
+  }
+  EXPECT_FALSE(net.factor_adopted());
+  EXPECT_EQ(net.cholesky().factorizations(), 2);
+  EXPECT_EQ(solves, (FlowNetwork::kStaleBacksolves + per_solve - 1) / per_solve + 1);
+  for (size_t c = 0; c < net.cell_count(); ++c) EXPECT_NEAR(net.pressure()[c], fresh.pressure()[c], 1e-9 * 500.0);
+  // Without reuse, or on other cells, a build factorizes.
+  net.build(m0, s.particles.position, s.particles.radius, s.walls, fs);
+  EXPECT_FALSE(net.timings().reused_factor);
+  State swapped = s;  // the same spheres under other indices: other cells
+  std::swap(swapped.particles.position.front(), swapped.particles.position.back());
+  std::swap(swapped.particles.radius.front(), swapped.particles.radius.back());
+  Mesh m2 = build_mesh(swapped);
+  net.build(m2, swapped.particles.position, swapped.particles.radius, swapped.walls, fs, true, true);
+  EXPECT_FALSE(net.timings().reused_factor);
+  EXPECT_EQ(net.cholesky().factorizations(), 4);
+}
+
 // Slip walls (YADE's default): the walls take no viscous share, so the
 // particles alone carry p0 A (within 1 %) and the lateral walls no force
 // along the flow; the wall layers conduct more, so k increases.
@@ -706,6 +761,38 @@ TEST(Seep, ToolCoupledResumeIsExact) {
   H5Reader a(one), b(two);
   for (const char* d : {"/particles/position", "/particles/velocity", "/flow/pore_pressure", "/flow/particle_force",
                         "/tracking/d_true", "/tracking/d_short", "/history/core_pressure", "/history/stress_xx"})
+    EXPECT_EQ(a.read_doubles(d), b.read_doubles(d)) << d;
+  EXPECT_EQ(a.attr_double("/", "permeability"), b.attr_double("/", "permeability"));
+  fs::remove_all(dir);
+}
+
+// The same with a checkpoint taken while the mesh uses the factor of an
+// earlier mesh (no transient solves, so every rebuild may adopt): the resumed
+// run rebuilds that factor first and continues bit for bit.
+TEST(Seep, ToolResumeWithAdoptedFactorIsExact) {
+  namespace fs = std::filesystem;
+  const std::string dir = fs::temp_directory_path() / ("lab-seep-tadopt-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string in = dir + "/in.h5", one = dir + "/one.h5", two = dir + "/two.h5";
+  write_state(in, packing(), Provenance{"test", "test", {}, 1, std::nullopt});
+  const std::string args = " --gradient 5 --direction x --mode coupled --duration " +
+                           std::to_string(1000 * packing().timestep) +
+                           " --retriangulate-every 100 --retriangulate-displacement 0 --solve-tolerance 1e9"
+                           " --threads 1 --quiet -o ";
+  auto run = [](const std::string& cmd) {
+    const int st = std::system((cmd + " > /dev/null 2>&1").c_str());
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  };
+  ASSERT_EQ(run(labtest::bin("seep") + " " + in + args + one), 0);
+  ASSERT_EQ(run(labtest::bin("seep") + " " + in + args + two + " --max-steps 450 --checkpoint-every 450"), 0);
+  ASSERT_TRUE(fs::exists(dir + "/two.ckpt.h5"));
+  {
+    H5Reader ck(dir + "/two.ckpt.h5");
+    EXPECT_TRUE(ck.has("/seep_resume/factor_mesh_position"));
+  }
+  ASSERT_EQ(run(labtest::bin("seep") + " " + in + args + two + " --resume"), 0);
+  H5Reader a(one), b(two);
+  for (const char* d : {"/particles/position", "/particles/velocity", "/flow/pore_pressure", "/flow/particle_force"})
     EXPECT_EQ(a.read_doubles(d), b.read_doubles(d)) << d;
   EXPECT_EQ(a.attr_double("/", "permeability"), b.attr_double("/", "permeability"));
   fs::remove_all(dir);

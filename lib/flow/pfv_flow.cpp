@@ -22,10 +22,16 @@ Frame frame_of(const Mesh& m, const std::vector<Vec3>& x, const std::vector<doub
   return f;
 }
 
+// A cell's vertices in increasing order: its identity across meshes.
+std::array<int32_t, 4> key_of(std::array<int32_t, 4> v) {
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
 }  // namespace
 
 void FlowNetwork::build(const Mesh& mesh, const std::vector<Vec3>& position, const std::vector<double>& radius,
-                        const Walls& walls, const FlowSettings& settings, bool inherit_order) {
+                        const Walls& walls, const FlowSettings& settings, bool inherit_order, bool reuse_factor) {
   mesh_ = &mesh;
   settings_ = settings;
   const double t0 = now();
@@ -102,8 +108,12 @@ void FlowNetwork::build(const Mesh& mesh, const std::vector<Vec3>& position, con
   unknowns_ = 0;
   for (size_t c = 0; c < nc; ++c)
     if (kind_[c] == CellKind::Unknown) unknown_[c] = unknowns_++;
-  std::vector<int32_t> row, col;
-  std::vector<double> val;
+  std::vector<int32_t>& row = tri_row_;
+  std::vector<int32_t>& col = tri_col_;
+  std::vector<double>& val = tri_val_;
+  row.clear();
+  col.clear();
+  val.clear();
   row.reserve(nc + nf);
   col.reserve(nc + nf);
   val.reserve(nc + nf);
@@ -133,11 +143,26 @@ void FlowNetwork::build(const Mesh& mesh, const std::vector<Vec3>& position, con
     col.push_back(u);
     val.push_back(diag[u]);
   }
-  // Inherited elimination order (see the header).
-  auto key_of = [](std::array<int32_t, 4> v) {
-    std::sort(v.begin(), v.end());
-    return v;
-  };
+  const double t2 = now();
+  timings_.inherited_order = false;
+  timings_.analyze = timings_.numeric = 0;
+  timings_.reused_factor = reuse_factor && adopt_factor();
+  if (!timings_.reused_factor) factorize_current(inherit_order);
+  const double t3 = now();
+  timings_.geometry = t1 - t0;
+  timings_.assemble = t2 - t1;
+  timings_.factorize = t3 - t2;
+  pressure_.assign(nc, 0.0);
+  for (size_t c = 0; c < nc; ++c)
+    if (kind_[c] != CellKind::Unknown) pressure_[c] = bc(c);
+  rhs_.resize(static_cast<size_t>(unknowns_));
+}
+
+// Factorizes the assembled matrix (tri_*), with the elimination order
+// inherited from the last factor's mesh when allowed (see the header).
+void FlowNetwork::factorize_current(bool inherit_order) {
+  const Mesh& mesh = *mesh_;
+  const size_t nc = mesh.cell.size();
   std::vector<int32_t> order;
   bool inherited = false;
   if (inherit_order && !old_key_.empty() && !refresh_order_) {
@@ -170,9 +195,7 @@ void FlowNetwork::build(const Mesh& mesh, const std::vector<Vec3>& position, con
       inherited = true;
     }
   }
-  const double t2 = now();
-  chol_.factorize(unknowns_, row, col, val, inherited ? &order : nullptr);
-  const double t3 = now();
+  chol_.factorize(unknowns_, tri_row_, tri_col_, tri_val_, inherited ? &order : nullptr);
   timings_.analyze = chol_.analyze_seconds();
   timings_.numeric = chol_.numeric_seconds();
   timings_.inherited_order = inherited;
@@ -186,25 +209,121 @@ void FlowNetwork::build(const Mesh& mesh, const std::vector<Vec3>& position, con
     const std::vector<int32_t> elim = chol_.elimination_order();
     std::vector<int32_t> pos(static_cast<size_t>(unknowns_), 0);
     for (size_t k = 0; k < elim.size(); ++k) pos[elim[k]] = static_cast<int32_t>(k);
-    std::vector<std::pair<std::array<int32_t, 4>, int32_t>> kr;
+    struct Entry {
+      std::array<int32_t, 4> key;
+      int32_t rank, unknown;
+    };
+    std::vector<Entry> kr;
     kr.reserve(nc);
     for (size_t c = 0; c < nc; ++c)
-      if (unknown_[c] >= 0) kr.push_back({key_of(mesh.cell[c]), pos[unknown_[c]]});
-    std::sort(kr.begin(), kr.end());
+      if (unknown_[c] >= 0) kr.push_back({key_of(mesh.cell[c]), pos[unknown_[c]], unknown_[c]});
+    std::sort(kr.begin(), kr.end(), [](const Entry& a, const Entry& b) { return a.key < b.key; });
     old_key_.resize(kr.size());
     old_rank_.resize(kr.size());
+    old_unknown_.resize(kr.size());
     for (size_t k = 0; k < kr.size(); ++k) {
-      old_key_[k] = kr[k].first;
-      old_rank_[k] = kr[k].second;
+      old_key_[k] = kr[k].key;
+      old_rank_[k] = kr[k].rank;
+      old_unknown_[k] = kr[k].unknown;
     }
   }
-  timings_.geometry = t1 - t0;
-  timings_.assemble = t2 - t1;
-  timings_.factorize = t3 - t2;
-  pressure_.assign(nc, 0.0);
-  for (size_t c = 0; c < nc; ++c)
-    if (kind_[c] != CellKind::Unknown) pressure_[c] = bc(c);
-  rhs_.resize(static_cast<size_t>(unknowns_));
+  factor_index_.clear();  // the factor is of this matrix
+  stale_backsolves_ = 0;
+}
+
+// The factor of an earlier mesh of the same cells applies to this matrix
+// through the key map (all cells found, same count): conductances differ by
+// the small displacements since, so it is a near-exact preconditioner.
+bool FlowNetwork::adopt_factor() {
+  const Mesh& mesh = *mesh_;
+  if (!chol_.factorized() || chol_.size() != unknowns_ || old_unknown_.size() != old_key_.size() ||
+      old_key_.size() != static_cast<size_t>(unknowns_))
+    return false;
+  std::vector<int32_t> index(static_cast<size_t>(unknowns_));
+  for (size_t c = 0; c < mesh.cell.size(); ++c) {
+    if (unknown_[c] < 0) continue;
+    const auto k = key_of(mesh.cell[c]);
+    const auto it = std::lower_bound(old_key_.begin(), old_key_.end(), k);
+    if (it == old_key_.end() || *it != k) return false;
+    index[unknown_[c]] = old_unknown_[it - old_key_.begin()];
+  }
+  // Keys are unique and as many as the unknowns: the map is a bijection.
+  factor_index_ = std::move(index);
+  // This matrix in compressed rows, both triangles, for the residuals.
+  const size_t n = static_cast<size_t>(unknowns_), nz = tri_val_.size();
+  csr_start_.assign(n + 1, 0);
+  for (size_t k = 0; k < nz; ++k) {
+    ++csr_start_[tri_row_[k] + 1];
+    if (tri_row_[k] != tri_col_[k]) ++csr_start_[tri_col_[k] + 1];
+  }
+  for (size_t u = 0; u < n; ++u) csr_start_[u + 1] += csr_start_[u];
+  csr_col_.resize(csr_start_[n]);
+  csr_val_.resize(csr_start_[n]);
+  std::vector<int32_t> fill(csr_start_.begin(), csr_start_.end() - 1);
+  for (size_t k = 0; k < nz; ++k) {
+    const int32_t r = tri_row_[k], c = tri_col_[k];
+    csr_col_[fill[r]] = c;
+    csr_val_[fill[r]++] = tri_val_[k];
+    if (r != c) {
+      csr_col_[fill[c]] = r;
+      csr_val_[fill[c]++] = tri_val_[k];
+    }
+  }
+  return true;
+}
+
+// Preconditioned conjugate gradients with the adopted factor: each iteration
+// is one back-substitution and one product. Returns false when the residual
+// is not below kStaleTolerance of the right-hand side within
+// kStaleIterations iterations.
+bool FlowNetwork::solve_with_adopted_factor() {
+  const size_t n = static_cast<size_t>(unknowns_);
+  std::vector<double>& mapped = pcg_[0];
+  std::vector<double>& r = pcg_[1];
+  std::vector<double>& z = pcg_[2];
+  std::vector<double>& p = pcg_[3];
+  std::vector<double>& q = pcg_[4];
+  for (auto* v : {&mapped, &r, &z, &p, &q}) v->resize(n);
+  auto precondition = [&](const std::vector<double>& in, std::vector<double>& out) {
+    for (size_t u = 0; u < n; ++u) mapped[factor_index_[u]] = in[u];
+    chol_.solve(mapped, solved_);
+    for (size_t u = 0; u < n; ++u) out[u] = solved_[factor_index_[u]];
+    ++stale_backsolves_;
+  };
+  auto product = [&](const std::vector<double>& in, std::vector<double>& out) {
+    for (size_t u = 0; u < n; ++u) {
+      double s = 0;
+      for (int32_t k = csr_start_[u]; k < csr_start_[u + 1]; ++k) s += csr_val_[k] * in[csr_col_[k]];
+      out[u] = s;
+    }
+  };
+  auto dot = [&](const std::vector<double>& a, const std::vector<double>& b) {
+    double s = 0;
+    for (size_t u = 0; u < n; ++u) s += a[u] * b[u];
+    return s;
+  };
+  const double bnorm = std::sqrt(dot(rhs_, rhs_));
+  x_.assign(n, 0.0);
+  if (bnorm == 0) return true;
+  r = rhs_;
+  precondition(r, z);
+  p = z;
+  double rz = dot(r, z);
+  for (int it = 0; it < kStaleIterations; ++it) {
+    product(p, q);
+    const double alpha = rz / dot(p, q);
+    for (size_t u = 0; u < n; ++u) {
+      x_[u] += alpha * p[u];
+      r[u] -= alpha * q[u];
+    }
+    if (std::sqrt(dot(r, r)) <= kStaleTolerance * bnorm) return true;
+    precondition(r, z);
+    const double rz_next = dot(r, z);
+    const double beta = rz_next / rz;
+    rz = rz_next;
+    for (size_t u = 0; u < n; ++u) p[u] = z[u] + beta * p[u];
+  }
+  return false;
 }
 
 void FlowNetwork::solve(const std::vector<double>& volume_rate) {
@@ -214,7 +333,15 @@ void FlowNetwork::solve(const std::vector<double>& volume_rate) {
     for (size_t c = 0; c < kind_.size(); ++c)
       if (unknown_[c] >= 0) rhs_[unknown_[c]] -= volume_rate[c];
   }
-  chol_.solve(rhs_, x_);
+  // An adopted factor serves while it is cheaper than a new one: after
+  // kStaleBacksolves back-substitutions (about the cost of a numeric
+  // factorization) or a solve that does not converge, factorize.
+  bool done = false;
+  if (!factor_index_.empty()) {
+    done = stale_backsolves_ < kStaleBacksolves && solve_with_adopted_factor();
+    if (!done) factorize_current(true);
+  }
+  if (!done) chol_.solve(rhs_, x_);
   for (size_t c = 0; c < kind_.size(); ++c)
     if (unknown_[c] >= 0) pressure_[c] = x_[unknown_[c]];
 }

@@ -51,6 +51,7 @@ struct FlowTimings {
   double geometry = 0, assemble = 0, factorize = 0;  // s, last build
   double analyze = 0, numeric = 0;                    // s, parts of factorize
   bool inherited_order = false;
+  bool reused_factor = false;   // no factorization: an earlier mesh's factor adopted
 };
 
 class FlowNetwork {
@@ -66,8 +67,26 @@ class FlowNetwork {
   // symbolic analysis drops from ~0.5 s to a few ms on 10,000 spheres.
   // `inherit_order` = false forces a fresh METIS ordering; so does a fill
   // (entries of L per unknown) grown 25 % above that of the last METIS order.
+  //
+  // Factor reuse: with `reuse_factor`, when the mesh has exactly the cells
+  // (vertex sets) of the mesh the current factor was computed on, the
+  // factorization is skipped. Solves then run conjugate gradients
+  // preconditioned by that factor, converged to kStaleTolerance (a few
+  // back-substitutions when the packing has barely moved), until they have
+  // cost kStaleBacksolves back-substitutions; the next solve factorizes the
+  // current matrix. For a packing at rest under steady flow, re-triangulating
+  // then costs no factorization.
   void build(const Mesh& mesh, const std::vector<Vec3>& position, const std::vector<double>& radius,
-             const Walls& walls, const FlowSettings& settings, bool inherit_order = true);
+             const Walls& walls, const FlowSettings& settings, bool inherit_order = true, bool reuse_factor = false);
+  // Relative residual (2-norm) of solves with an adopted factor, their
+  // iteration cap, and the back-substitutions after which it is replaced.
+  static constexpr double kStaleTolerance = 1e-12;
+  static constexpr int kStaleIterations = 30;
+  static constexpr int64_t kStaleBacksolves = 24;
+  // True when the factor in use is that of an earlier mesh.
+  bool factor_adopted() const { return !factor_index_.empty(); }
+  int64_t stale_backsolves() const { return stale_backsolves_; }
+  void set_stale_backsolves(int64_t k) { stale_backsolves_ = k; }
 
   // Solves for the pressures with a volume-rate source (m^3/s per cell,
   // dV_i^f/dt; empty for steady flow). Fills pressure() for every cell.
@@ -89,6 +108,7 @@ class FlowNetwork {
   void restore_order_memory(const OrderMemory& m) {
     old_key_ = m.key;
     old_rank_ = m.rank;
+    old_unknown_.clear();  // no factor of those cells to adopt
     metis_fill_ = m.metis_fill;
     refresh_order_ = m.refresh;
   }
@@ -159,6 +179,20 @@ class FlowNetwork {
   double metis_fill_ = 0;        // entries of L per unknown with the last METIS order
   bool refresh_order_ = false;   // next build orders with METIS again
   SparseCholesky chol_;
+  // The assembled matrix (lower triangle, triplets) and, with an adopted
+  // factor, the same in compressed rows (both triangles).
+  std::vector<int32_t> tri_row_, tri_col_;
+  std::vector<double> tri_val_;
+  std::vector<int32_t> csr_start_, csr_col_;
+  std::vector<double> csr_val_;
+  // Unknown index, in the factor's matrix, of each old_key_ cell; and, with
+  // an adopted factor, the factor's index of each current unknown.
+  std::vector<int32_t> old_unknown_, factor_index_;
+  int64_t stale_backsolves_ = 0;
+  std::vector<double> pcg_[5], solved_;
+  void factorize_current(bool inherit_order);
+  bool adopt_factor();
+  bool solve_with_adopted_factor();
 };
 
 }  // namespace lab::pfv

@@ -33,11 +33,12 @@ struct Flow {
   double through_flux = 0;
 };
 
-void build_flow(Flow& f, const State& s, const FlowSettings& fs, SeepResult& res) {
+// `reuse_factor`: see FlowNetwork::build.
+void build_flow(Flow& f, const State& s, const FlowSettings& fs, SeepResult& res, bool reuse_factor = false) {
   const double t0 = now();
   f.mesh = pfv::build_mesh(s);
   const double t1 = now();
-  f.net.build(f.mesh, s.particles.position, s.particles.radius, s.walls, fs);
+  f.net.build(f.mesh, s.particles.position, s.particles.radius, s.walls, fs, true, reuse_factor);
   f.net.solve();
   const double t2 = now();
   f.net.forces(f.steady_force, f.steady_wall);
@@ -48,7 +49,6 @@ void build_flow(Flow& f, const State& s, const FlowSettings& fs, SeepResult& res
   res.time_factorize += f.net.timings().factorize;
   res.time_forces += now() - t2;
   ++res.triangulations;
-  ++res.factorizations;
   ++res.solves;
 }
 
@@ -236,9 +236,17 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
 
   // The mesh is a function of the positions it is built from and of the
   // order memory of the previous build: both are kept for the checkpoints.
-  pfv::FlowNetwork::OrderMemory order_before;
-  std::vector<Vec3> mesh_position = s.particles.position;
-  std::array<double, 6> mesh_walls = s.walls.position;
+  // The origin of the current mesh and of the factor in use (the same mesh
+  // unless the factor was adopted from an earlier one).
+  MeshOrigin mesh{s.particles.position, s.walls.position, {}};
+  MeshOrigin factor_mesh;
+  auto at_origin = [&](const MeshOrigin& o) {
+    State at = s;
+    at.particles.position = o.position;
+    at.walls.position = o.walls;
+    return at;
+  };
+
   bool transient = false;
   double ev_mesh = volumetric_strain(s.walls, s.reference_length);
   int64_t since_mesh = 0;
@@ -262,16 +270,22 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
     // transient field and bookkeeping.
     const SeepCarry& c = *carry;
     const size_t n = s.particles.size();
-    if (c.mesh_position.size() != n || c.x_fluid.size() != n || c.row.size() != n || c.track_id.empty())
+    if (c.mesh.position.size() != n || c.x_fluid.size() != n || c.row.size() != n || c.track_id.empty() ||
+        (!c.factor.position.empty() && c.factor.position.size() != n))
       throw InputError("seep: /seep_resume does not match the checkpoint's particles");
-    order_before = c.order;
-    flow.net.restore_order_memory(order_before);
-    mesh_position = c.mesh_position;
-    mesh_walls = c.mesh_walls;
-    State at_mesh = s;
-    at_mesh.particles.position = mesh_position;
-    at_mesh.walls.position = mesh_walls;
-    build_flow(flow, at_mesh, fs, res);
+    mesh = c.mesh;
+    if (c.factor.position.empty()) {
+      flow.net.restore_order_memory(mesh.order);
+      build_flow(flow, at_origin(mesh), fs, res);
+    } else {  // the factor's mesh first, then the current one adopting it
+      factor_mesh = c.factor;
+      flow.net.restore_order_memory(factor_mesh.order);
+      build_flow(flow, at_origin(factor_mesh), fs, res);
+      build_flow(flow, at_origin(mesh), fs, res, true);
+      if (!flow.net.factor_adopted())
+        throw InputError("seep: /seep_resume: the current mesh does not adopt the factor of its mesh");
+      flow.net.set_stale_backsolves(c.stale_backsolves);
+    }
     fext = flow.steady_force;
     fwall = flow.steady_wall;
     transient = c.transient;
@@ -307,11 +321,11 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
     for (double r : s.particles.radius) mean_radius += r;
     mean_radius /= static_cast<double>(s.particles.size());
     for (int w = 0; w < 6; ++w)
-      if (std::abs(s.walls.position[w] - mesh_walls[w]) > d * mean_radius) return true;
+      if (std::abs(s.walls.position[w] - mesh.walls[w]) > d * mean_radius) return true;
     const size_t n = s.particles.size();
     for (size_t p = 0; p < n; ++p) {
       const double r = d * s.particles.radius[p];
-      if (norm2(s.particles.position[p] - mesh_position[p]) > r * r) return true;
+      if (norm2(s.particles.position[p] - mesh.position[p]) > r * r) return true;
     }
     return false;
   };
@@ -324,9 +338,10 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
     c.transient = transient;
     c.transient_ratio = transient_ratio;
     c.eroded_mass = res.eroded_mass;
-    c.mesh_position = mesh_position;
-    c.mesh_walls = mesh_walls;
-    c.order = order_before;
+    c.mesh = mesh;
+    const bool adopted = flow.net.factor_adopted();
+    c.factor = adopted ? factor_mesh : MeshOrigin{};
+    c.stale_backsolves = adopted ? flow.net.stale_backsolves() : 0;
     c.pressure = flow.net.pressure();
     c.x_fluid = x_fluid;
     c.wall_fluid = wall_fluid;
@@ -398,7 +413,7 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
     ++res.steps;
     ++since_mesh;
     const int64_t k = runner.run_steps();
-    bool remesh = false;
+    bool remesh = false, extracted_now = false;
 
     if (spec.extract && k % spec.predict_every == 0) {
       const auto z = engine.contacts_per_particle();
@@ -441,7 +456,7 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
       row = keep_row;
       engine.reset();
       marked.clear();
-      remesh = true;
+      remesh = extracted_now = true;
     }
 
     const double ev = volumetric_strain(s.walls, s.reference_length);
@@ -452,10 +467,12 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
       else ++res.skipped_rebuilds;
     }
     if (remesh || std::abs(ev - ev_mesh) > spec.retriangulate_strain) {
-      order_before = flow.net.order_memory();
-      mesh_position = s.particles.position;
-      mesh_walls = s.walls.position;
-      build_flow(flow, s, fs, res);
+      // Steady flow: the new mesh may adopt the factor of the last one (no
+      // factorization at rest); not after an extraction (other vertices).
+      if (!flow.net.factor_adopted()) factor_mesh = mesh;  // the factor is of the current mesh
+      mesh = {s.particles.position, s.walls.position, flow.net.order_memory()};
+      build_flow(flow, s, fs, res, !transient && !extracted_now);
+      if (!flow.net.factor_adopted()) factor_mesh = mesh;
       fext = flow.steady_force;
       fwall = flow.steady_wall;
       engine.set_external_force(&fext);
@@ -525,7 +542,7 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
   s.run_values["target_reached"] = res.target_reached ? 1.0 : 0.0;
   s.run_values["funb"] = engine.unbalanced_force();
   fill_field(flow, s, spec, p0, res, fext, fwall);
-  res.factorizations = res.triangulations;
+  res.factorizations = flow.net.cholesky().factorizations();
   res.time_total = now() - start;
   return res;
 }
@@ -533,6 +550,46 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
 namespace {
 
 const char* const kCarry = "/seep_resume";
+
+}  // namespace
+
+namespace {
+
+// One mesh origin under `prefix` ("" for the current mesh, "factor_" for
+// the mesh of an adopted factor).
+void write_origin(H5Writer& w, const std::string& g, const std::string& prefix, const MeshOrigin& o) {
+  const size_t n = o.position.size();
+  w.attr(g, prefix + "order_metis_fill", o.order.metis_fill);
+  w.attr(g, prefix + "order_refresh", int64_t{o.order.refresh ? 1 : 0});
+  w.write(g + "/" + prefix + "mesh_position", flatten(o.position), {n, 3}, "m", "particle positions the mesh was built from");
+  w.write(g + "/" + prefix + "mesh_walls", std::vector<double>(o.walls.begin(), o.walls.end()), {6}, "m",
+          "wall positions the mesh was built from");
+  std::vector<int64_t> key;
+  key.reserve(4 * o.order.key.size());
+  for (const auto& k : o.order.key) key.insert(key.end(), k.begin(), k.end());
+  w.write(g + "/" + prefix + "order_key", key, {o.order.key.size(), 4}, "1",
+          "order memory before the mesh build: cells (sorted vertices) of the last factor");
+  w.write(g + "/" + prefix + "order_rank", std::vector<int64_t>(o.order.rank.begin(), o.order.rank.end()),
+          {o.order.rank.size()}, "1", "their elimination ranks");
+}
+
+MeshOrigin read_origin(H5Reader& r, const std::string& path, const std::string& g, const std::string& prefix) {
+  MeshOrigin o;
+  o.order.metis_fill = r.attr_double(g, prefix + "order_metis_fill");
+  o.order.refresh = r.attr_int64(g, prefix + "order_refresh") != 0;
+  o.position = unflatten3(r.read_doubles(g + "/" + prefix + "mesh_position"));
+  const auto walls = r.read_doubles(g + "/" + prefix + "mesh_walls");
+  if (walls.size() != 6) throw InputError(path + ": " + g + "/" + prefix + "mesh_walls: expected 6 values");
+  std::copy(walls.begin(), walls.end(), o.walls.begin());
+  const auto key = r.read_int64(g + "/" + prefix + "order_key");
+  o.order.key.resize(key.size() / 4);
+  for (size_t k = 0; k < o.order.key.size(); ++k)
+    for (int j = 0; j < 4; ++j) o.order.key[k][j] = static_cast<int32_t>(key[4 * k + j]);
+  const auto rank = r.read_int64(g + "/" + prefix + "order_rank");
+  o.order.rank.assign(rank.begin(), rank.end());
+  if (o.order.rank.size() != o.order.key.size()) throw InputError(path + ": " + g + ": inconsistent sizes");
+  return o;
+}
 
 }  // namespace
 
@@ -545,18 +602,12 @@ void write_seep_carry(H5Writer& w, const SeepCarry& c) {
   w.attr(g, "transient", int64_t{c.transient ? 1 : 0});
   w.attr(g, "transient_ratio", c.transient_ratio);
   w.attr(g, "eroded_mass", c.eroded_mass);
-  w.attr(g, "order_metis_fill", c.order.metis_fill);
-  w.attr(g, "order_refresh", int64_t{c.order.refresh ? 1 : 0});
-  const size_t n = c.mesh_position.size(), nt = c.track_id.size();
-  w.write(g + "/mesh_position", flatten(c.mesh_position), {n, 3}, "m", "particle positions the current mesh was built from");
-  w.write(g + "/mesh_walls", std::vector<double>(c.mesh_walls.begin(), c.mesh_walls.end()), {6}, "m",
-          "wall positions the current mesh was built from");
-  std::vector<int64_t> key;
-  key.reserve(4 * c.order.key.size());
-  for (const auto& k : c.order.key) key.insert(key.end(), k.begin(), k.end());
-  w.write(g + "/order_key", key, {c.order.key.size(), 4}, "1", "cells (sorted vertices) of the mesh before the current one");
-  w.write(g + "/order_rank", std::vector<int64_t>(c.order.rank.begin(), c.order.rank.end()), {c.order.rank.size()}, "1",
-          "their elimination ranks");
+  write_origin(w, g, "", c.mesh);
+  if (!c.factor.position.empty()) {
+    write_origin(w, g, "factor_", c.factor);
+    w.attr(g, "stale_backsolves", c.stale_backsolves);
+  }
+  const size_t n = c.mesh.position.size(), nt = c.track_id.size();
   w.write(g + "/pressure", c.pressure, {c.pressure.size()}, "Pa", "pore pressures of the current mesh");
   w.write(g + "/x_fluid", flatten(c.x_fluid), {n, 3}, "m", "positions at the last fluid update");
   w.write(g + "/wall_fluid", std::vector<double>(c.wall_fluid.begin(), c.wall_fluid.end()), {6}, "m",
@@ -597,16 +648,11 @@ SeepCarry read_seep_carry(const std::string& path) {
   c.transient = r.attr_int64(g, "transient") != 0;
   c.transient_ratio = r.attr_double(g, "transient_ratio");
   c.eroded_mass = r.attr_double(g, "eroded_mass");
-  c.order.metis_fill = r.attr_double(g, "order_metis_fill");
-  c.order.refresh = r.attr_int64(g, "order_refresh") != 0;
-  c.mesh_position = unflatten3(d("mesh_position"));
-  c.mesh_walls = six("mesh_walls");
-  const auto key = i("order_key");
-  c.order.key.resize(key.size() / 4);
-  for (size_t k = 0; k < c.order.key.size(); ++k)
-    for (int j = 0; j < 4; ++j) c.order.key[k][j] = static_cast<int32_t>(key[4 * k + j]);
-  const auto rank = i("order_rank");
-  c.order.rank.assign(rank.begin(), rank.end());
+  c.mesh = read_origin(r, path, g, "");
+  if (r.has(g + "/factor_mesh_position")) {
+    c.factor = read_origin(r, path, g, "factor_");
+    c.stale_backsolves = r.attr_int64(g, "stale_backsolves");
+  }
   c.pressure = d("pressure");
   c.x_fluid = unflatten3(d("x_fluid"));
   c.wall_fluid = six("wall_fluid");
@@ -630,7 +676,7 @@ SeepCarry read_seep_carry(const std::string& path) {
   fs.density = d("fs_density");
   const size_t nt = c.track_id.size();
   if (c.track_radius.size() != nt || c.d_true.size() != nt || c.d_short.size() != nt || c.x_start.size() != nt ||
-      c.x_last.size() != nt || c.extracted.size() != nt || c.order.rank.size() != c.order.key.size())
+      c.x_last.size() != nt || c.extracted.size() != nt)
     throw InputError(path + ": " + g + ": inconsistent sizes");
   for (int64_t v : c.row)
     if (v < 0 || static_cast<size_t>(v) >= nt) throw InputError(path + ": " + g + "/row: row out of range");

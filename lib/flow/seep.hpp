@@ -114,15 +114,24 @@ using SaveState = std::function<void(const std::string& label, const State&)>;
 // fluid-update reference positions, the tracking arrays (eq. 3.18), the
 // extraction candidates and marks, and the t = 0 force statistics. Written
 // into the checkpoint as the group /seep_resume.
+// What a mesh build is a function of: the positions it is built from and
+// the order memory of the network before it.
+struct MeshOrigin {
+  std::vector<Vec3> position;  // m, particle positions
+  std::array<double, 6> walls{};
+  pfv::FlowNetwork::OrderMemory order;
+};
 struct SeepCarry {
   bool valid = false;
   int64_t since_mesh = 0;  // steps since the last mesh
   double ev_mesh = 0;      // volumetric strain at the last mesh
   bool transient = false;  // fext holds the transient solution of `pressure`
   double transient_ratio = 0, eroded_mass = 0;
-  std::vector<Vec3> mesh_position;  // m, particle positions of the last mesh build
-  std::array<double, 6> mesh_walls{};
-  pfv::FlowNetwork::OrderMemory order;  // before the last mesh build
+  MeshOrigin mesh;    // of the current mesh
+  // With a factor adopted from an earlier mesh (FlowNetwork::build): that
+  // mesh (position empty otherwise) and the back-substitutions spent on it.
+  MeshOrigin factor;
+  int64_t stale_backsolves = 0;
   std::vector<double> pressure;         // Pa, per cell of the current mesh
   std::vector<Vec3> x_fluid;            // m, positions at the last fluid update
   std::array<double, 6> wall_fluid{};

@@ -56,6 +56,9 @@ int main(int argc, char** argv) {
   app.add_option("--rest", rest, "a packing at rest (same sample, stabilized further): dry and coupled steps at the "
                  "default re-triangulation interval on it too")->check(CLI::ExistingFile);
   int64_t long_steps = 3000;
+  int repeat = 3;
+  app.add_option("--repeat", repeat, "alternating dry/coupled runs at seep's defaults; the fastest of each is "
+                 "reported")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--default-steps", long_steps, "timed steps of the runs at seep's default interval")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -145,7 +148,7 @@ int main(int argc, char** argv) {
     // inside the run are included.
     struct Coupled {
       double step = 0, solve = 0, mesh = 0;  // s per step: all, solves, rebuilds
-      int64_t solves = 0, meshes = 0, skipped = 0;
+      int64_t solves = 0, meshes = 0, skipped = 0, factorizations = 0;
     };
     auto coupled = [&](const lab::State& from, int64_t k, int64_t interval, double strain, int64_t every, double tol) {
       lab::State s = from;
@@ -169,6 +172,7 @@ int main(int argc, char** argv) {
       c.solves = r.solves;
       c.meshes = r.triangulations;
       c.skipped = r.skipped_rebuilds;
+      c.factorizations = r.factorizations;
       return c;
     };
     // At the YADE interval, mesh on the interval only (YADE's meshUpdateInterval).
@@ -178,20 +182,29 @@ int main(int argc, char** argv) {
     const int64_t s1 = c1.solves, s2 = c2.solves, r1 = c1.meshes, r2 = c2.meshes;
     // seep's defaults (interval 1000, strain 1e-3, displacement gate).
     const lab::SeepSpec d;
+    // Dry and coupled runs alternate `repeat` times and the fastest of each
+    // is kept: the ratio is that of two quiet runs on a shared machine.
     auto report_default = [&](const char* tag, const lab::State& from, std::ostringstream& o) {
-      const double td = dry_step(from, long_steps);
-      const Coupled c = coupled(from, long_steps, d.retriangulate_every, d.retriangulate_strain, d.fluid_every,
-                                d.solve_tolerance);
+      double td = 1e30;
+      Coupled c;
+      c.step = 1e30;
+      for (int k = 0; k < repeat; ++k) {
+        td = std::min(td, dry_step(from, long_steps));
+        const Coupled ck = coupled(from, long_steps, d.retriangulate_every, d.retriangulate_strain, d.fluid_every,
+                                   d.solve_tolerance);
+        if (ck.step < c.step) c = ck;
+      }
       char line[1024];
       std::snprintf(line, sizeof line,
                     "# %s, seep defaults (re-triangulation every %lld steps or strain %g, skipped below %g radii; "
-                    "fluid every %lld, tol %g), %lld timed steps: %lld solves (%.3f ms/step), %lld meshes "
-                    "(%.3f ms/step), %lld rebuilds skipped\n"
+                    "fluid every %lld, tol %g), %lld timed steps, best of %d: %lld solves (%.3f ms/step), %lld meshes "
+                    "(%.3f ms/step) with %lld factorizations, %lld rebuilds skipped\n"
                     "%s_dry_step_ms %.4f\n"
                     "%s_coupled_step_ms %.4f  ratio to dry %.2f\n",
                     tag, (long long)d.retriangulate_every, d.retriangulate_strain, d.retriangulate_displacement,
-                    (long long)d.fluid_every, d.solve_tolerance, (long long)long_steps, (long long)c.solves,
-                    1e3 * c.solve, (long long)c.meshes, 1e3 * c.mesh, (long long)c.skipped, tag, 1e3 * td, tag,
+                    (long long)d.fluid_every, d.solve_tolerance, (long long)long_steps, repeat, (long long)c.solves,
+                    1e3 * c.solve, (long long)c.meshes, 1e3 * c.mesh, (long long)c.factorizations,
+                    (long long)c.skipped, tag, 1e3 * td, tag,
                     1e3 * c.step, c.step / td);
       o << line;
     };
