@@ -75,6 +75,7 @@ class Engine {
 
   double skin() const { return skin_; }
   int64_t rebuild_count() const { return rebuilds_; }
+  int64_t filter_count() const { return filters_; }
   const PairList& pairs() const { return pairs_; }
 
  private:

@@ -5,7 +5,7 @@
 // takes a fresh copy of the loaded state, builds the engine, warms up, and
 // times K steps with std::chrono::steady_clock. Reports microseconds per
 // particle-step, the speed-up, contacts per particle (2 C / N, particle-particle
-// only) and the pair-list rebuilds during the timed steps. The table goes to
+// only), the pair-list rebuilds and refilters during the timed steps. The table goes to
 // stdout and, with --out, to a file that tests/bench/yade_bench.py reads.
 #include <omp.h>
 
@@ -39,7 +39,7 @@ struct Result {
   double contacts_per_particle = 0.0;
   double pairs_per_particle = 0.0;  // listed pairs (touching or within the skin)
   double wall_contacts = 0.0;
-  int64_t rebuilds = 0;
+  int64_t rebuilds = 0, filters = 0;
   std::vector<lab::Vec3> final_position;
 };
 
@@ -59,7 +59,7 @@ Result run(const lab::State& loaded, int threads, int64_t warmup, int64_t steps)
   lab::State s = loaded;  // fresh copy: every thread count starts from the same state
   lab::Engine e(s);
   e.run(warmup);
-  const int64_t rebuilds0 = e.rebuild_count();
+  const int64_t rebuilds0 = e.rebuild_count(), filters0 = e.filter_count();
   const auto t0 = std::chrono::steady_clock::now();
   e.run(steps);
   const auto t1 = std::chrono::steady_clock::now();
@@ -72,6 +72,7 @@ Result run(const lab::State& loaded, int threads, int64_t warmup, int64_t steps)
   r.wall_contacts = static_cast<double>(e.wall_contact_count());
   r.pairs_per_particle = 2.0 * static_cast<double>(e.pairs().size()) / n;
   r.rebuilds = e.rebuild_count() - rebuilds0;
+  r.filters = e.filter_count() - filters0;
   r.final_position = s.particles.position;
   return r;
 }
@@ -133,12 +134,12 @@ int main(int argc, char** argv) {
                   "# %s: N = %zu, dt = %.6g s, walls fixed, warm-up %lld, timed %lld steps, best of %d runs\n",
                   input.c_str(), n, dt, static_cast<long long>(warmup), static_cast<long long>(steps), repeat);
     os << buf;
-    os << "# threads  us/particle-step  speed-up  contacts/particle  wall-contacts  rebuilds  seconds  listed-pairs/particle\n";
+    os << "# threads  us/particle-step  speed-up  contacts/particle  wall-contacts  rebuilds  seconds  listed-pairs/particle  refilters\n";
     for (const Result& r : results) {
-      std::snprintf(buf, sizeof buf, "%9d  %16.4f  %8.2f  %17.3f  %13.0f  %8lld  %7.3f  %21.3f\n", r.threads,
+      std::snprintf(buf, sizeof buf, "%9d  %16.4f  %8.2f  %17.3f  %13.0f  %8lld  %7.3f  %21.3f  %9lld\n", r.threads,
                     r.us_per_particle_step, results.front().us_per_particle_step / r.us_per_particle_step,
                     r.contacts_per_particle, r.wall_contacts, static_cast<long long>(r.rebuilds), r.seconds,
-                    r.pairs_per_particle);
+                    r.pairs_per_particle, static_cast<long long>(r.filters));
       os << buf;
     }
     if (results.size() > 1)
