@@ -13,9 +13,14 @@ namespace lab {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-// Near-level skin over the candidate skin (see Engine::refilter).
+// Near-level skin over the candidate skin (see Engine::refilter). Small:
+// the evaluated list then holds few pairs that do not touch (2.9 per
+// particle for 2.5 touching on the benchmark packing, 3.5 with 0.25), and a
+// refilter, a pass over the candidates, is cheap enough to run every ~20
+// steps of a quasi-static run. Which pairs are listed does not change any
+// result (a listed pair that does not touch adds -0).
 #ifndef LAB_NEAR_SKIN
-#define LAB_NEAR_SKIN 0.25
+#define LAB_NEAR_SKIN 0.05
 #endif
 constexpr double kNearSkin = LAB_NEAR_SKIN;
 

@@ -9,7 +9,7 @@
 //   2. walls move by their servo (from the wall forces at t);
 //   3. the candidate pair list (gap below the skin) is rebuilt if something
 //      could have come into contact, else the evaluated list (candidates with
-//      gap below a quarter of the skin) is refreshed from the candidates if a
+//      gap below a twentieth of the skin) is refreshed from the candidates if a
 //      pair outside it could touch;
 //   4. contact forces at x(t + dt), shear increments from v(t + dt/2).
 // The state is therefore consistent at every step boundary (forces match the
