@@ -16,13 +16,15 @@
 # each).
 #
 # Variables: SEEP_BENCH_STEPS (timed steps per variant, default 1000),
+# SEEP_BENCH_DEFAULT_STEPS (timed steps at the default policy, default 7000:
+# rebuilds at 1000, 3000 and 7000 steps when the interval stretches at rest),
 # SEEP_BENCH_RETRI (re-triangulation interval, default 200, as the YADE
 # reference figure), SEEP_BENCH_THREADS (default 1, the YADE run is -j1).
 
 SEEP_BENCH_STEPS ?= 1000
 SEEP_BENCH_RETRI ?= 200
 SEEP_BENCH_THREADS ?= 1
-SEEP_BENCH_DEFAULT_STEPS ?= 3000
+SEEP_BENCH_DEFAULT_STEPS ?= 7000
 SEEP_BENCH_REST ?= $(BENCH_DIR)/packing-10k-flow-rest.h5
 SEEP_BENCH_BIN := $(OBJDIR)/bench/seep-bench
 SEEP_BENCH_OBJ := $(OBJDIR)/tests/bench/seep_bench.o

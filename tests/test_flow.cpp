@@ -798,6 +798,32 @@ TEST(Seep, ToolResumeWithAdoptedFactorIsExact) {
   fs::remove_all(dir);
 }
 
+// At rest the rebuild interval stretches: with the flow steady (no transient
+// solve) and the gate off, every rebuild that finds the cells of the last
+// mesh adopts its factor and doubles the interval (100, 200, 400, ...), so
+// 700 steps take the meshes of t = 0, 100, 300 and 700 only if every rebuild
+// adopts; at least one must (the checkpoint test above relies on it), and
+// never more meshes than the fixed interval's 8.
+TEST(Seep, RebuildIntervalStretchesAtRest) {
+  SeepSpec spec;
+  spec.gradient = 5.0;
+  spec.axis = 0;
+  spec.coupled = true;
+  spec.retriangulate_every = 100;
+  spec.retriangulate_displacement = 0.0;
+  spec.solve_tolerance = 1e9;
+  spec.duration = 700.5 * packing().timestep;
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  State s = packing();
+  const SeepResult r = run_seep(s, spec, RunOptions{}, nullptr);
+  omp_set_num_threads(threads);
+  EXPECT_EQ(r.solves, r.triangulations);  // steady: one solve per mesh
+  EXPECT_LT(r.triangulations, 8);
+  EXPECT_GE(r.triangulations, 4);
+  EXPECT_LT(r.factorizations, r.triangulations);
+}
+
 // Re-triangulation gate: with a displacement threshold no particle reaches
 // (100 radii) the K-step rebuilds are all skipped and the mesh of t = 0 is
 // kept; with 0 the mesh is rebuilt every K steps; the default threshold

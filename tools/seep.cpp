@@ -51,7 +51,8 @@ int main(int argc, char** argv) {
   app.add_flag("--slip-walls", spec.slip_walls,
                "walls are frictionless for the fluid: their area is not wetted surface in R_h and takes no viscous "
                "force (YADE's default slipBoundary); default: no-slip walls");
-  app.add_option("--retriangulate-every", spec.retriangulate_every, "rebuild the mesh every K steps")
+  app.add_option("--retriangulate-every", spec.retriangulate_every, "rebuild the mesh every K steps; doubling, up to 8 K, while each rebuild finds the cells of the "
+                 "last mesh (a packing at rest)")
       ->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--retriangulate-strain", spec.retriangulate_strain,
                  "rebuild the mesh when the volumetric strain since the last one exceeds this, 1")
@@ -61,7 +62,8 @@ int main(int argc, char** argv) {
                  "(walls: of the mean radius) since the last mesh; 0: always rebuild, 1")
       ->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_option("--fluid-every", spec.fluid_every,
-                 "coupled: steps between transient pressure updates (from the displacements since the last one)")
+                 "coupled: steps M between transient pressure updates (from the displacements since the last one); "
+                 "doubling, up to 10 M, while the flow stays steady")
       ->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--solve-tolerance", spec.solve_tolerance,
                  "solve the transient pressure when sum|dV/dt| may exceed this times the through flux, 1")

@@ -24,6 +24,11 @@ using pfv::Mesh;
 
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
+// Caps of the adaptive intervals (SeepSpec): the K-step rebuild check
+// stretches to 8 K while each new mesh keeps the cells of the last, the
+// fluid update to 10 M while the flow stays steady.
+constexpr int64_t kMeshStretch = 8, kFluidStretch = 10;
+
 // The mesh, the network and the steady solution with its forces.
 struct Flow {
   Mesh mesh;
@@ -250,6 +255,9 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
   bool transient = false;
   double ev_mesh = volumetric_strain(s.walls, s.reference_length);
   int64_t since_mesh = 0;
+  // Adaptive intervals (see SeepSpec): the K-step rebuild check and the
+  // fluid update, stretched while the packing is at rest.
+  int64_t mesh_interval = spec.retriangulate_every, fluid_interval = spec.fluid_every, since_fluid = 0;
   std::vector<size_t> row(n0);  // tracking: current index -> row of the tracking arrays
   for (size_t p = 0; p < n0; ++p) row[p] = p;
   std::vector<Vec3> x_start = s.particles.position, x_last = s.particles.position;
@@ -296,6 +304,9 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
       flow.net.forces(fext, fwall);
     }
     since_mesh = c.since_mesh;
+    mesh_interval = c.mesh_interval > 0 ? c.mesh_interval : spec.retriangulate_every;
+    fluid_interval = c.fluid_interval > 0 ? c.fluid_interval : spec.fluid_every;
+    since_fluid = c.fluid_interval > 0 ? c.since_fluid : since_mesh % spec.fluid_every;
     ev_mesh = c.ev_mesh;
     transient_ratio = c.transient_ratio;
     res.eroded_mass = c.eroded_mass;
@@ -334,6 +345,9 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
     SeepCarry& c = *carry;
     c.valid = true;
     c.since_mesh = since_mesh;
+    c.mesh_interval = mesh_interval;
+    c.fluid_interval = fluid_interval;
+    c.since_fluid = since_fluid;
     c.ev_mesh = ev_mesh;
     c.transient = transient;
     c.transient_ratio = transient_ratio;
@@ -412,6 +426,7 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
     res.time_dem += now() - t0;
     ++res.steps;
     ++since_mesh;
+    ++since_fluid;
     const int64_t k = runner.run_steps();
     bool remesh = false, extracted_now = false;
 
@@ -461,8 +476,9 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
 
     const double ev = volumetric_strain(s.walls, s.reference_length);
     // The K-step rebuild, unless nothing moved since the last mesh (checked
-    // every K steps).
-    if (!remesh && since_mesh >= spec.retriangulate_every && since_mesh % spec.retriangulate_every == 0) {
+    // at the interval, then every K steps).
+    const int64_t K = spec.retriangulate_every;
+    if (!remesh && since_mesh >= mesh_interval && (since_mesh - mesh_interval) % K == 0) {
       if (moved_since_mesh()) remesh = true;
       else ++res.skipped_rebuilds;
     }
@@ -473,6 +489,10 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
       mesh = {s.particles.position, s.walls.position, flow.net.order_memory()};
       build_flow(flow, s, fs, res, !transient && !extracted_now);
       if (!flow.net.factor_adopted()) factor_mesh = mesh;
+      // At rest (the new mesh has the cells of the factor's: it adopted it)
+      // the next rebuild waits twice as long, up to kMeshStretch K.
+      mesh_interval = flow.net.timings().reused_factor ? std::min(2 * mesh_interval, kMeshStretch * K) : K;
+      since_fluid = 0;
       fext = flow.steady_force;
       fwall = flow.steady_wall;
       engine.set_external_force(&fext);
@@ -483,10 +503,11 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
       wall_fluid = s.walls.position;
       mean_velocity.resize(s.particles.size());
     } else {
-      if (since_mesh % spec.fluid_every == 0) {
+      if (since_fluid >= fluid_interval) {
         // Mean velocities over the last fluid interval (positions since the
         // previous update), then the rates with the frozen gradients.
-        const double span = static_cast<double>(spec.fluid_every) * dt;
+        const double span = static_cast<double>(since_fluid) * dt;
+        since_fluid = 0;
         const size_t n = s.particles.size();
         for (size_t p = 0; p < n; ++p) mean_velocity[p] = (1.0 / span) * (s.particles.position[p] - x_fluid[p]);
         for (int w = 0; w < 6; ++w) wall_velocity[w] = (s.walls.position[w] - wall_fluid[w]) / span;
@@ -505,14 +526,17 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
           res.time_forces += now() - t2;
           ++res.solves;
           transient = true;
+          fluid_interval = spec.fluid_every;
         } else if (transient) {
           flow.net.solve();
           ++res.solves;
           fext = flow.steady_force;
           fwall = flow.steady_wall;
           transient = false;
+          fluid_interval = spec.fluid_every;
           res.time_solve += now() - t1;
-        } else {
+        } else {  // steady and still steady: check half as often, up to kFluidStretch M
+          fluid_interval = std::min(2 * fluid_interval, kFluidStretch * spec.fluid_every);
           res.time_solve += now() - t1;
         }
       }
@@ -598,6 +622,9 @@ void write_seep_carry(H5Writer& w, const SeepCarry& c) {
   const std::string g = kCarry;
   w.group(g);
   w.attr(g, "since_mesh", c.since_mesh);
+  w.attr(g, "mesh_interval", c.mesh_interval);
+  w.attr(g, "fluid_interval", c.fluid_interval);
+  w.attr(g, "since_fluid", c.since_fluid);
   w.attr(g, "ev_mesh", c.ev_mesh);
   w.attr(g, "transient", int64_t{c.transient ? 1 : 0});
   w.attr(g, "transient_ratio", c.transient_ratio);
@@ -644,6 +671,11 @@ SeepCarry read_seep_carry(const std::string& path) {
     return a;
   };
   c.since_mesh = r.attr_int64(g, "since_mesh");
+  if (r.has_attr(g, "mesh_interval")) {  // absent in checkpoints of earlier versions: the fixed intervals
+    c.mesh_interval = r.attr_int64(g, "mesh_interval");
+    c.fluid_interval = r.attr_int64(g, "fluid_interval");
+    c.since_fluid = r.attr_int64(g, "since_fluid");
+  }
   c.ev_mesh = r.attr_double(g, "ev_mesh");
   c.transient = r.attr_int64(g, "transient") != 0;
   c.transient_ratio = r.attr_double(g, "transient_ratio");

@@ -50,6 +50,9 @@ struct SeepSpec {
   double fluid_density = 1000;  // kg/m^3
   double gravity = 9.81;        // m/s^2
   bool slip_walls = false;      // walls not wetted (YADE's slipBoundary)
+  // Rebuild every K steps; while each rebuild finds the cells of the last
+  // mesh (a packing at rest: the factor is adopted, see FlowNetwork::build)
+  // the interval doubles, up to 8 K, and falls back to K otherwise.
   int64_t retriangulate_every = 1000;
   double retriangulate_strain = 1e-3;  // volumetric strain since the last mesh
   // The K-step rebuild is skipped while no particle has moved more than this
@@ -57,7 +60,10 @@ struct SeepSpec {
   // radius) since the last mesh: the new mesh would be the same to that
   // order. 0: rebuild every K steps regardless.
   double retriangulate_displacement = 1e-4;
-  int64_t fluid_every = 10;            // steps between transient pressure updates
+  // Steps M between transient pressure updates; while an update finds the
+  // flow steady (below solve_tolerance) the next waits twice as long, up to
+  // 10 M, and M again once a transient is solved.
+  int64_t fluid_every = 10;
   double solve_tolerance = 1e-3;       // sum|dV/dt| / Q above which the transient is solved
   bool extract = false;
   int64_t predict_every = 1000;  // K1
@@ -124,6 +130,8 @@ struct MeshOrigin {
 struct SeepCarry {
   bool valid = false;
   int64_t since_mesh = 0;  // steps since the last mesh
+  // The adaptive intervals (0: a checkpoint without them, fixed intervals).
+  int64_t mesh_interval = 0, fluid_interval = 0, since_fluid = 0;
   double ev_mesh = 0;      // volumetric strain at the last mesh
   bool transient = false;  // fext holds the transient solution of `pressure`
   double transient_ratio = 0, eroded_mass = 0;

@@ -147,7 +147,7 @@ int main(int argc, char** argv) {
     // as YADE's figure is taken after its first step; the re-triangulations
     // inside the run are included.
     struct Coupled {
-      double step = 0, solve = 0, mesh = 0;  // s per step: all, solves, rebuilds
+      double step = 0, solve = 0, mesh = 0, dem = 0;  // s per step: all, solves, rebuilds, DEM steps
       int64_t solves = 0, meshes = 0, skipped = 0, factorizations = 0;
     };
     auto coupled = [&](const lab::State& from, int64_t k, int64_t interval, double strain, int64_t every, double tol) {
@@ -168,6 +168,7 @@ int main(int argc, char** argv) {
       const double steps_done = static_cast<double>(r.steps);
       c.step = (r.time_total - r.time_setup) / steps_done;
       c.solve = r.time_solve / steps_done;
+      c.dem = r.time_dem / steps_done;
       c.mesh = (r.time_triangulate + r.time_geometry + r.time_assemble + r.time_factorize) / steps_done;
       c.solves = r.solves;
       c.meshes = r.triangulations;
@@ -197,12 +198,13 @@ int main(int argc, char** argv) {
       char line[1024];
       std::snprintf(line, sizeof line,
                     "# %s, seep defaults (re-triangulation every %lld steps or strain %g, skipped below %g radii; "
-                    "fluid every %lld, tol %g), %lld timed steps, best of %d: %lld solves (%.3f ms/step), %lld meshes "
-                    "(%.3f ms/step) with %lld factorizations, %lld rebuilds skipped\n"
+                    "fluid every %lld, tol %g), %lld timed steps, best of %d: DEM %.3f ms/step, %lld solves (%.3f ms/step), %lld meshes "
+                    "(%.3f ms/step, with the set-up mesh) with %lld factorizations, %lld rebuilds skipped\n"
                     "%s_dry_step_ms %.4f\n"
                     "%s_coupled_step_ms %.4f  ratio to dry %.2f\n",
                     tag, (long long)d.retriangulate_every, d.retriangulate_strain, d.retriangulate_displacement,
-                    (long long)d.fluid_every, d.solve_tolerance, (long long)long_steps, repeat, (long long)c.solves,
+                    (long long)d.fluid_every, d.solve_tolerance, (long long)long_steps, repeat, 1e3 * c.dem,
+                    (long long)c.solves,
                     1e3 * c.solve, (long long)c.meshes, 1e3 * c.mesh, (long long)c.factorizations,
                     (long long)c.skipped, tag, 1e3 * td, tag,
                     1e3 * c.step, c.step / td);
