@@ -441,28 +441,49 @@ void Engine::compute_forces(double shear_dt) {
       acc += cost(i);
       while (t < threads && acc >= total * t / threads) range_start_[t++] = i + 1;
     }
+    // The particles of each range with pairs from lower ranges (as_j lists
+    // ascend in i: the first entry tells), ascending.
+    incoming_.clear();
+    incoming_start_.assign(1, 0);
+    for (int tt = 0; tt < threads; ++tt) {
+      const int32_t lo = range_start_[tt], hi = range_start_[tt + 1];
+      if (lo > 0)
+        for (int32_t p = lo; p < hi; ++p)
+          if (pairs_.as_j_start[p] < pairs_.as_j_start[p + 1] && pairs_.i[pairs_.as_j[pairs_.as_j_start[p]]] < lo)
+            incoming_.push_back(p);
+      incoming_start_.push_back(static_cast<int32_t>(incoming_.size()));
+    }
   }
   const int32_t* pi = pairs_.i.data();
   const int32_t* aj_start = pairs_.as_j_start.data();
   const int32_t* aj = pairs_.as_j.data();
+  const int32_t* incoming = incoming_.data();
+  const int32_t* incoming_start = incoming_start_.data();
   const PairResults res{pair_force_.x.data(), pair_force_.y.data(), pair_force_.z.data(),
                         pair_arm_.x.data(),   pair_arm_.y.data(),   pair_arm_.z.data()};
   const double *pfx = res.fx, *pfy = res.fy, *pfz = res.fz, *pax = res.ax, *pay = res.ay, *paz = res.az;
   const int32_t* bounds = range_start_.data();
 
-  auto sum_range = [&](int32_t lo, int32_t hi) {
-    for (int32_t p = lo; p < hi; ++p) {  // pairs arriving from lower ranges
-      Vec3 f{}, tq{};
-      if (lo > 0)
-        for (int32_t k = aj_start[p]; k < aj_start[p + 1] && pi[aj[k]] < lo; ++k) {
-          const int32_t c = aj[k];
-          f.x -= pfx[c];  // the reaction: the same bits as adding -F
-          f.y -= pfy[c];
-          f.z -= pfz[c];
-          tq.x += pax[c];
-          tq.y += pay[c];
-          tq.z += paz[c];
-        }
+  auto sum_range = [&](int t) {
+    const int32_t lo = bounds[t], hi = bounds[t + 1];
+    for (int32_t p = lo; p < hi; ++p) {
+      F[p] = Vec3{};
+      T[p] = Vec3{};
+    }
+    // First the pairs arriving from lower ranges, on the few particles that
+    // have any (serial order: their partners i < lo come first).
+    for (int32_t q = incoming_start[t]; q < incoming_start[t + 1]; ++q) {
+      const int32_t p = incoming[q];
+      Vec3 f = F[p], tq = T[p];
+      for (int32_t k = aj_start[p]; k < aj_start[p + 1] && pi[aj[k]] < lo; ++k) {
+        const int32_t c = aj[k];
+        f.x -= pfx[c];  // the reaction: the same bits as adding -F
+        f.y -= pfy[c];
+        f.z -= pfz[c];
+        tq.x += pax[c];
+        tq.y += pay[c];
+        tq.z += paz[c];
+      }
       F[p] = f;
       T[p] = tq;
     }
@@ -485,14 +506,14 @@ void Engine::compute_forces(double shear_dt) {
 
   if (threads == 1) {
     evaluate_pairs(law, pi, pj, 0, np, res);
-    sum_range(0, static_cast<int32_t>(n));
+    sum_range(0);
   } else {
 #pragma omp parallel num_threads(threads)
     {
       const int t = omp_get_thread_num();
       evaluate_pairs(law, pi, pj, np * t / threads, np * (t + 1) / threads, res);
 #pragma omp barrier
-      sum_range(bounds[t], bounds[t + 1]);
+      sum_range(t);
     }
   }
 
