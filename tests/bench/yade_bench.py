@@ -1,15 +1,15 @@
 # YADE counterpart of dem-bench (pipelines/bench.mk, `make bench-yade`):
 #
 #   yade -j1 -n -x tests/bench/yade_bench.py STATE.h5 [--steps K] [--warmup W]
-#        [--verlet F] [--ours out/bench/packing-10k-dem-bench.txt] [--out FILE]
+#        [--repeat R] [--verlet F] [--ours out/bench/packing-10k-dem-bench.txt] [--out FILE]
 #
 # Builds the same problem as dem-bench: the spheres of STATE (radii, positions,
 # velocities, angular velocities, contact shear forces), six fixed frictionless
 # walls at the state's wall positions, FrictMat(young = E, poisson = kt/kn,
 # friction, density) from /material, non-viscous damping, O.dt = the state's
-# timestep. Warms up W steps, times K steps, prints microseconds per
-# particle-step and contacts per particle, and the ratio against our 1-thread
-# figure read from --ours.
+# timestep. Warms up W steps, times K steps (--repeat R times in a row, the
+# fastest kept), prints microseconds per particle-step and contacts per
+# particle, and the ratio against our 1-thread figure read from --ours.
 #
 # Contact model correspondence: Ip2_FrictMat_FrictMat_FrictPhys gives
 # kn = 2 E R E R' / (E R + E R') = E 2RR'/(R+R'), ks = poisson * kn; a wall
@@ -35,6 +35,9 @@ ap.add_argument("--warmup", type=int, default=500)
 ap.add_argument("--verlet", type=float, default=0.05,
                 help="InsertionSortCollider verletDist as a multiple of r_min (default 0.05, matches our skin)")
 ap.add_argument("--no-history", action="store_true", help="do not import the contact shear forces")
+ap.add_argument("--repeat", type=int, default=3,
+                help="timed runs of --steps steps, one after the other; the fastest is reported (as dem-bench "
+                     "reports the fastest of its runs: a shared machine adds noise, never speed)")
 ap.add_argument("--ours", default="", help="dem-bench output to compare with")
 ap.add_argument("--out", default="", help="also write the report to this file")
 args = ap.parse_args(sys.argv[1:])
@@ -107,18 +110,22 @@ def contacts():
 threads = O.numThreads if hasattr(O, "numThreads") else int(os.environ.get("OMP_NUM_THREADS", "1"))
 O.run(args.warmup, True)
 collider = O.engines[1]
-runs0 = collider.numAction
-t0 = time.perf_counter()
-O.run(args.steps, True)
-seconds = time.perf_counter() - t0
-runs = collider.numAction - runs0
+seconds, runs = None, 0
+for _ in range(max(1, args.repeat)):
+    runs0 = collider.numAction
+    t0 = time.perf_counter()
+    O.run(args.steps, True)
+    dt_run = time.perf_counter() - t0
+    if seconds is None or dt_run < seconds:
+        seconds, runs = dt_run, collider.numAction - runs0
 us = 1e6 * seconds / (n * args.steps)
 cc, cw = contacts()
 
 lines = []
 lines.append("# yade-bench: YADE %s, %d thread(s); %s: N = %d, dt = %.6g s, walls fixed, "
-             "warm-up %d, timed %d steps" % (yade.config.version if hasattr(yade, "config") else "?", threads,
-                                              args.state, n, dt, args.warmup, args.steps))
+             "warm-up %d, timed %d steps, best of %d consecutive runs"
+             % (yade.config.version if hasattr(yade, "config") else "?", threads, args.state, n, dt, args.warmup,
+                args.steps, max(1, args.repeat)))
 lines.append("# verletDist = %g r_min, contact history imported for %d of %d contacts"
              % (args.verlet, imported, len(cpair)))
 lines.append("# threads  us/particle-step  contacts/particle  wall-contacts  collider-runs  seconds")
