@@ -595,7 +595,10 @@ TEST(PfvFlow, AdoptedFactorGivesTheSameSolution) {
   }
   EXPECT_FALSE(net.factor_adopted());
   EXPECT_EQ(net.cholesky().factorizations(), 2);
-  EXPECT_EQ(solves, (FlowNetwork::kStaleBacksolves + per_solve - 1) / per_solve + 1);
+  // About kStaleBacksolves / per_solve solves on the adopted factor (the
+  // last one may run out of budget and factorize instead), then the switch.
+  EXPECT_GE(solves, FlowNetwork::kStaleBacksolves / per_solve);
+  EXPECT_LE(solves, FlowNetwork::kStaleBacksolves / per_solve + 2);
   for (size_t c = 0; c < net.cell_count(); ++c) EXPECT_NEAR(net.pressure()[c], fresh.pressure()[c], 1e-9 * 500.0);
   // Without reuse, or on other cells, a build factorizes.
   net.build(m0, s.particles.position, s.particles.radius, s.walls, fs);

@@ -275,7 +275,9 @@ bool FlowNetwork::adopt_factor() {
 // Preconditioned conjugate gradients with the adopted factor: each iteration
 // is one back-substitution and one product. Returns false when the residual
 // is not below kStaleTolerance of the right-hand side within
-// kStaleIterations iterations.
+// kStaleIterations iterations, or when the back-substitutions spent on the
+// factor reach kStaleBacksolves first: an adopted factor never costs more
+// than about one factorization before it is replaced.
 bool FlowNetwork::solve_with_adopted_factor() {
   const size_t n = static_cast<size_t>(unknowns_);
   std::vector<double>& mapped = pcg_[0];
@@ -309,7 +311,7 @@ bool FlowNetwork::solve_with_adopted_factor() {
   precondition(r, z);
   p = z;
   double rz = dot(r, z);
-  for (int it = 0; it < kStaleIterations; ++it) {
+  for (int it = 0; it < kStaleIterations && stale_backsolves_ < kStaleBacksolves; ++it) {
     product(p, q);
     const double alpha = rz / dot(p, q);
     for (size_t u = 0; u < n; ++u) {

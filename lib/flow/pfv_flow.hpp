@@ -73,7 +73,8 @@ class FlowNetwork {
   // factorization is skipped. Solves then run conjugate gradients
   // preconditioned by that factor, converged to kStaleTolerance (a few
   // back-substitutions when the packing has barely moved), until they have
-  // cost kStaleBacksolves back-substitutions; the next solve factorizes the
+  // cost kStaleBacksolves back-substitutions (about one factorization): the
+  // solve that reaches that budget, or does not converge, factorizes the
   // current matrix. For a packing at rest under steady flow, re-triangulating
   // then costs no factorization.
   void build(const Mesh& mesh, const std::vector<Vec3>& position, const std::vector<double>& radius,
