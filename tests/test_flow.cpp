@@ -527,6 +527,15 @@ TEST(Seep, ToolOneWayOutputAndErrors) {
   fs::remove_all(dir);
 }
 
+// The packing with every particle moved along `axis` by amplitude r_p sin(p):
+// a deterministic, spatially uncorrelated perturbation.
+static State displaced(const State& s, int axis, double amplitude) {
+  State moved = s;
+  for (size_t p = 0; p < moved.particles.size(); ++p)
+    moved.particles.position[p][axis] += amplitude * moved.particles.radius[p] * std::sin(1.0 * p);
+  return moved;
+}
+
 // Re-triangulation with the inherited elimination order (no METIS): same
 // pressures as a fresh METIS factorization of the same matrix, to rounding.
 TEST(PfvFlow, InheritedOrderingGivesTheSameSolution) {
@@ -538,9 +547,7 @@ TEST(PfvFlow, InheritedOrderingGivesTheSameSolution) {
   FlowNetwork net;
   net.build(m0, s.particles.position, s.particles.radius, s.walls, fs);
   EXPECT_FALSE(net.timings().inherited_order);
-  State moved = s;
-  for (size_t p = 0; p < moved.particles.size(); ++p)
-    moved.particles.position[p].x += 2e-3 * moved.particles.radius[p] * std::sin(1.0 * p);
+  const State moved = displaced(s, 0, 2e-3);
   Mesh m1 = build_mesh(moved);
   net.build(m1, moved.particles.position, moved.particles.radius, moved.walls, fs);
   EXPECT_TRUE(net.timings().inherited_order);
@@ -568,9 +575,7 @@ TEST(PfvFlow, AdoptedFactorGivesTheSameSolution) {
   Mesh m0 = build_mesh(s);
   FlowNetwork net;
   net.build(m0, s.particles.position, s.particles.radius, s.walls, fs);
-  State moved = s;
-  for (size_t p = 0; p < moved.particles.size(); ++p)
-    moved.particles.position[p].y += 1e-5 * moved.particles.radius[p] * std::sin(1.0 * p);
+  const State moved = displaced(s, 1, 1e-5);
   Mesh m1 = build_mesh(moved);
   ASSERT_EQ(m1.cell.size(), m0.cell.size());
   net.build(m1, moved.particles.position, moved.particles.radius, moved.walls, fs, true, true);
