@@ -3,6 +3,7 @@
 #include <cholmod.h>
 
 #include <dlfcn.h>
+#include <omp.h>
 
 #include <chrono>
 #include <cstring>
@@ -13,6 +14,24 @@ namespace lab::pfv {
 
 namespace {
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+// CHOLMOD 3 (SuiteSparse 5.12, Debian 12) opens OpenMP teams of a compiled-in
+// CHOLMOD_OMP_NUM_THREADS = 4 threads inside the supernodal factorization,
+// whatever omp_set_num_threads says. On two cores the four threads mostly
+// yield to one another: the numeric factorization of the 10,000-sphere
+// benchmark mesh took 0.42 s that way against 0.165 s with every CHOLMOD
+// region run by the calling thread alone (also at --threads 2). While this
+// guard lives, no parallel region is active, so CHOLMOD runs serially.
+class SerialOpenMP {
+ public:
+  SerialOpenMP() : levels_(omp_get_max_active_levels()) { omp_set_max_active_levels(0); }
+  ~SerialOpenMP() { omp_set_max_active_levels(levels_); }
+  SerialOpenMP(const SerialOpenMP&) = delete;
+  SerialOpenMP& operator=(const SerialOpenMP&) = delete;
+
+ private:
+  int levels_;
+};
 }  // namespace
 
 SparseCholesky::SparseCholesky() {
@@ -51,6 +70,7 @@ void SparseCholesky::factorize(int n, const std::vector<int32_t>& row, const std
                                const std::vector<double>& value, const std::vector<int32_t>* order) {
   release();
   if (n <= 0) return;
+  const SerialOpenMP serial;
   const size_t nz = value.size();
   cholmod_triplet* t = cholmod_allocate_triplet(n, n, nz, -1 /* lower */, CHOLMOD_REAL, common_);
   if (!t) throw std::runtime_error("CHOLMOD: out of memory");
@@ -90,6 +110,7 @@ void SparseCholesky::factorize(int n, const std::vector<int32_t>& row, const std
 
 void SparseCholesky::solve(const std::vector<double>& b, std::vector<double>& x) {
   if (!factor_) throw std::logic_error("SparseCholesky::solve before factorize");
+  const SerialOpenMP serial;
   std::memcpy(b_->x, b.data(), static_cast<size_t>(n_) * sizeof(double));
   if (!cholmod_solve2(CHOLMOD_A, factor_, b_, nullptr, &x_, nullptr, &y_, &e_, common_))
     throw std::runtime_error("CHOLMOD: solve failed");
