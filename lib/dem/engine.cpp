@@ -135,7 +135,8 @@ void Engine::reset() {
     touching_[c] = 1;
   }
   // Wall forces are a function of positions only: recompute them.
-  wall_pass(nullptr);
+  wall_springs(0, static_cast<int32_t>(s_.particles.size()), nullptr);
+  wall_totals();
 }
 
 void Engine::step() {
@@ -236,6 +237,8 @@ void Engine::rebuild() {
     for (size_t p = 0; p < n; ++p)
       if (inward * (P.position[p][ax] - s_.walls.position[w]) < P.radius[p] + skin_)
         wall_candidates_[w].push_back(static_cast<int32_t>(p));
+    wall_spring_force_[w].resize(wall_candidates_[w].size());
+    wall_spring_stiffness_[w].resize(wall_candidates_[w].size());
     wall_at_build_[w] = s_.walls.position[w];
   }
   x_at_build_ = P.position;
@@ -507,6 +510,7 @@ void Engine::compute_forces(double shear_dt) {
   if (threads == 1) {
     evaluate_pairs(law, pi, pj, 0, np, res);
     sum_range(0);
+    wall_springs(0, static_cast<int32_t>(n), F);
   } else {
 #pragma omp parallel num_threads(threads)
     {
@@ -514,10 +518,10 @@ void Engine::compute_forces(double shear_dt) {
       evaluate_pairs(law, pi, pj, np * t / threads, np * (t + 1) / threads, res);
 #pragma omp barrier
       sum_range(t);
+      wall_springs(bounds[t], bounds[t + 1], F);
     }
   }
-
-  wall_pass(F);
+  wall_totals();
 }
 
 // Force on i and n x F of a touching pair, recomputed from the geometry and
@@ -531,31 +535,55 @@ Engine::PairOut Engine::pair_result(size_t c) const {
   return {ft - g.n * g.fn, cross(g.n, ft)};
 }
 
-// Frictionless walls: normal springs only, summed in particle order. Adds the
-// wall reactions to `force` when given.
-void Engine::wall_pass(Vec3* force) {
+// Frictionless walls: normal springs only. wall_springs() evaluates the
+// candidates p in [lo, hi) (threads take their own particle ranges, after the
+// contact sums: each particle adds its walls in wall order) and keeps each
+// spring's force and stiffness, 0 when it does not touch; wall_totals() then
+// sums them per wall in candidate order (adding 0 changes no bit), so the
+// totals do not depend on the split.
+void Engine::wall_springs(int32_t lo, int32_t hi, Vec3* force) {
   const double young = s_.material.young;
   const Vec3* x = s_.particles.position.data();
   const double* r = s_.particles.radius.data();
-  wall_contacts_ = 0;
-  wall_contact_force_sum_ = 0.0;
   for (int wi = 0; wi < 6; ++wi) {
     const int ax = Walls::axis(wi);
     const double inward = Walls::is_max(wi) ? -1.0 : 1.0;
     const double wall = s_.walls.position[wi];
-    double fsum = 0.0, ksum = 0.0;
-    for (int32_t p : wall_candidates_[wi]) {
+    const std::vector<int32_t>& cand = wall_candidates_[wi];
+    const size_t c0 = std::lower_bound(cand.begin(), cand.end(), lo) - cand.begin();
+    const size_t c1 = std::lower_bound(cand.begin() + c0, cand.end(), hi) - cand.begin();
+    double* fw = wall_spring_force_[wi].data();
+    double* kw = wall_spring_stiffness_[wi].data();
+    for (size_t c = c0; c < c1; ++c) {
+      const int32_t p = cand[c];
       const double delta = r[p] - inward * (x[p][ax] - wall);
-      if (delta <= 0) continue;
-      const double k = wall_stiffness(young, r[p]);
+      const bool touches = delta > 0;
+      const double k = touches ? wall_stiffness(young, r[p]) : 0.0;
       const double f = k * delta;
-      if (force) force[p][ax] += inward * f;
-      fsum += f;
-      ksum += k;
-      ++wall_contacts_;
+      fw[c] = f;
+      kw[c] = k;
+      if (force && touches) force[p][ax] += inward * f;
+    }
+  }
+}
+
+void Engine::wall_totals() {
+  wall_contacts_ = 0;
+  wall_contact_force_sum_ = 0.0;
+  for (int wi = 0; wi < 6; ++wi) {
+    double fsum = 0.0, ksum = 0.0;
+    int64_t touching = 0;
+    const size_t nc = wall_candidates_[wi].size();
+    const double* fw = wall_spring_force_[wi].data();
+    const double* kw = wall_spring_stiffness_[wi].data();
+    for (size_t c = 0; c < nc; ++c) {
+      fsum += fw[c];
+      ksum += kw[c];
+      touching += kw[c] > 0;
     }
     s_.walls.force[wi] = fsum;
     s_.walls.stiffness[wi] = ksum;
+    wall_contacts_ += touching;
     wall_contact_force_sum_ += fsum;
   }
 }

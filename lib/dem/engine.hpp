@@ -86,7 +86,8 @@ class Engine {
   void integrate();
   void move_walls();
   void compute_forces(double shear_dt);
-  void wall_pass(Vec3* force);
+  void wall_springs(int32_t lo, int32_t hi, Vec3* force);
+  void wall_totals();
 
   State& s_;
   const std::vector<Vec3>* external_force_ = nullptr;
@@ -130,6 +131,8 @@ class Engine {
   std::vector<int32_t> touching_;  // pair had a contact force at the last evaluation
   // Walls: candidate particles within reach at the last rebuild, ascending.
   std::vector<int32_t> wall_candidates_[6];
+  // Per candidate, from the last evaluation: spring force and stiffness (0: not touching).
+  std::vector<double> wall_spring_force_[6], wall_spring_stiffness_[6];
 
   // Rebuild bookkeeping: positions, radii growth and walls since last build.
   std::vector<Vec3> x_at_build_;
