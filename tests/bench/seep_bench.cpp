@@ -132,10 +132,13 @@ int main(int argc, char** argv) {
     const double perm = permeability(false, q), perm_slip = permeability(true, q_slip);
 
     // Dry steps.
-    auto dry_step = [&](const lab::State& from, int64_t k) {
+    // Dry steps; with `fluid`, the fluid forces held constant (what the DEM
+    // part of a coupled step costs on the same loaded contacts).
+    auto dry_step = [&](const lab::State& from, int64_t k, const std::vector<lab::Vec3>* fluid = nullptr) {
       lab::State dry = from;
       seep_walls(dry, 1);
       lab::Engine e(dry);
+      e.set_external_force(fluid);
       e.run(50);
       const double a0 = now();
       e.run(k);
@@ -186,11 +189,16 @@ int main(int argc, char** argv) {
     // Dry and coupled runs alternate `repeat` times and the fastest of each
     // is kept: the ratio is that of two quiet runs on a shared machine.
     auto report_default = [&](const char* tag, const lab::State& from, std::ostringstream& o) {
-      double td = 1e30;
+      lab::SeepSpec one_way = spec;
+      one_way.coupled = false;
+      lab::State ow = from;
+      const std::vector<lab::Vec3> steady = lab::run_seep(ow, one_way, lab::RunOptions{}, nullptr).particle_force;
+      double td = 1e30, tf = 1e30;
       Coupled c;
       c.step = 1e30;
       for (int k = 0; k < repeat; ++k) {
         td = std::min(td, dry_step(from, long_steps));
+        tf = std::min(tf, dry_step(from, long_steps, &steady));
         const Coupled ck = coupled(from, long_steps, d.retriangulate_every, d.retriangulate_strain, d.fluid_every,
                                    d.solve_tolerance);
         if (ck.step < c.step) c = ck;
@@ -201,13 +209,14 @@ int main(int argc, char** argv) {
                     "fluid every %lld, tol %g), %lld timed steps, best of %d: DEM %.3f ms/step, %lld solves (%.3f ms/step), %lld meshes "
                     "(%.3f ms/step, with the set-up mesh) with %lld factorizations, %lld rebuilds skipped\n"
                     "%s_dry_step_ms %.4f\n"
-                    "%s_coupled_step_ms %.4f  ratio to dry %.2f\n",
+                    "%s_frozen_fluid_step_ms %.4f  (DEM steps with the steady fluid forces held constant)\n"
+                    "%s_coupled_step_ms %.4f  ratio to dry %.2f, to frozen fluid %.2f\n",
                     tag, (long long)d.retriangulate_every, d.retriangulate_strain, d.retriangulate_displacement,
                     (long long)d.fluid_every, d.solve_tolerance, (long long)long_steps, repeat, 1e3 * c.dem,
                     (long long)c.solves,
                     1e3 * c.solve, (long long)c.meshes, 1e3 * c.mesh, (long long)c.factorizations,
-                    (long long)c.skipped, tag, 1e3 * td, tag,
-                    1e3 * c.step, c.step / td);
+                    (long long)c.skipped, tag, 1e3 * td, tag, 1e3 * tf, tag,
+                    1e3 * c.step, c.step / td, c.step / tf);
       o << line;
     };
     std::ostringstream defaults;
