@@ -264,10 +264,12 @@ void Engine::refilter() {
 
   // Carry the shear history over: both lists are sorted by (i, j).
   const bool have_old = old_pairs_.first.size() == n + 1;
+  touch_count_.resize(n);
 #pragma omp parallel for schedule(dynamic, 256) if (int64_t(n) >= kParallelMin)
   for (int64_t i = 0; i < static_cast<int64_t>(n); ++i) {
     int32_t o = have_old ? old_pairs_.first[i] : 0;
     const int32_t oend = have_old ? old_pairs_.first[i + 1] : 0;
+    int32_t touching = 0;
     for (int32_t c = pairs_.first[i]; c < pairs_.first[i + 1]; ++c) {
       while (o < oend && old_pairs_.j[o] < pairs_.j[c]) ++o;
       const bool kept = o < oend && old_pairs_.j[o] == pairs_.j[c];
@@ -275,7 +277,9 @@ void Engine::refilter() {
       shear_.y[c] = kept ? old_shear_.y[o] : 0.0;
       shear_.z[c] = kept ? old_shear_.z[o] : 0.0;
       touching_[c] = kept ? old_touching_[o] : 0;
+      touching += touching_[c];
     }
+    touch_count_[i] = touching;
   }
   x_at_filter_ = P.position;  // same size: no allocation
   max_fdisp2_ = 0.0;
@@ -431,14 +435,11 @@ void Engine::compute_forces(double shear_dt) {
     ranges_built_at_ = filters_;
     range_start_.assign(threads + 1, static_cast<int32_t>(n));
     range_start_[0] = 0;
-    auto cost = [&](int32_t i) {
-      double w = 2.0;
-      for (int32_t c = first[i]; c < first[i + 1]; ++c) w += 1.0 + 4.0 * touching_[c];
-      return w;
-    };
-    double total = 0.0;
+    const int32_t* touch_count = touch_count_.data();  // at the last refresh
+    auto cost = [&](int32_t i) { return 2 + (first[i + 1] - first[i]) + 4 * touch_count[i]; };
+    int64_t total = 0;
     for (int32_t i = 0; i < n; ++i) total += cost(i);
-    double acc = 0.0;
+    int64_t acc = 0;
     int t = 1;
     for (int32_t i = 0; i < n && t < threads; ++i) {
       acc += cost(i);

@@ -129,6 +129,8 @@ class Engine {
   int range_threads_ = 0;
   int64_t ranges_built_at_ = -1;      // refilter count the ranges belong to
   std::vector<int32_t> touching_;  // pair had a contact force at the last evaluation
+
+  std::vector<int32_t> touch_count_;  // per particle i, its touching pairs (i, j) at the last refresh
   // Walls: candidate particles within reach at the last rebuild, ascending.
   std::vector<int32_t> wall_candidates_[6];
   // Per candidate, from the last evaluation: spring force and stiffness (0: not touching).

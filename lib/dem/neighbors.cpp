@@ -4,10 +4,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+
+#include <omp.h>
 
 namespace lab {
 
 static void transpose(int32_t n, PairList& out);
+
+constexpr int kMaxFilterThreads = 256;
 
 namespace {
 
@@ -112,22 +117,46 @@ void build_pair_list(const std::vector<Vec3>& position, const std::vector<double
 void filter_pair_list(const PairList& candidates, const std::vector<Vec3>& position,
                       const std::vector<double>& radius, double skin, PairList& out) {
   const int32_t n = static_cast<int32_t>(candidates.first.size()) - 1;
-  out.first.assign(n + 1, 0);
-  out.i.resize(candidates.size());
-  out.j.resize(candidates.size());
-  int32_t k = 0;
-  for (int32_t i = 0; i < n; ++i) {
-    const Vec3 xi = position[i];
-    const double ri = radius[i];
-    for (int32_t c = candidates.first[i]; c < candidates.first[i + 1]; ++c) {
-      const int32_t j = candidates.j[c];
-      const double reach = ri + radius[j] + skin;
-      out.i[k] = i;  // branch-free append: overwritten unless kept
-      out.j[k] = j;
-      k += norm2(position[j] - xi) < reach * reach;
+  const int64_t nc = static_cast<int64_t>(candidates.size());
+  out.first.resize(n + 1);
+  out.i.resize(nc);
+  out.j.resize(nc);
+  const int threads = nc >= kParallelMin ? std::min(std::max(1, omp_get_max_threads()), kMaxFilterThreads) : 1;
+  const int32_t* cfirst = candidates.first.data();
+  int32_t block_start[kMaxFilterThreads + 1], kept[kMaxFilterThreads];
+  for (int t = 0; t <= threads; ++t)
+    block_start[t] = t == threads ? n : static_cast<int32_t>(std::lower_bound(cfirst, cfirst + n, nc * t / threads) - cfirst);
+  // Each thread filters a block of particles with about as many candidates
+  // as the others, appending in place: the kept pairs of a block never pass
+  // the block's own candidate slots. The blocks are then closed up in order.
+#pragma omp parallel num_threads(threads)
+  {
+    const int t = omp_get_thread_num();
+    const int32_t lo = block_start[t], hi = block_start[t + 1];
+    int32_t k = cfirst[lo];
+    for (int32_t i = lo; i < hi; ++i) {
+      const Vec3 xi = position[i];
+      const double ri = radius[i];
+      out.first[i] = k;
+      for (int32_t c = cfirst[i]; c < cfirst[i + 1]; ++c) {
+        const int32_t j = candidates.j[c];
+        const double reach = ri + radius[j] + skin;
+        out.i[k] = i;  // branch-free append: overwritten unless kept
+        out.j[k] = j;
+        k += norm2(position[j] - xi) < reach * reach;
+      }
     }
-    out.first[i + 1] = k;
+    kept[t] = k - cfirst[lo];
   }
+  int32_t k = kept[0];
+  for (int t = 1; t < threads; ++t) {
+    const int32_t lo = block_start[t], hi = block_start[t + 1], shift = cfirst[lo] - k;
+    std::memmove(out.i.data() + k, out.i.data() + cfirst[lo], kept[t] * sizeof(int32_t));
+    std::memmove(out.j.data() + k, out.j.data() + cfirst[lo], kept[t] * sizeof(int32_t));
+    for (int32_t i = lo; i < hi; ++i) out.first[i] -= shift;
+    k += kept[t];
+  }
+  out.first[n] = k;
   out.i.resize(k);
   out.j.resize(k);
   transpose(n, out);

@@ -1,0 +1,44 @@
+// Pair lists (lib/dem/neighbors.hpp): the two Verlet levels agree.
+#include <gtest/gtest.h>
+
+#include <omp.h>
+
+#include <random>
+
+#include "dem/neighbors.hpp"
+
+using namespace lab;
+
+// The refreshed list (candidates within the wide skin, filtered to the
+// narrow one) is exactly the list built from scratch with the narrow skin:
+// same pairs, same order, same transpose, whatever the thread count (the
+// threads filter blocks of particles and the blocks are closed up).
+TEST(Neighbors, FilteredListEqualsTheListBuiltAtTheNarrowSkin) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int n = 3000;  // above kParallelMin candidates: the threaded path
+  std::vector<Vec3> x(n);
+  std::vector<double> r(n);
+  for (int p = 0; p < n; ++p) {
+    x[p] = {u(rng), u(rng), u(rng)};
+    r[p] = 0.02 + 0.03 * u(rng);
+  }
+  const Vec3 lo{0, 0, 0}, hi{1, 1, 1};
+  PairList narrow, wide;
+  build_pair_list(x, r, 0.002, lo, hi, narrow);
+  build_pair_list(x, r, 0.02, lo, hi, wide);
+  ASSERT_GT(wide.size(), narrow.size());
+  ASSERT_GT(narrow.size(), 1000u);
+  const int saved = omp_get_max_threads();
+  for (int threads : {1, 2, 3}) {
+    omp_set_num_threads(threads);
+    PairList out;
+    filter_pair_list(wide, x, r, 0.002, out);
+    EXPECT_EQ(out.i, narrow.i) << threads << " threads";
+    EXPECT_EQ(out.j, narrow.j) << threads << " threads";
+    EXPECT_EQ(out.first, narrow.first) << threads << " threads";
+    EXPECT_EQ(out.as_j_start, narrow.as_j_start) << threads << " threads";
+    EXPECT_EQ(out.as_j, narrow.as_j) << threads << " threads";
+  }
+  omp_set_num_threads(saved);
+}
