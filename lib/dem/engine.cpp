@@ -427,7 +427,8 @@ void Engine::compute_forces(double shear_dt) {
   // serial one for any number of threads, so the sums are identical bit for
   // bit.
   const int threads = np < kParallelMin ? 1 : std::max(1, omp_get_max_threads());
-  if (threads != range_threads_ || ranges_built_at_ != filters_) {
+  const bool new_ranges = threads != range_threads_ || ranges_built_at_ != filters_;
+  if (new_ranges) {
     // Particle ranges change only with the pair list; balanced by estimated
     // cost: a touching pair about five times a listed one that does not
     // touch, plus a constant per particle.
@@ -445,24 +446,11 @@ void Engine::compute_forces(double shear_dt) {
       acc += cost(i);
       while (t < threads && acc >= total * t / threads) range_start_[t++] = i + 1;
     }
-    // The particles of each range with pairs from lower ranges (as_j lists
-    // ascend in i: the first entry tells), ascending.
-    incoming_.clear();
-    incoming_start_.assign(1, 0);
-    for (int tt = 0; tt < threads; ++tt) {
-      const int32_t lo = range_start_[tt], hi = range_start_[tt + 1];
-      if (lo > 0)
-        for (int32_t p = lo; p < hi; ++p)
-          if (pairs_.as_j_start[p] < pairs_.as_j_start[p + 1] && pairs_.i[pairs_.as_j[pairs_.as_j_start[p]]] < lo)
-            incoming_.push_back(p);
-      incoming_start_.push_back(static_cast<int32_t>(incoming_.size()));
-    }
+    incoming_.resize(threads);
   }
   const int32_t* pi = pairs_.i.data();
   const int32_t* aj_start = pairs_.as_j_start.data();
   const int32_t* aj = pairs_.as_j.data();
-  const int32_t* incoming = incoming_.data();
-  const int32_t* incoming_start = incoming_start_.data();
   const PairResults res{pair_force_.x.data(), pair_force_.y.data(), pair_force_.z.data(),
                         pair_arm_.x.data(),   pair_arm_.y.data(),   pair_arm_.z.data()};
   const double *pfx = res.fx, *pfy = res.fy, *pfz = res.fz, *pax = res.ax, *pay = res.ay, *paz = res.az;
@@ -475,9 +463,17 @@ void Engine::compute_forces(double shear_dt) {
       T[p] = Vec3{};
     }
     // First the pairs arriving from lower ranges, on the few particles that
-    // have any (serial order: their partners i < lo come first).
-    for (int32_t q = incoming_start[t]; q < incoming_start[t + 1]; ++q) {
-      const int32_t p = incoming[q];
+    // have any (serial order: their partners i < lo come first). Which
+    // particles those are changes with the ranges (as_j lists ascend in i:
+    // the first entry tells).
+    std::vector<int32_t>& incoming = incoming_[t];
+    if (new_ranges) {
+      incoming.clear();
+      if (lo > 0)
+        for (int32_t p = lo; p < hi; ++p)
+          if (aj_start[p] < aj_start[p + 1] && pi[aj[aj_start[p]]] < lo) incoming.push_back(p);
+    }
+    for (const int32_t p : incoming) {
       Vec3 f = F[p], tq = T[p];
       for (int32_t k = aj_start[p]; k < aj_start[p + 1] && pi[aj[k]] < lo; ++k) {
         const int32_t c = aj[k];

@@ -123,9 +123,8 @@ class Engine {
   };
   PairOut pair_result(size_t c) const;
   std::vector<int32_t> range_start_;  // particle range of each thread
-  // Per thread, the particles of its range with pairs from lower ranges:
-  // incoming_[incoming_start_[t] .. incoming_start_[t+1]).
-  std::vector<int32_t> incoming_, incoming_start_;
+  // Per thread, the particles of its range with pairs from lower ranges, ascending.
+  std::vector<std::vector<int32_t>> incoming_;
   int range_threads_ = 0;
   int64_t ranges_built_at_ = -1;      // refilter count the ranges belong to
   std::vector<int32_t> touching_;  // pair had a contact force at the last evaluation
