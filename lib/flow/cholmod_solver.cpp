@@ -67,7 +67,8 @@ void SparseCholesky::release() {
 }
 
 void SparseCholesky::factorize(int n, const std::vector<int32_t>& row, const std::vector<int32_t>& col,
-                               const std::vector<double>& value, const std::vector<int32_t>* order) {
+                               const std::vector<double>& value, const std::vector<int32_t>* order,
+                               double max_nonzeros) {
   release();
   if (n <= 0) return;
   const SerialOpenMP serial;
@@ -82,14 +83,19 @@ void SparseCholesky::factorize(int n, const std::vector<int32_t>& row, const std
   cholmod_free_triplet(&t, common_);
   if (!a) throw std::runtime_error("CHOLMOD: cannot build the sparse matrix");
   const double t0 = now();
+  used_given_order_ = false;
   if (order && static_cast<int>(order->size()) == n) {
     common_->method[0].ordering = CHOLMOD_GIVEN;
     std::vector<int32_t> perm(*order);
     factor_ = cholmod_analyze_p(a, perm.data(), nullptr, 0, common_);
     common_->method[0].ordering = CHOLMOD_METIS;
-  } else {
-    factor_ = cholmod_analyze(a, common_);
+    used_given_order_ = factor_ != nullptr;
+    if (factor_ && max_nonzeros > 0 && factor_nonzeros() > max_nonzeros) {
+      cholmod_free_factor(&factor_, common_);
+      used_given_order_ = false;
+    }
   }
+  if (!factor_) factor_ = cholmod_analyze(a, common_);
   const double t1 = now();
   if (!factor_) {
     cholmod_free_sparse(&a, common_);

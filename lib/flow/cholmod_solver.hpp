@@ -27,9 +27,14 @@ class SparseCholesky {
   //
   // `order`, when given (size n), is a fill-reducing elimination order to
   // use instead of METIS (order[k] = unknown eliminated k-th): the symbolic
-  // analysis then costs a few ms instead of the nested dissection.
+  // analysis then costs a few ms instead of the nested dissection. When its
+  // factor would have more than `max_nonzeros` entries (checked after the
+  // symbolic analysis, before any numeric work), METIS orders instead;
+  // used_given_order() tells which happened.
   void factorize(int n, const std::vector<int32_t>& row, const std::vector<int32_t>& col,
-                 const std::vector<double>& value, const std::vector<int32_t>* order = nullptr);
+                 const std::vector<double>& value, const std::vector<int32_t>* order = nullptr,
+                 double max_nonzeros = 0);
+  bool used_given_order() const { return used_given_order_; }
   // The elimination order of the current factor (order[k] = unknown k-th).
   std::vector<int32_t> elimination_order() const;
   // x = A^-1 b with the current factor (x may alias nothing; b.size() == n).
@@ -51,6 +56,7 @@ class SparseCholesky {
   int n_ = 0;
   int64_t factorizations_ = 0, solves_ = 0;
   double analyze_seconds_ = 0, numeric_seconds_ = 0;
+  bool used_given_order_ = false;
 };
 
 }  // namespace lab::pfv

@@ -165,7 +165,7 @@ void FlowNetwork::factorize_current(bool inherit_order) {
   const size_t nc = mesh.cell.size();
   std::vector<int32_t> order;
   bool inherited = false;
-  if (inherit_order && !old_key_.empty() && !refresh_order_) {
+  if (inherit_order && !old_key_.empty()) {
     std::vector<double> rank(nc, -1.0);
     // old_key_ is sorted: binary search.
     for (size_t c = 0; c < nc; ++c) {
@@ -176,12 +176,15 @@ void FlowNetwork::factorize_current(bool inherit_order) {
     size_t matched = 0;
     for (double r : rank) matched += r >= 0 ? 1 : 0;
     if (matched > nc / 2) {
-      // Unmatched cells: just after a matched neighbour (two sweeps), else last.
+      // Unmatched cells: just after the last-eliminated matched neighbour
+      // (two sweeps), else last.
       for (int sweep = 0; sweep < 2; ++sweep)
         for (size_t c = 0; c < nc; ++c) {
           if (rank[c] >= 0) continue;
+          double latest = -1.0;
           for (int32_t nb : mesh.neighbor[c])
-            if (nb >= 0 && rank[nb] >= 0) { rank[c] = rank[nb] + 0.5; break; }
+            if (nb >= 0 && rank[nb] >= 0) latest = std::max(latest, rank[nb]);
+          if (latest >= 0) rank[c] = latest + 0.5;
         }
       std::vector<int32_t> cells;
       for (size_t c = 0; c < nc; ++c)
@@ -195,15 +198,20 @@ void FlowNetwork::factorize_current(bool inherit_order) {
       inherited = true;
     }
   }
-  chol_.factorize(unknowns_, tri_row_, tri_col_, tri_val_, inherited ? &order : nullptr);
+  // Inherited orders drift from a nested dissection of the current graph:
+  // METIS orders again when the inherited order's factor would exceed the
+  // fill of the last METIS order by kMaxInheritedFill (the symbolic analysis
+  // tells, before any numeric work). A moving packing changes a few % of
+  // the cells between rebuilds and its inherited orders fill 30-90 % more
+  // (measured on 10,000 spheres): METIS's 0.3-0.5 s costs less than the
+  // slower factorization and back-substitutions that would follow.
+  chol_.factorize(unknowns_, tri_row_, tri_col_, tri_val_, inherited ? &order : nullptr,
+                  inherited ? kMaxInheritedFill * metis_fill_ * unknowns_ : 0.0);
+  inherited = chol_.used_given_order();
   timings_.analyze = chol_.analyze_seconds();
   timings_.numeric = chol_.numeric_seconds();
   timings_.inherited_order = inherited;
-  // Inherited orders drift from a nested dissection of the current graph:
-  // back to METIS once the fill exceeds the last METIS fill by 25 %.
-  const double nnz = chol_.factor_nonzeros() / std::max<double>(1.0, unknowns_);
-  if (!inherited) metis_fill_ = nnz;
-  refresh_order_ = inherited && nnz > 1.25 * metis_fill_;
+  if (!inherited) metis_fill_ = chol_.factor_nonzeros() / std::max<double>(1.0, unknowns_);
   // Ranks of this mesh for the next one: cell -> position in the elimination.
   {
     const std::vector<int32_t> elim = chol_.elimination_order();

@@ -62,11 +62,12 @@ class FlowNetwork {
   // Re-triangulation: when the network was built before, the elimination
   // order is inherited from the previous mesh instead of running METIS
   // again: cells present in both meshes (same four vertices) keep their
-  // rank, new cells take the rank of a kept neighbour (or go last). The fill
-  // stays that of a nested dissection of nearly the same graph, and the
-  // symbolic analysis drops from ~0.5 s to a few ms on 10,000 spheres.
-  // `inherit_order` = false forces a fresh METIS ordering; so does a fill
-  // (entries of L per unknown) grown 25 % above that of the last METIS order.
+  // rank, new cells go just after their last-eliminated kept neighbour (or
+  // last). The symbolic analysis drops from ~0.5 s to a few ms on 10,000
+  // spheres. `inherit_order` = false forces a fresh METIS ordering; so does
+  // an inherited order whose factor would hold more than kMaxInheritedFill
+  // times the entries per unknown of the last METIS order (a packing that
+  // moves: the new cells break the nested dissection's separators).
   //
   // Factor reuse: with `reuse_factor`, when the mesh has exactly the cells
   // (vertex sets) of the mesh the current factor was computed on, the
@@ -84,6 +85,9 @@ class FlowNetwork {
   static constexpr double kStaleTolerance = 1e-12;
   static constexpr int kStaleIterations = 30;
   static constexpr int64_t kStaleBacksolves = 24;
+  // An inherited elimination order is used while its factor has at most this
+  // times the entries per unknown of the last METIS order's (else METIS).
+  static constexpr double kMaxInheritedFill = 1.2;
   // True when the factor in use is that of an earlier mesh.
   bool factor_adopted() const { return !factor_index_.empty(); }
   int64_t stale_backsolves() const { return stale_backsolves_; }
@@ -103,15 +107,13 @@ class FlowNetwork {
     std::vector<std::array<int32_t, 4>> key;
     std::vector<int32_t> rank;
     double metis_fill = 0;
-    bool refresh = false;
   };
-  OrderMemory order_memory() const { return {old_key_, old_rank_, metis_fill_, refresh_order_}; }
+  OrderMemory order_memory() const { return {old_key_, old_rank_, metis_fill_}; }
   void restore_order_memory(const OrderMemory& m) {
     old_key_ = m.key;
     old_rank_ = m.rank;
     old_unknown_.clear();  // no factor of those cells to adopt
     metis_fill_ = m.metis_fill;
-    refresh_order_ = m.refresh;
   }
 
   // Fluid volumes of the cells at the given positions and walls (same mesh).
@@ -178,7 +180,6 @@ class FlowNetwork {
   std::vector<std::array<int32_t, 4>> old_key_;
   std::vector<int32_t> old_rank_;
   double metis_fill_ = 0;        // entries of L per unknown with the last METIS order
-  bool refresh_order_ = false;   // next build orders with METIS again
   SparseCholesky chol_;
   // The assembled matrix (lower triangle, triplets) and, with an adopted
   // factor, the same in compressed rows (both triangles).

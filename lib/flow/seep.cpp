@@ -584,7 +584,6 @@ namespace {
 void write_origin(H5Writer& w, const std::string& g, const std::string& prefix, const MeshOrigin& o) {
   const size_t n = o.position.size();
   w.attr(g, prefix + "order_metis_fill", o.order.metis_fill);
-  w.attr(g, prefix + "order_refresh", int64_t{o.order.refresh ? 1 : 0});
   w.write(g + "/" + prefix + "mesh_position", flatten(o.position), {n, 3}, "m", "particle positions the mesh was built from");
   w.write(g + "/" + prefix + "mesh_walls", std::vector<double>(o.walls.begin(), o.walls.end()), {6}, "m",
           "wall positions the mesh was built from");
@@ -600,7 +599,6 @@ void write_origin(H5Writer& w, const std::string& g, const std::string& prefix, 
 MeshOrigin read_origin(H5Reader& r, const std::string& path, const std::string& g, const std::string& prefix) {
   MeshOrigin o;
   o.order.metis_fill = r.attr_double(g, prefix + "order_metis_fill");
-  o.order.refresh = r.attr_int64(g, prefix + "order_refresh") != 0;
   o.position = unflatten3(r.read_doubles(g + "/" + prefix + "mesh_position"));
   const auto walls = r.read_doubles(g + "/" + prefix + "mesh_walls");
   if (walls.size() != 6) throw InputError(path + ": " + g + "/" + prefix + "mesh_walls: expected 6 values");
