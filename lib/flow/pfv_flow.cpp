@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <climits>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -158,6 +159,35 @@ void FlowNetwork::build(const Mesh& mesh, const std::vector<Vec3>& position, con
   rhs_.resize(static_cast<size_t>(unknowns_));
 }
 
+namespace {
+// Elimination tree of the symmetric matrix with the given lower-triangle
+// pattern (row, col) eliminated in the order pos (pos[u] = rank of unknown
+// u): parent rank of each rank, -1 for roots (Liu's algorithm with path
+// compression, as CSparse's cs_etree).
+std::vector<int32_t> elimination_tree(int32_t n, const std::vector<int32_t>& row, const std::vector<int32_t>& col,
+                                      const std::vector<int32_t>& pos) {
+  std::vector<int32_t> start(static_cast<size_t>(n) + 1, 0);
+  for (size_t e = 0; e < row.size(); ++e)
+    if (row[e] != col[e]) ++start[std::max(pos[row[e]], pos[col[e]]) + 1];
+  for (int32_t k = 0; k < n; ++k) start[k + 1] += start[k];
+  std::vector<int32_t> below(start[n]), fill(start.begin(), start.end() - 1);
+  for (size_t e = 0; e < row.size(); ++e)
+    if (row[e] != col[e]) {
+      const int32_t a = pos[row[e]], b = pos[col[e]];
+      below[fill[std::max(a, b)]++] = std::min(a, b);
+    }
+  std::vector<int32_t> parent(n, -1), ancestor(n, -1);
+  for (int32_t k = 0; k < n; ++k)
+    for (int32_t q = start[k]; q < start[k + 1]; ++q)
+      for (int32_t i = below[q], next; i != -1 && i < k; i = next) {
+        next = ancestor[i];
+        ancestor[i] = k;
+        if (next == -1) parent[i] = k;
+      }
+  return parent;
+}
+}  // namespace
+
 // Factorizes the assembled matrix (tri_*), with the elimination order
 // inherited from the last factor's mesh when allowed (see the header).
 void FlowNetwork::factorize_current(bool inherit_order) {
@@ -176,8 +206,33 @@ void FlowNetwork::factorize_current(bool inherit_order) {
     size_t matched = 0;
     for (double r : rank) matched += r >= 0 ? 1 : 0;
     if (matched > nc / 2) {
-      // Unmatched cells: just after the last-eliminated matched neighbour
-      // (two sweeps), else last.
+      // Unmatched cells with kept neighbours: just before the lowest common
+      // ancestor of those neighbours in the last factor's elimination tree
+      // (postordered: the subtree of rank k spans [first[k], k]), i.e. after
+      // every cell below it, as a nested dissection would put a cell joining
+      // those subtrees. Then, for cells with none, just after the
+      // last-eliminated neighbour ranked so far (two sweeps), else last.
+      const size_t nr = old_parent_.size();
+      std::vector<int32_t> first_below(nr);
+      for (size_t k = 0; k < nr; ++k) first_below[k] = static_cast<int32_t>(k);
+      for (size_t k = 0; k < nr; ++k)
+        if (old_parent_[k] >= 0) first_below[old_parent_[k]] = std::min(first_below[old_parent_[k]], first_below[k]);
+      std::vector<double> lca(nc, -1.0);
+      for (size_t c = 0; nr > 0 && c < nc; ++c) {
+        if (rank[c] >= 0) continue;
+        int32_t lo = INT32_MAX, hi = -1;
+        for (int32_t nb : mesh.neighbor[c])
+          if (nb >= 0 && rank[nb] >= 0) {
+            lo = std::min(lo, static_cast<int32_t>(rank[nb]));
+            hi = std::max(hi, static_cast<int32_t>(rank[nb]));
+          }
+        if (hi < 0 || hi >= static_cast<int32_t>(nr)) continue;
+        int32_t k = hi;
+        while (k >= 0 && first_below[k] > lo) k = old_parent_[k];
+        lca[c] = k >= 0 ? k - 0.5 : static_cast<double>(nr);  // different trees: after them all
+      }
+      for (size_t c = 0; c < nc; ++c)
+        if (lca[c] >= 0) rank[c] = lca[c];
       for (int sweep = 0; sweep < 2; ++sweep)
         for (size_t c = 0; c < nc; ++c) {
           if (rank[c] >= 0) continue;
@@ -201,10 +256,11 @@ void FlowNetwork::factorize_current(bool inherit_order) {
   // Inherited orders drift from a nested dissection of the current graph:
   // METIS orders again when the inherited order's factor would exceed the
   // fill of the last METIS order by kMaxInheritedFill (the symbolic analysis
-  // tells, before any numeric work). A moving packing changes a few % of
-  // the cells between rebuilds and its inherited orders fill 30-90 % more
-  // (measured on 10,000 spheres): METIS's 0.3-0.5 s costs less than the
-  // slower factorization and back-substitutions that would follow.
+  // tells, before any numeric work). On 10,000 spheres set moving by the
+  // flow (4 % of the cells new at each rebuild) the fill grows 2-13 % per
+  // inherited rebuild, so METIS's 0.3-0.5 s is spent every third one or so;
+  // placing the new cells after their last-eliminated neighbour instead of
+  // at the common ancestor, it grew 30-90 % in one rebuild.
   chol_.factorize(unknowns_, tri_row_, tri_col_, tri_val_, inherited ? &order : nullptr,
                   inherited ? kMaxInheritedFill * metis_fill_ * unknowns_ : 0.0);
   inherited = chol_.used_given_order();
@@ -217,6 +273,7 @@ void FlowNetwork::factorize_current(bool inherit_order) {
     const std::vector<int32_t> elim = chol_.elimination_order();
     std::vector<int32_t> pos(static_cast<size_t>(unknowns_), 0);
     for (size_t k = 0; k < elim.size(); ++k) pos[elim[k]] = static_cast<int32_t>(k);
+    old_parent_ = elimination_tree(unknowns_, tri_row_, tri_col_, pos);
     struct Entry {
       std::array<int32_t, 4> key;
       int32_t rank, unknown;

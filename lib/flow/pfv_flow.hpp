@@ -62,8 +62,9 @@ class FlowNetwork {
   // Re-triangulation: when the network was built before, the elimination
   // order is inherited from the previous mesh instead of running METIS
   // again: cells present in both meshes (same four vertices) keep their
-  // rank, new cells go just after their last-eliminated kept neighbour (or
-  // last). The symbolic analysis drops from ~0.5 s to a few ms on 10,000
+  // rank, new cells go just before the lowest common ancestor of their kept
+  // neighbours in the last factor's elimination tree (or after their
+  // last-eliminated ranked neighbour, or last). The symbolic analysis drops from ~0.5 s to a few ms on 10,000
   // spheres. `inherit_order` = false forces a fresh METIS ordering; so does
   // an inherited order whose factor would hold more than kMaxInheritedFill
   // times the entries per unknown of the last METIS order (a packing that
@@ -106,12 +107,14 @@ class FlowNetwork {
   struct OrderMemory {
     std::vector<std::array<int32_t, 4>> key;
     std::vector<int32_t> rank;
+    std::vector<int32_t> parent;  // by rank: elimination tree (empty: new cells follow a neighbour)
     double metis_fill = 0;
   };
-  OrderMemory order_memory() const { return {old_key_, old_rank_, metis_fill_}; }
+  OrderMemory order_memory() const { return {old_key_, old_rank_, old_parent_, metis_fill_}; }
   void restore_order_memory(const OrderMemory& m) {
     old_key_ = m.key;
     old_rank_ = m.rank;
+    old_parent_ = m.parent;
     old_unknown_.clear();  // no factor of those cells to adopt
     metis_fill_ = m.metis_fill;
   }
@@ -179,6 +182,7 @@ class FlowNetwork {
   // Elimination rank of each cell of the last mesh, by sorted vertex key.
   std::vector<std::array<int32_t, 4>> old_key_;
   std::vector<int32_t> old_rank_;
+  std::vector<int32_t> old_parent_;  // by rank: the last factor's elimination tree
   double metis_fill_ = 0;        // entries of L per unknown with the last METIS order
   SparseCholesky chol_;
   // The assembled matrix (lower triangle, triplets) and, with an adopted

@@ -594,6 +594,8 @@ void write_origin(H5Writer& w, const std::string& g, const std::string& prefix, 
           "order memory before the mesh build: cells (sorted vertices) of the last factor");
   w.write(g + "/" + prefix + "order_rank", std::vector<int64_t>(o.order.rank.begin(), o.order.rank.end()),
           {o.order.rank.size()}, "1", "their elimination ranks");
+  w.write(g + "/" + prefix + "order_parent", std::vector<int64_t>(o.order.parent.begin(), o.order.parent.end()),
+          {o.order.parent.size()}, "1", "elimination tree of that factor: parent rank of each rank, -1 for roots");
 }
 
 MeshOrigin read_origin(H5Reader& r, const std::string& path, const std::string& g, const std::string& prefix) {
@@ -610,6 +612,13 @@ MeshOrigin read_origin(H5Reader& r, const std::string& path, const std::string& 
   const auto rank = r.read_int64(g + "/" + prefix + "order_rank");
   o.order.rank.assign(rank.begin(), rank.end());
   if (o.order.rank.size() != o.order.key.size()) throw InputError(path + ": " + g + ": inconsistent sizes");
+  if (r.has(g + "/" + prefix + "order_parent")) {  // absent in checkpoints of earlier versions
+    const auto parent = r.read_int64(g + "/" + prefix + "order_parent");
+    o.order.parent.assign(parent.begin(), parent.end());
+    for (const int32_t p : o.order.parent)
+      if (p < -1 || p >= static_cast<int64_t>(o.order.parent.size()))
+        throw InputError(path + ": " + g + "/" + prefix + "order_parent: rank out of range");
+  }
   return o;
 }
 
