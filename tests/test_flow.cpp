@@ -860,3 +860,37 @@ TEST(Seep, RebuildSkippedOnlyWhileNothingMoved) {
   EXPECT_EQ(always.skipped_rebuilds, 0);
   EXPECT_EQ(dflt.triangulations, 4);
 }
+
+// The elimination tree from Liu's algorithm against its definition: the
+// parent of rank k is the first rank below the diagonal in column k of L,
+// with L's pattern from eliminating a random graph in a random order
+// vertex by vertex (each eliminated vertex joins its later neighbours).
+TEST(PfvFlow, EliminationTreeIsTheFirstSubdiagonalEntryOfL) {
+  std::mt19937_64 rng(5);
+  const int n = 40;
+  std::vector<int32_t> row, col;
+  for (int a = 0; a < n; ++a) {
+    row.push_back(a);  // diagonal: ignored
+    col.push_back(a);
+    for (int b = 0; b < a; ++b)
+      if (rng() % 10 == 0) row.push_back(a), col.push_back(b);
+  }
+  std::vector<int32_t> pos(n);
+  std::iota(pos.begin(), pos.end(), 0);
+  std::shuffle(pos.begin(), pos.end(), rng);
+  // Pattern of L in rank space by symbolic elimination.
+  std::vector<std::vector<char>> adj(n, std::vector<char>(n, 0));
+  for (size_t e = 0; e < row.size(); ++e)
+    if (row[e] != col[e]) adj[pos[row[e]]][pos[col[e]]] = adj[pos[col[e]]][pos[row[e]]] = 1;
+  std::vector<int32_t> expected(n, -1);
+  for (int k = 0; k < n; ++k) {
+    std::vector<int> later;
+    for (int i = k + 1; i < n; ++i)
+      if (adj[k][i]) later.push_back(i);
+    if (!later.empty()) expected[k] = later.front();
+    for (int a : later)
+      for (int b : later)
+        if (a != b) adj[a][b] = 1;
+  }
+  EXPECT_EQ(lab::pfv::elimination_tree(n, row, col, pos), expected);
+}

@@ -5,6 +5,7 @@
 #include <dlfcn.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <stdexcept>
@@ -145,6 +146,30 @@ double SparseCholesky::factor_nonzeros() const {
     return nnz;
   }
   return static_cast<double>(static_cast<const int*>(factor_->p)[n_]);
+}
+
+// Liu's algorithm with path compression, as CSparse's cs_etree.
+std::vector<int32_t> elimination_tree(int32_t n, const std::vector<int32_t>& row, const std::vector<int32_t>& col,
+                                      const std::vector<int32_t>& pos) {
+  std::vector<int32_t> start(static_cast<size_t>(n) + 1, 0);
+  for (size_t e = 0; e < row.size(); ++e)
+    if (row[e] != col[e]) ++start[std::max(pos[row[e]], pos[col[e]]) + 1];
+  for (int32_t k = 0; k < n; ++k) start[k + 1] += start[k];
+  std::vector<int32_t> below(start[n]), fill(start.begin(), start.end() - 1);
+  for (size_t e = 0; e < row.size(); ++e)
+    if (row[e] != col[e]) {
+      const int32_t a = pos[row[e]], b = pos[col[e]];
+      below[fill[std::max(a, b)]++] = std::min(a, b);
+    }
+  std::vector<int32_t> parent(n, -1), ancestor(n, -1);
+  for (int32_t k = 0; k < n; ++k)
+    for (int32_t q = start[k]; q < start[k + 1]; ++q)
+      for (int32_t i = below[q], next; i != -1 && i < k; i = next) {
+        next = ancestor[i];
+        ancestor[i] = k;
+        if (next == -1) parent[i] = k;
+      }
+  return parent;
 }
 
 }  // namespace lab::pfv

@@ -59,4 +59,11 @@ class SparseCholesky {
   bool used_given_order_ = false;
 };
 
+// Elimination tree of the symmetric matrix with the lower-triangle pattern
+// (row, col) (the triplets of factorize; diagonal entries ignored) when
+// unknown u is eliminated at rank pos[u]: the parent rank of each rank
+// (the first later rank in its column of L), -1 for a root.
+std::vector<int32_t> elimination_tree(int32_t n, const std::vector<int32_t>& row, const std::vector<int32_t>& col,
+                                      const std::vector<int32_t>& pos);
+
 }  // namespace lab::pfv

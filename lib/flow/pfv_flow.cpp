@@ -159,35 +159,6 @@ void FlowNetwork::build(const Mesh& mesh, const std::vector<Vec3>& position, con
   rhs_.resize(static_cast<size_t>(unknowns_));
 }
 
-namespace {
-// Elimination tree of the symmetric matrix with the given lower-triangle
-// pattern (row, col) eliminated in the order pos (pos[u] = rank of unknown
-// u): parent rank of each rank, -1 for roots (Liu's algorithm with path
-// compression, as CSparse's cs_etree).
-std::vector<int32_t> elimination_tree(int32_t n, const std::vector<int32_t>& row, const std::vector<int32_t>& col,
-                                      const std::vector<int32_t>& pos) {
-  std::vector<int32_t> start(static_cast<size_t>(n) + 1, 0);
-  for (size_t e = 0; e < row.size(); ++e)
-    if (row[e] != col[e]) ++start[std::max(pos[row[e]], pos[col[e]]) + 1];
-  for (int32_t k = 0; k < n; ++k) start[k + 1] += start[k];
-  std::vector<int32_t> below(start[n]), fill(start.begin(), start.end() - 1);
-  for (size_t e = 0; e < row.size(); ++e)
-    if (row[e] != col[e]) {
-      const int32_t a = pos[row[e]], b = pos[col[e]];
-      below[fill[std::max(a, b)]++] = std::min(a, b);
-    }
-  std::vector<int32_t> parent(n, -1), ancestor(n, -1);
-  for (int32_t k = 0; k < n; ++k)
-    for (int32_t q = start[k]; q < start[k + 1]; ++q)
-      for (int32_t i = below[q], next; i != -1 && i < k; i = next) {
-        next = ancestor[i];
-        ancestor[i] = k;
-        if (next == -1) parent[i] = k;
-      }
-  return parent;
-}
-}  // namespace
-
 // Factorizes the assembled matrix (tri_*), with the elimination order
 // inherited from the last factor's mesh when allowed (see the header).
 void FlowNetwork::factorize_current(bool inherit_order) {
