@@ -133,6 +133,7 @@ void Engine::reset() {
     if (norm2(s_.particles.position[j] - s_.particles.position[i]) >= rsum * rsum) continue;
     shear_.set(c, cs.shear_displacement[k]);
     touching_[c] = 1;
+    ++touch_count_[i];
   }
   // Wall forces are a function of positions only: recompute them.
   wall_springs(0, static_cast<int32_t>(s_.particles.size()), nullptr);
