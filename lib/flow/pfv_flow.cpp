@@ -229,7 +229,7 @@ void FlowNetwork::factorize_current(bool inherit_order) {
   // fill of the last METIS order by kMaxInheritedFill (the symbolic analysis
   // tells, before any numeric work). On 10,000 spheres set moving by the
   // flow (4 % of the cells new at each rebuild) the fill grows 2-13 % per
-  // inherited rebuild, so METIS's 0.3-0.5 s is spent every third one or so;
+  // inherited rebuild, so METIS's 0.3-0.5 s is spent every fourth one or so;
   // placing the new cells after their last-eliminated neighbour instead of
   // at the common ancestor, it grew 30-90 % in one rebuild.
   chol_.factorize(unknowns_, tri_row_, tri_col_, tri_val_, inherited ? &order : nullptr,
