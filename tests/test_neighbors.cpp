@@ -3,6 +3,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <random>
 
 #include "dem/neighbors.hpp"
@@ -29,6 +30,19 @@ TEST(Neighbors, FilteredListEqualsTheListBuiltAtTheNarrowSkin) {
   build_pair_list(x, r, 0.02, lo, hi, wide);
   ASSERT_GT(wide.size(), narrow.size());
   ASSERT_GT(narrow.size(), 1000u);
+  // The transpose itself: particle p's entries are its pairs as second
+  // member, each once, in increasing first member.
+  std::vector<int> seen(narrow.size(), 0);
+  for (int p = 0; p < n; ++p)
+    for (int32_t q = narrow.as_j_start[p]; q < narrow.as_j_start[p + 1]; ++q) {
+      const int32_t c = narrow.as_j[q];
+      ++seen[c];
+      EXPECT_EQ(narrow.j[c], p);
+      if (q > narrow.as_j_start[p]) {
+        EXPECT_LT(narrow.i[narrow.as_j[q - 1]], narrow.i[c]);
+      }
+    }
+  EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), static_cast<long>(narrow.size()));
   const int saved = omp_get_max_threads();
   for (int threads : {1, 2, 3}) {
     omp_set_num_threads(threads);

@@ -169,8 +169,11 @@ static void transpose(int32_t n, PairList& out) {
   for (size_t c = 0; c < npairs; ++c) ++out.as_j_start[out.j[c] + 1];
   for (int32_t p = 0; p < n; ++p) out.as_j_start[p + 1] += out.as_j_start[p];
   out.as_j.resize(npairs);
-  std::vector<int32_t> fill(out.as_j_start.begin(), out.as_j_start.end() - 1);
-  for (size_t c = 0; c < npairs; ++c) out.as_j[fill[out.j[c]]++] = static_cast<int32_t>(c);
+  // Fill with as_j_start[p] as p's write cursor (it ends at p + 1's start),
+  // then shift the starts back: no work array.
+  for (size_t c = 0; c < npairs; ++c) out.as_j[out.as_j_start[out.j[c]]++] = static_cast<int32_t>(c);
+  for (int32_t p = n; p > 0; --p) out.as_j_start[p] = out.as_j_start[p - 1];
+  out.as_j_start[0] = 0;
 }
 
 }  // namespace lab
