@@ -3,7 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <climits>
+#include <cstdint>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -179,7 +179,7 @@ void FlowNetwork::factorize_current(bool inherit_order) {
     if (matched > nc / 2) {
       // Unmatched cells with kept neighbours: just before the lowest common
       // ancestor of those neighbours in the last factor's elimination tree
-      // (postordered: the subtree of rank k spans [first[k], k]), i.e. after
+      // (postordered: the subtree of rank k spans [first_below[k], k]), i.e. after
       // every cell below it, as a nested dissection would put a cell joining
       // those subtrees. Then, for cells with none, just after the
       // last-eliminated neighbour ranked so far (two sweeps), else last.
