@@ -176,11 +176,12 @@ TEST(AutocorrTool, WritesTheContractAndIsDeterministic) {
   const fs::path dir = fs::temp_directory_path() / ("lab-autocorr-" + std::to_string(getpid()));
   fs::create_directories(dir);
   const Boolean& m = boolean_model();
-  // A state holding the spheres that fall inside a 12^3 box.
+  // A state holding the spheres centred inside a 12^3 box (a state file
+  // has every centre between its walls).
   std::vector<Vec3> x;
   std::vector<double> r;
   for (size_t k = 0; k < m.x.size(); ++k)
-    if (m.x[k].x < 12 && m.x[k].y < 12 && m.x[k].z < 12) {
+    if (m.x[k].x >= 0 && m.x[k].y >= 0 && m.x[k].z >= 0 && m.x[k].x < 12 && m.x[k].y < 12 && m.x[k].z < 12) {
       x.push_back(m.x[k] - Vec3{6, 6, 6});
       r.push_back(m.r[k]);
     }

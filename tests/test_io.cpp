@@ -79,7 +79,7 @@ lab::State sample_state(size_t contacts = 3) {
     s.contacts.shear_force.push_back({0.01, -0.02 / 9.0, 0.0});
   }
   for (int w = 0; w < 6; ++w) {
-    s.walls.position[w] = lab::Walls::is_max(w) ? 0.01 + w * 1e-4 : -0.01 - w * 1e-4;
+    s.walls.position[w] = lab::Walls::is_max(w) ? 1 + w * 1e-4 : -1 - w * 1e-4;  // every centre inside
     s.walls.force[w] = 10.0 / (w + 1);
     s.walls.stiffness[w] = 1e5 * (w + 1) / 3.0;
     s.walls.mode[w] = static_cast<lab::WallMode>(w % 3);

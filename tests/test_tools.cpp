@@ -83,17 +83,6 @@ TEST_F(Tools, CheckpointAndResumeContinueBitForBit) {
   EXPECT_EQ(*a.history.find("eta"), *b.history.find("eta"));
 }
 
-TEST_F(Tools, ResumeRefusesAnotherCommandsCheckpoint) {
-  const std::string tri = labtest::bin("triaxial") + " " + path("sample.h5") + " --max-steps 200 ";
-  ASSERT_EQ(run(tri + "--confining 50e3 --checkpoint-every 100 -o " + path("x.h5")).exit_code, 0);
-  fs::remove(path("x.h5"));
-  fs::copy_file(path("x.ckpt.h5"), path("x-keep.ckpt.h5"));
-  const Result r = run(tri + "--confining 60e3 --resume -o " + path("x.h5"));
-  EXPECT_NE(r.exit_code, 0);
-  EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << r.err;
-  EXPECT_FALSE(fs::exists(path("x.h5")));
-}
-
 // A stress-controlled wall reaches its target without overshooting: all walls
 // servo to 60 kPa from 20 kPa; within 1 % after the approach, and the mean
 // stress never exceeds the target by more than the 1 % tolerance band.

@@ -30,23 +30,23 @@ int main(int argc, char** argv) {
   app.add_option("--phase", phase, "chained | free | all")->check(CLI::IsMember({"chained", "free", "all"}))
       ->capture_default_str();
   app.add_option("--core", o.core, "central fraction of each edge that is sampled")
-      ->check(CLI::Range(0.05, 1.0))->capture_default_str();
+      ->check(cli::range(0.05, 1.0))->capture_default_str();
   app.add_option("--width", o.width, "delta: width of the 95 % confidence interval of each C(h)")
-      ->check(CLI::Range(1e-4, 1.0))->capture_default_str();
+      ->check(cli::range(1e-4, 1.0))->capture_default_str();
   app.add_option("--axes", axes_text, "axes, among x,y,z")->capture_default_str();
   app.add_option("--h-max", o.h_max, "largest separation h, m (default: min(8 r_mean, half the core edge))")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--h-count", o.h_count, "separations after h = 0")->check(CLI::Range(1, 10000))->capture_default_str();
+      ->check(cli::non_negative());
+  app.add_option("--h-count", o.h_count, "separations after h = 0")->check(cli::range(1, 10000))->capture_default_str();
   app.add_option("--variance", o.variance, "target variance D_Z^2 for the REV size (eq. 3.7)")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(cli::positive())->capture_default_str();
   app.add_option("--slope-h", o.slope_h, "step of the initial slope, m (default r_min / 20)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli::non_negative());
   app.add_option("--slope-samples", o.slope_samples, "random points per axis for the initial slope")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(cli::positive())->capture_default_str();
   app.add_option("--profile-bins", o.profile_bins, "bins of the 2D porosity profiles")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(cli::positive())->capture_default_str();
   app.add_option("--snapshot", snapshot, "snapshot of a chains file (0: first input)")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(cli::non_negative())->capture_default_str();
   cli::add_common(app, c, cli::Kind::Static, true);
 
   return cli::run_tool(app, c, argc, argv, [&]() {
@@ -58,10 +58,10 @@ int main(int argc, char** argv) {
       if (end == std::string::npos) end = axes_text.size();
       const std::string t = axes_text.substr(start, end - start);
       if (t == "x" || t == "y" || t == "z") o.axes[t[0] - 'x'] = true;
-      else if (!t.empty()) throw InputError("--axes: unknown axis '" + t + "' (use x, y, z)");
+      else if (!t.empty()) throw UsageError("--axes: unknown axis '" + t + "' (use x, y, z)");
       start = end + 1;
     }
-    if (!o.axes[0] && !o.axes[1] && !o.axes[2]) throw InputError("--axes: no axis given");
+    if (!o.axes[0] && !o.axes[1] && !o.axes[2]) throw UsageError("--axes: no axis given");
     const SphereSample sp = read_spheres(input, snapshot);
     if (sp.kind == "state" && phase != "all")
       throw InputError(input + ": a state file has no chained flags: run chains first, or use --phase all");

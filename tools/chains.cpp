@@ -32,18 +32,18 @@ int main(int argc, char** argv) {
   bool no_walls = false;
   app.add_option("inputs", inputs, "state files, in time order")->required()->check(CLI::ExistingFile);
   app.add_option("--stress-ratio", opt.chains.stress_ratio, "sigma_1^min / <sigma_1>")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(cli::non_negative())->capture_default_str();
   app.add_option("--theta-max", opt.chains.theta_max_deg, "max deviation of contact and principal directions, deg")
-      ->check(CLI::Range(0.0, 90.0))->capture_default_str();
+      ->check(cli::range(0.0, 90.0))->capture_default_str();
   app.add_option("--min-length", opt.chains.min_length, "L_min: particles in a force chain")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(cli::positive())->capture_default_str();
   app.add_option("--fine-radius", opt.fine_radius, "alpha: particles with radius below this are fine, m "
-                 "(default: the mean radius)")->check(CLI::NonNegativeNumber);
+                 "(default: the mean radius)")->check(cli::non_negative());
   app.add_option("--box", box, "control box xmin,xmax,ymin,ymax,zmin,zmax, m")->delimiter(',')->expected(6);
   app.add_option("--radius-bins", opt.radius_bins, "bins of the radius densities")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(cli::positive())->capture_default_str();
   app.add_option("--sliding-bins", opt.sliding_bins, "bins of the I_p density on [0, 1]")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(cli::positive())->capture_default_str();
   app.add_flag("--no-walls", no_walls, "ignore sphere-wall contacts in stresses and Z_c");
   cli::add_common(app, c, cli::Kind::Static, false);
 
@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
       opt.box.lo = {box[0], box[2], box[4]};
       opt.box.hi = {box[1], box[3], box[5]};
       for (int ax = 0; ax < 3; ++ax)
-        if (!(opt.box.hi[ax] > opt.box.lo[ax])) throw InputError("--box: each max must be above its min");
+        if (!(opt.box.hi[ax] > opt.box.lo[ax])) throw UsageError("--box: each max must be above its min");
     }
     opt.walls = !no_walls;
     std::vector<State> states;

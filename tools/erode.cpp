@@ -28,14 +28,14 @@ int main(int argc, char** argv) {
   app.add_option("input", input, "input state file")->required()->check(CLI::ExistingFile);
   auto* o1 = app.add_flag("--remove-rattlers", rattlers, "remove the particles without any contact");
   auto* o2 = app.add_option("--remove-ids", ids_file, "file of particle ids to remove")->check(CLI::ExistingFile);
-  auto* o3 = app.add_option("--add-rattlers", rth, "radius threshold r_th, m")->check(CLI::PositiveNumber);
+  auto* o3 = app.add_option("--add-rattlers", rth, "radius threshold r_th, m")->check(cli::positive());
   o1->excludes(o2)->excludes(o3);
   o2->excludes(o3);
   cli::add_common(app, c, cli::Kind::Static, false);
 
   return cli::run_tool(app, c, argc, argv, [&]() {
     if (!rattlers && ids_file.empty() && rth < 0)
-      throw InputError("give one of --remove-rattlers, --remove-ids FILE, --add-rattlers RTH");
+      throw UsageError("give one of --remove-rattlers, --remove-ids FILE, --add-rattlers RTH");
     State s = read_state(input);
     size_t removed = 0, added = 0;
     std::vector<std::string> inputs{input};

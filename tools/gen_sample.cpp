@@ -19,23 +19,23 @@ int main(int argc, char** argv) {
   cli::Common c;
   SampleSpec spec;
   std::string psd;
-  app.add_option("--count", spec.count, "number of spheres")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--count", spec.count, "number of spheres")->check(cli::positive())->capture_default_str();
   app.add_option("--radius-ratio", spec.radius_ratio, "r_max / r_min, uniform by number")
-      ->check(CLI::Range(1.0, 1000.0))->capture_default_str();
+      ->check(cli::range(1.0, 1000.0))->capture_default_str();
   app.add_option("--psd", psd, "mass-passing PSD table: lines 'radius_m passing_fraction' (replaces --radius-ratio)")
       ->check(CLI::ExistingFile);
-  app.add_option("--min-radius", spec.min_radius, "r_min before rescaling, m")->check(CLI::PositiveNumber)
+  app.add_option("--min-radius", spec.min_radius, "r_min before rescaling, m")->check(cli::positive())
       ->capture_default_str();
   app.add_option("--mean-radius", spec.mean_radius, "rescale the final sample to this mean radius, m (default: no rescaling)")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--stress", spec.stress, "target mean wall stress of the expansion, Pa")->check(CLI::PositiveNumber)
+      ->check(cli::positive());
+  app.add_option("--stress", spec.stress, "target mean wall stress of the expansion, Pa")->check(cli::positive())
       ->capture_default_str();
   app.add_option("--void-ratio", spec.void_ratio, "densify by friction reduction to this void ratio")
-      ->check(CLI::PositiveNumber);
-  app.add_option("--funb", spec.funb, "F_unb tolerance of the final equilibrium (eq. 4.1)")->check(CLI::PositiveNumber)
+      ->check(cli::positive());
+  app.add_option("--funb", spec.funb, "F_unb tolerance of the final equilibrium (eq. 4.1)")->check(cli::positive())
       ->capture_default_str();
   app.add_option("--friction", spec.material.friction_deg, "interparticle friction angle, deg")
-      ->check(CLI::Range(0.0, 90.0))->capture_default_str();
+      ->check(cli::range(0.0, 90.0))->capture_default_str();
   cli::add_common(app, c, cli::Kind::Dynamic, true);
   app.get_option("--seed")->required();
 

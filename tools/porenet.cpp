@@ -31,14 +31,14 @@ int main(int argc, char** argv) {
   bool exclude_free = false;
   app.add_option("input", input, "input state file")->required()->check(CLI::ExistingFile);
   app.add_option("--core", core, "core box edge fraction of the wall box (0.8: 0.8^3 sub-volume)")
-      ->check(CLI::Range(0.01, 1.0))->capture_default_str();
+      ->check(cli::range(0.01, 1.0))->capture_default_str();
   app.add_flag("--exclude-free", exclude_free,
                "triangulate non-free particles only (those with at least one particle contact, Fig. 5.23c)");
   app.add_option("--chains", chains_file, "chains file of the same state: adds /pdf/non_chained_grain, /pdf/chained_grain")
       ->check(CLI::ExistingFile);
-  app.add_option("--bins", bins, "number of density bins on [0, --pdf-max]")->check(CLI::Range(1, 100000))
+  app.add_option("--bins", bins, "number of density bins on [0, --pdf-max]")->check(cli::range(1, 100000))
       ->capture_default_str();
-  app.add_option("--pdf-max", pdf_max, "upper edge of the density bins, in r_mean")->check(CLI::PositiveNumber)
+  app.add_option("--pdf-max", pdf_max, "upper edge of the density bins, in r_mean")->check(cli::positive())
       ->capture_default_str();
   app.add_option("--thresholds", thresholds_text,
                  "constriction radius thresholds for connected components, in r_mean (Fig. 3.13)")
@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
     const auto t0 = clock::now();
     const std::vector<double> thresholds = cli::parse_list(thresholds_text, "--thresholds");
     for (double t : thresholds)
-      if (!(t >= 0)) throw InputError("--thresholds: values must be >= 0");
+      if (!(t >= 0)) throw UsageError("--thresholds: values must be >= 0");
     std::vector<std::string> inputs{input};
     if (!chains_file.empty()) inputs.push_back(chains_file);
 

@@ -31,27 +31,26 @@ int main(int argc, char** argv) {
   bool force = false;
   app.add_option("input", input, "input state file (at equilibrium)")->required()->check(CLI::ExistingFile);
   app.add_option("--theta", spec.theta_deg, "probe direction in the Rendulic plane, degrees")->required()
-      ->check(CLI::Range(-360.0, 720.0));
-  app.add_option("--magnitude", spec.magnitude, "|d sigma|, Pa")->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--rate", spec.rate, "stress rate |d sigma| per second, Pa/s")->check(CLI::PositiveNumber)
+      ->check(cli::range(-360.0, 720.0));
+  app.add_option("--magnitude", spec.magnitude, "|d sigma|, Pa")->check(cli::positive())->capture_default_str();
+  app.add_option("--rate", spec.rate, "stress rate |d sigma| per second, Pa/s")->check(cli::positive())
       ->capture_default_str();
   app.add_option("--friction", spec.friction_deg, "interparticle friction angle during the probe, degrees")
-      ->check(CLI::Range(0.0, 90.0));
+      ->check(cli::range(0.0, 90.0));
   app.add_option("--stiffness-scale", spec.stiffness_scale, "k_n^new / k_n applied before the probe")
-      ->check(CLI::Range(0.1, 10.0))->capture_default_str();
+      ->check(cli::range(0.1, 10.0))->capture_default_str();
   app.add_option("--stiffness-step", spec.stiffness_step, "largest change of k_n^new / k_n per stage")
-      ->check(CLI::Range(1e-4, 1.0))->capture_default_str();
-  app.add_option("--funb", spec.funb, "F_unb tolerance of both equilibria")->check(CLI::PositiveNumber)
+      ->check(cli::range(1e-4, 1.0))->capture_default_str();
+  app.add_option("--funb", spec.funb, "F_unb tolerance of both equilibria")->check(cli::positive())
       ->capture_default_str();
   app.add_option("--save-every", spec.save_every, "write an intermediate state every K steps (0: none)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli::non_negative());
   app.add_option("--save-prefix", prefix, "path prefix of intermediate states (default: output name without .h5)");
   app.add_flag("--force", force, "accept an input that is not at equilibrium (F_unb > 10 x --funb)");
   cli::add_common(app, c, cli::Kind::Dynamic, false);
 
   return cli::run_tool(app, c, argc, argv, [&]() {
-    if (prefix.empty()) prefix = c.out.size() > 3 && c.out.substr(c.out.size() - 3) == ".h5"
-                                     ? c.out.substr(0, c.out.size() - 3) : c.out;
+    prefix = cli::save_prefix(prefix, c.out);
     const std::string fp = cli::fingerprint(argc, argv);
     Provenance prov{"probe", cli::command_line(argc, argv), {input}, cli::thread_count(), std::nullopt};
     auto write = [&](const std::string& path, const State& s) { write_state(path, s, prov); };

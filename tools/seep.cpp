@@ -34,43 +34,43 @@ int main(int argc, char** argv) {
   std::string input, direction, mode = "one-way", save_times, save_prefix;
   app.add_option("input", input, "input state file")->required()->check(CLI::ExistingFile);
   app.add_option("--gradient", spec.gradient, "hydraulic gradient I (eq. 3.17), 1")->required()
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli::non_negative());
   app.add_option("--direction", direction, "flow direction: x, y, z (upstream on the min face) or -x, -y, -z")
       ->required()->check(CLI::IsMember({"x", "y", "z", "-x", "-y", "-z"}));
   app.add_option("--mode", mode, "one-way or coupled")->check(CLI::IsMember({"one-way", "coupled"}))
       ->capture_default_str();
-  app.add_option("--duration", spec.duration, "coupled run length, s")->check(CLI::PositiveNumber);
+  app.add_option("--duration", spec.duration, "coupled run length, s")->check(cli::positive());
   app.add_flag("--extract", spec.extract,
                "coupled: remove particles reaching the downstream wall (prediction/correction of sec. 5.2.3)");
   app.add_option("--predict-every", spec.predict_every, "extraction check interval K1, steps")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(cli::positive())->capture_default_str();
   app.add_option("--delete-every", spec.delete_every, "extraction deletion interval K2, steps")
-      ->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--viscosity", spec.viscosity, "fluid dynamic viscosity, Pa s")->check(CLI::PositiveNumber)
+      ->check(cli::positive())->capture_default_str();
+  app.add_option("--viscosity", spec.viscosity, "fluid dynamic viscosity, Pa s")->check(cli::positive())
       ->capture_default_str();
   app.add_flag("--slip-walls", spec.slip_walls,
                "walls are frictionless for the fluid: their area is not wetted surface in R_h and takes no viscous "
                "force (YADE's default slipBoundary); default: no-slip walls");
   app.add_option("--retriangulate-every", spec.retriangulate_every, "rebuild the mesh every K steps; doubling, up to 8 K, while each rebuild finds the cells of the "
                  "last mesh (a packing at rest)")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(cli::positive())->capture_default_str();
   app.add_option("--retriangulate-strain", spec.retriangulate_strain,
                  "rebuild the mesh when the volumetric strain since the last one exceeds this, 1")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(cli::positive())->capture_default_str();
   app.add_option("--retriangulate-displacement", spec.retriangulate_displacement,
                  "skip the K-step rebuild while no particle moved more than this fraction of its radius "
                  "(walls: of the mean radius) since the last mesh; 0: always rebuild, 1")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(cli::non_negative())->capture_default_str();
   app.add_option("--fluid-every", spec.fluid_every,
                  "coupled: steps M between transient pressure updates (from the displacements since the last one); "
                  "doubling, up to 10 M, while the flow stays steady")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(cli::positive())->capture_default_str();
   app.add_option("--solve-tolerance", spec.solve_tolerance,
                  "solve the transient pressure when sum|dV/dt| may exceed this times the through flux, 1")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
-  app.add_option("--history-rows", spec.history_rows, "about this many history rows")->check(CLI::PositiveNumber)
+      ->check(cli::non_negative())->capture_default_str();
+  app.add_option("--history-rows", spec.history_rows, "about this many history rows")->check(cli::positive())
       ->capture_default_str();
-  app.add_option("--profile-bins", spec.profile_bins, "slabs of the pressure profile")->check(CLI::PositiveNumber)
+  app.add_option("--profile-bins", spec.profile_bins, "slabs of the pressure profile")->check(cli::positive())
       ->capture_default_str();
   app.add_option("--save-times", save_times, "coupled: save states at these run times, s (list)");
   app.add_option("--save-prefix", save_prefix, "path prefix of saved states (default: OUT without .h5)");
@@ -80,8 +80,8 @@ int main(int argc, char** argv) {
     spec.reverse = direction[0] == '-';
     spec.axis = direction.back() - 'x';
     spec.coupled = mode == "coupled";
-    if (spec.coupled && !(spec.duration > 0)) throw InputError("--mode coupled needs --duration S");
-    if (!spec.coupled && spec.extract) throw InputError("--extract needs --mode coupled");
+    if (spec.coupled && !(spec.duration > 0)) throw UsageError("--mode coupled needs --duration S");
+    if (!spec.coupled && spec.extract) throw UsageError("--extract needs --mode coupled");
     if (!save_times.empty()) spec.save_times = cli::parse_list(save_times, "--save-times");
     std::sort(spec.save_times.begin(), spec.save_times.end());
     const std::string fp = cli::fingerprint(argc, argv);
@@ -90,8 +90,7 @@ int main(int argc, char** argv) {
     // A resumed coupled run continues from the driver state of its checkpoint.
     SeepCarry carry;
     if (spec.coupled && s.run_values.count("run_steps")) carry = read_seep_carry(cli::checkpoint_path(c.out));
-    if (save_prefix.empty())
-      save_prefix = c.out.size() > 3 && c.out.substr(c.out.size() - 3) == ".h5" ? c.out.substr(0, c.out.size() - 3) : c.out;
+    save_prefix = cli::save_prefix(save_prefix, c.out);
     auto save = [&](const std::string& label, const State& st) {
       write_state(save_prefix + "-" + label + ".h5", st, prov);
     };
@@ -163,10 +162,7 @@ int main(int argc, char** argv) {
     if (options.progress) std::fputc('\n', stderr);
     write_state(c.out, s, prov, extra);
     if (spec.coupled) {
-      if (r.target_reached) {
-        std::remove(cli::checkpoint_path(c.out).c_str());
-        std::remove(xdmf_path(cli::checkpoint_path(c.out)).c_str());
-      }
+      if (r.target_reached) cli::remove_checkpoint(c.out);
       else options.checkpoint(s);
     }
     std::printf("%s: p0 %.4g Pa, permeability %.4e m^2, flux in %.4e out %.4e m^3/s", c.out.c_str(),

@@ -20,11 +20,11 @@ int main(int argc, char** argv) {
   std::string input;
   double eta = -1, confining = -1;
   app.add_option("input", input, "input state file")->required()->check(CLI::ExistingFile);
-  auto* e = app.add_option("--eta", eta, "stress ratio q/p to impose")->check(CLI::Range(0.0, 2.99));
-  auto* p = app.add_option("--confining", confining, "lateral stress sigma_0, Pa")->check(CLI::PositiveNumber);
+  auto* e = app.add_option("--eta", eta, "stress ratio q/p to impose")->check(cli::range(0.0, 2.99));
+  auto* p = app.add_option("--confining", confining, "lateral stress sigma_0, Pa")->check(cli::positive());
   e->needs(p);
   p->needs(e);
-  app.add_option("--funb", spec.funb, "F_unb tolerance")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--funb", spec.funb, "F_unb tolerance")->check(cli::positive())->capture_default_str();
   cli::add_common(app, c, cli::Kind::Dynamic, false);
 
   return cli::run_tool(app, c, argc, argv, [&]() {
@@ -39,12 +39,13 @@ int main(int argc, char** argv) {
       if (!(sigma[0] > 0 && sigma[4] > 0 && sigma[8] > 0))
         throw InputError(input + ": /walls/force: input is not under compression; give --eta and --confining");
       spec.stress = {sigma[0], sigma[4], sigma[8]};
-      // A resumed run must keep the targets of the first run.
-      for (int ax = 0; ax < 3; ++ax) {
-        const std::string key = std::string("target_stress_") + "xyz"[ax];
-        if (s.run_values.count(key)) spec.stress[ax] = s.run_values[key];
-        s.run_values[key] = spec.stress[ax];
-      }
+    }
+    // The targets are recorded; a resumed run keeps those of the first run
+    // (the held stress of the input has moved since).
+    for (int ax = 0; ax < 3; ++ax) {
+      const std::string key = std::string("target_stress_") + "xyz"[ax];
+      if (s.run_values.count(key)) spec.stress[ax] = s.run_values[key];
+      s.run_values[key] = spec.stress[ax];
     }
     const RunOptions options = cli::run_options(c, "stabilize", fp, write);
     const bool ok = run_stabilize(s, spec, options);

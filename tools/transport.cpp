@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
   auto* th = app.add_option("--theta", theta, "flow direction of the linear pressure map, deg (0: +x, 90: +z)")
                  ->capture_default_str();
   auto* gr = app.add_option("--gradient", gradient, "pressure gradient of the linear map, Pa/m (paths do not depend on it)")
-                 ->check(CLI::PositiveNumber)->capture_default_str();
+                 ->check(cli::positive())->capture_default_str();
   auto* pr = app.add_option("--pressure", seep_file,
                             "seep output: pore pressures /flow/pore_pressure at /flow/pore_center; each pore takes "
                             "the nearest seep pore to its power centre")
@@ -50,19 +50,19 @@ int main(int argc, char** argv) {
                  "center (pore sphere centres)")
       ->check(CLI::IsMember({"center", "power"}))->capture_default_str();
   auto* sw = app.add_option("--sweep", sweep, "directional analysis: N directions theta = 360 k / N (linear map)")
-                 ->check(CLI::Range(1, 3600));
+                 ->check(cli::range(1, 3600));
   sw->excludes(pr);
-  app.add_option("--bins", bins, "bins of the travel-distance densities")->check(CLI::Range(1, 100000))->capture_default_str();
+  app.add_option("--bins", bins, "bins of the travel-distance densities")->check(cli::range(1, 100000))->capture_default_str();
   cli::add_common(app, c, cli::Kind::Static, false);
 
   return cli::run_tool(app, c, argc, argv, [&]() {
     using clock = std::chrono::steady_clock;
     const auto t0 = clock::now();
     const std::vector<double> radii_rel = cli::parse_list(radii_text, "--radii");
-    if (radii_rel.empty()) throw InputError("--radii: no radius given");
+    if (radii_rel.empty()) throw UsageError("--radii: no radius given");
     for (double v : radii_rel)
-      if (!(v >= 0) || !std::isfinite(v)) throw InputError("--radii: radii must be finite and >= 0");
-    if (!std::isfinite(theta)) throw InputError("--theta: not a finite angle");
+      if (!(v >= 0) || !std::isfinite(v)) throw UsageError("--radii: radii must be finite and >= 0");
+    if (!std::isfinite(theta)) throw UsageError("--theta: not a finite angle");
     const Rule rule = rule_text == "literal" ? Rule::Literal : Rule::Accessible;
     std::vector<std::string> inputs{input};
     if (!seep_file.empty()) inputs.push_back(seep_file);

@@ -22,15 +22,15 @@ int main(int argc, char** argv) {
   TriaxialSpec spec;
   std::string input, save_eta, save_strain, prefix;
   app.add_option("input", input, "input state file")->required()->check(CLI::ExistingFile);
-  app.add_option("--confining", spec.confining, "sigma_0, Pa")->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--strain-rate", spec.strain_rate, "axial strain rate, 1/s")->check(CLI::PositiveNumber)
+  app.add_option("--confining", spec.confining, "sigma_0, Pa")->check(cli::positive())->capture_default_str();
+  app.add_option("--strain-rate", spec.strain_rate, "axial strain rate, 1/s")->check(cli::positive())
       ->capture_default_str();
-  app.add_option("--axial-strain", spec.axial_strain, "final axial strain")->check(CLI::Range(1e-9, 0.9))
+  app.add_option("--axial-strain", spec.axial_strain, "final axial strain")->check(cli::range(1e-9, 0.9))
       ->capture_default_str();
   auto* eta_opt = app.add_option("--save-eta", save_eta, "comma-separated stress ratios eta = q/p");
   app.add_option("--save-strain", save_strain, "comma-separated axial strains")->excludes(eta_opt);
   app.add_option("--save-prefix", prefix, "path prefix of saved states (default: output name without .h5)");
-  app.add_option("--funb", spec.funb, "F_unb tolerance of the isotropic stage")->check(CLI::PositiveNumber)
+  app.add_option("--funb", spec.funb, "F_unb tolerance of the isotropic stage")->check(cli::positive())
       ->capture_default_str();
   cli::add_common(app, c, cli::Kind::Dynamic, false);
 
@@ -38,11 +38,10 @@ int main(int argc, char** argv) {
     spec.save_eta = cli::parse_list(save_eta, "--save-eta");
     spec.save_strain = cli::parse_list(save_strain, "--save-strain");
     for (size_t k = 1; k < spec.save_eta.size(); ++k)
-      if (spec.save_eta[k] <= spec.save_eta[k - 1]) throw InputError("--save-eta: values must increase");
+      if (spec.save_eta[k] <= spec.save_eta[k - 1]) throw UsageError("--save-eta: values must increase");
     for (size_t k = 1; k < spec.save_strain.size(); ++k)
-      if (spec.save_strain[k] <= spec.save_strain[k - 1]) throw InputError("--save-strain: values must increase");
-    if (prefix.empty()) prefix = c.out.size() > 3 && c.out.substr(c.out.size() - 3) == ".h5"
-                                     ? c.out.substr(0, c.out.size() - 3) : c.out;
+      if (spec.save_strain[k] <= spec.save_strain[k - 1]) throw UsageError("--save-strain: values must increase");
+    prefix = cli::save_prefix(prefix, c.out);
     const std::string fp = cli::fingerprint(argc, argv);
     Provenance prov{"triaxial", cli::command_line(argc, argv), {input}, cli::thread_count(), std::nullopt};
     auto write = [&](const std::string& path, const State& s) { write_state(path, s, prov); };

@@ -1,41 +1,138 @@
 #include "cli/cli.hpp"
 
 #include <omp.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 #include "core/error.hpp"
 #include "core/version.hpp"
 #include "dem/measures.hpp"
+#include "io/sha256.hpp"
 #include "io/state_io.hpp"
+#include "io/xdmf.hpp"
 
 namespace lab::cli {
+
+namespace {
+
+std::string g(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+// The whole text as a number; false for anything else ("1x", "", "0x1p3" is
+// accepted as C does).
+bool parse_number(const std::string& text, double& x) {
+  if (text.empty()) return false;
+  char* end = nullptr;
+  x = std::strtod(text.c_str(), &end);
+  return end == text.c_str() + text.size();
+}
+
+// A validator on the parsed number; `bad` returns the complaint or "".
+CLI::Validator numeric(const std::string& desc, std::function<std::string(double)> bad) {
+  return CLI::Validator(
+      [bad](std::string& text) -> std::string {
+        double x;
+        if (!parse_number(text, x)) return text + " is not a number";
+        if (!std::isfinite(x)) return text + " is not a finite number";
+        return bad(x);
+      },
+      desc);
+}
+
+}  // namespace
+
+CLI::Validator positive() {
+  return numeric("> 0", [](double x) { return x > 0 ? std::string() : g(x) + " is not > 0"; });
+}
+
+CLI::Validator non_negative() {
+  return numeric(">= 0", [](double x) { return x >= 0 ? std::string() : g(x) + " is not >= 0"; });
+}
+
+CLI::Validator range(double lo, double hi) {
+  const std::string bounds = "[" + g(lo) + ", " + g(hi) + "]";
+  return numeric("in " + bounds, [lo, hi, bounds](double x) {
+    return x >= lo && x <= hi ? std::string() : g(x) + " is not in " + bounds;
+  });
+}
 
 void add_common(CLI::App& app, Common& c, Kind kind, bool seeded) {
   app.add_option("-o,--out", c.out, "output HDF5 file (written atomically)")->required();
   app.add_option("--threads", c.threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(range(0, 4096));
   app.add_flag("--quiet", c.quiet, "no progress line on stderr");
   app.set_version_flag("--version", std::string(kVersion));
   if (seeded) {
-    app.add_option_function<uint64_t>("--seed", [&c](const uint64_t& s) { c.seed = s; },
-                                      "random seed (runs are deterministic for a seed and thread count)");
+    // Parsed by hand: CLI11 wraps "-1" around to 2^64 - 1 for an unsigned type.
+    app.add_option_function<std::string>(
+           "--seed",
+           [&c](const std::string& text) {
+             errno = 0;
+             char* end = nullptr;
+             const unsigned long long v = std::strtoull(text.c_str(), &end, 10);
+             if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos || errno == ERANGE)
+               throw CLI::ValidationError("--seed", text + " is not an integer in [0, 2^64 - 1]");
+             c.seed = v;
+           },
+           "random seed, an integer in [0, 2^64 - 1] (runs are deterministic for a seed and thread count)")
+        ->type_name("UINT");
   }
   if (kind == Kind::Dynamic) {
     app.add_option("--max-steps", c.max_steps,
-                   "stop after K DEM steps of this run (resumes included); the output records "
-                   "target_reached")->check(CLI::NonNegativeNumber);
-    app.add_option("--checkpoint-every", c.checkpoint_every, "write OUT.ckpt.h5 every K steps")
-        ->check(CLI::NonNegativeNumber);
-    app.add_flag("--resume", c.resume, "continue from OUT.ckpt.h5 when it exists (same command)");
+                   "stop after K DEM steps of this run (resumes included; 0: no limit); the output records "
+                   "target_reached and a checkpoint is left for --resume")->check(non_negative());
+    app.add_option("--checkpoint-every", c.checkpoint_every, "write OUT.ckpt.h5 every K steps (0: never)")
+        ->check(non_negative());
+    app.add_flag("--resume", c.resume,
+                 "continue from OUT.ckpt.h5 when it was written by the same command on the same input files; "
+                 "otherwise start anew and replace it");
   }
 }
 
 int thread_count() { return omp_get_max_threads(); }
+
+namespace {
+
+bool same_file(const std::string& a, const struct stat& b) {
+  struct stat sa;
+  return stat(a.c_str(), &sa) == 0 && sa.st_dev == b.st_dev && sa.st_ino == b.st_ino;
+}
+
+// Checks that hold for every tool, after parsing: no flag value is a
+// non-finite number (a validator-free flag would otherwise take "nan"), and
+// the output is not one of the files the command reads.
+void check_parsed(const CLI::App& app, const Common& c) {
+  for (const CLI::Option* opt : app.get_options()) {
+    if (!opt->nonpositional()) continue;
+    for (const std::string& text : opt->results()) {
+      double x;
+      if (parse_number(text, x) && !std::isfinite(x))
+        throw UsageError(opt->get_name() + ": " + text + " is not a finite number");
+    }
+  }
+  struct stat out;
+  if (c.out.empty() || stat(c.out.c_str(), &out) != 0) return;
+  for (const CLI::Option* opt : app.get_options()) {
+    if (opt->check_name("--out")) continue;
+    for (const std::string& text : opt->results())
+      if (same_file(text, out))
+        throw UsageError("--out " + c.out + " is also an input (" + opt->get_name() + " " + text +
+                         "); write the output elsewhere");
+  }
+}
+
+}  // namespace
 
 int run_tool(CLI::App& app, Common& c, int argc, char** argv, const std::function<int()>& body) {
   try {
@@ -51,11 +148,20 @@ int run_tool(CLI::App& app, Common& c, int argc, char** argv, const std::functio
     std::cerr << "error: " << msg << " (see " << app.get_name() << " --help)\n";
     return kExitUsage;
   }
+  try {
+    check_parsed(app, c);
+  } catch (const UsageError& e) {
+    std::cerr << "error: " << e.what() << " (see " << app.get_name() << " --help)\n";
+    return kExitUsage;
+  }
   if (c.threads > 0) omp_set_num_threads(c.threads);
   try {
     return body();
-  } catch (const InputError& e) {
-    std::cerr << "error: " << e.what() << "\n";
+  } catch (const UsageError& e) {
+    std::cerr << "error: " << e.what() << " (see " << app.get_name() << " --help)\n";
+    return kExitUsage;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "error: out of memory (the input or the requested sizes are too large for this machine)\n";
     return kExitInput;
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
@@ -94,6 +200,15 @@ std::string fingerprint(int argc, char** argv) {
     }
     if (!skip) s += quote(a) + " ";
   }
+  // The content of every file the command names, so that a checkpoint does
+  // not continue on an input that changed since (a rerun upstream step).
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-o" || a == "--out") { ++i; continue; }
+    if (a.rfind("--out=", 0) == 0) continue;
+    struct stat st;
+    if (stat(a.c_str(), &st) == 0 && S_ISREG(st.st_mode)) s += "sha256:" + sha256_file(a) + " ";
+  }
   return s;
 }
 
@@ -102,6 +217,20 @@ std::string checkpoint_path(const std::string& out) {
   if (out.size() > ext.size() && out.compare(out.size() - ext.size(), ext.size(), ext) == 0)
     return out.substr(0, out.size() - ext.size()) + ".ckpt.h5";
   return out + ".ckpt.h5";
+}
+
+void remove_checkpoint(const std::string& out) {
+  const std::string ckpt = checkpoint_path(out);
+  std::remove(ckpt.c_str());
+  std::remove(xdmf_path(ckpt).c_str());
+}
+
+std::string save_prefix(const std::string& prefix, const std::string& out) {
+  if (!prefix.empty()) return prefix;
+  const std::string ext = ".h5";
+  if (out.size() > ext.size() && out.compare(out.size() - ext.size(), ext.size(), ext) == 0)
+    return out.substr(0, out.size() - ext.size());
+  return out;
 }
 
 RunOptions run_options(const Common& c, const std::string& tool, const std::string& fp,
@@ -142,10 +271,20 @@ bool load_checkpoint(const Common& c, const std::string& fp, State& state) {
   if (!c.resume) return false;
   const std::string ckpt = checkpoint_path(c.out);
   if (access(ckpt.c_str(), F_OK) != 0) return false;
-  State s = read_state(ckpt);
+  auto start_anew = [&](const std::string& why) {
+    if (!c.quiet) std::fprintf(stderr, "note: %s: %s; starting anew (the run's checkpoints replace it)\n",
+                               ckpt.c_str(), why.c_str());
+    return false;
+  };
+  State s;
+  try {
+    s = read_state(ckpt);
+  } catch (const InputError& e) {
+    return start_anew(std::string("unreadable (") + e.what() + ")");
+  }
   auto it = s.run_text.find("checkpoint_of");
   if (it == s.run_text.end() || it->second != fp)
-    throw InputError(ckpt + ": checkpoint written by a different command; delete it or drop --resume");
+    return start_anew("written by another command or from input files that have changed since");
   s.run_text.erase("checkpoint_of");
   state = std::move(s);
   return true;
@@ -171,7 +310,7 @@ std::vector<double> parse_list(const std::string& text, const std::string& flag)
     char* end = nullptr;
     const double x = std::strtod(tok.c_str(), &end);
     if (end == tok.c_str() || *end != '\0' || !std::isfinite(x))
-      throw InputError(flag + ": '" + tok + "' is not a number");
+      throw UsageError(flag + ": '" + tok + "' is not a finite number");
     v.push_back(x);
   }
   return v;
@@ -185,7 +324,7 @@ void finish_dynamic(const Common& c, const RunOptions& options, const State& sta
                     const std::function<void(const std::string&, const State&)>& write) {
   if (options.progress && isatty(STDERR_FILENO)) std::fputc('\n', stderr);
   write(c.out, state);
-  if (target_reached) std::remove(checkpoint_path(c.out).c_str());
+  if (target_reached) remove_checkpoint(c.out);
   else options.checkpoint(state);
 }
 

@@ -1,6 +1,8 @@
-// Command-line plumbing shared by the tools: the common flags of SPEC sec. 7,
-// one-line "error:" reporting with exit codes, progress lines on stderr, and
-// checkpoint/resume handling for the dynamic tools.
+// Command-line plumbing shared by the tools: the flags every tool has (-o,
+// --threads, --quiet, --version; --seed; --max-steps, --checkpoint-every,
+// --resume for the dynamic tools), numeric validators, one-line "error:"
+// reporting with exit codes, progress lines on stderr, and checkpoint/resume
+// handling for the dynamic tools.
 #pragma once
 #include <CLI/CLI.hpp>
 
@@ -20,6 +22,12 @@ namespace lab::cli {
 inline constexpr int kExitInput = 1;
 inline constexpr int kExitUsage = 2;
 
+// Validators for numeric flags. Each refuses NaN and infinities and prints
+// its bounds as %g ("--rate: -1 is not > 0").
+CLI::Validator positive();                   // > 0
+CLI::Validator non_negative();               // >= 0
+CLI::Validator range(double lo, double hi);  // [lo, hi]
+
 struct Common {
   std::string out;
   int threads = 0;  // 0: OMP_NUM_THREADS or all cores
@@ -37,21 +45,28 @@ enum class Kind { Static, Dynamic };
 // and --max-steps, --checkpoint-every, --resume for dynamic tools).
 void add_common(CLI::App& app, Common& c, Kind kind, bool seeded);
 
-// Runs a tool body: parses with CLI11 (help/version exit 0), applies the
-// thread count, and turns exceptions into one "error: ..." line and a
-// non-zero exit.
+// Runs a tool body: parses with CLI11 (help/version exit 0), refuses a
+// non-finite number given to any flag and an output that is one of the
+// input files (exit 2), applies the thread count, and turns exceptions into
+// one "error: ..." line: UsageError exits 2, everything else 1.
 int run_tool(CLI::App& app, Common& c, int argc, char** argv, const std::function<int()>& body);
 
 // The full command line, shell-quoted, for provenance.
 std::string command_line(int argc, char** argv);
 // The command line without the run-control flags (--resume, --max-steps,
-// --threads, --checkpoint-every, --quiet): a checkpoint may only be resumed
-// by a command with the same fingerprint.
+// --threads, --checkpoint-every, --quiet), followed by the SHA-256 of every
+// argument that names an existing file (except the output): a checkpoint may
+// only be resumed by the same command on inputs of the same content.
 std::string fingerprint(int argc, char** argv);
 int thread_count();
 
 // Checkpoint file beside the output: a/b.h5 -> a/b.ckpt.h5.
 std::string checkpoint_path(const std::string& out);
+// Removes the checkpoint of `out` and its .xmf.
+void remove_checkpoint(const std::string& out);
+// Prefix of the states a tool saves beside its output: `prefix` when given,
+// else the output path without ".h5".
+std::string save_prefix(const std::string& prefix, const std::string& out);
 
 // RunOptions for a dynamic tool: budget, checkpoint writer (atomic, tagged
 // with the fingerprint) and a progress line on stderr when it is a terminal.
@@ -59,14 +74,18 @@ RunOptions run_options(const Common& c, const std::string& tool, const std::stri
                        const std::function<void(const std::string&, const State&)>& write);
 
 // Loads the checkpoint when --resume is given and one exists for this
-// command; returns false (state untouched) otherwise.
+// command and these inputs; returns false (state untouched) otherwise. A
+// checkpoint of another command or of other inputs, or one that cannot be
+// read, is left in place with a note on stderr: the run starts anew and its
+// own checkpoints replace it.
 bool load_checkpoint(const Common& c, const std::string& fingerprint, State& state);
 
 // The state a dynamic tool starts from: its checkpoint when resuming, else
 // the input file with the previous tool's results (/run, /history) cleared.
 State start_state(const Common& c, const std::string& fingerprint, const std::string& input);
 
-// Parses "0.1,0.2 0.3" (commas or spaces) into numbers.
+// Parses "0.1,0.2 0.3" (commas or spaces) into finite numbers; UsageError
+// naming `flag` otherwise.
 std::vector<double> parse_list(const std::string& text, const std::string& flag);
 
 }  // namespace lab::cli
@@ -75,7 +94,7 @@ namespace lab::cli {
 
 // Writes the output of a dynamic tool. When the target was not reached (step
 // budget used up) a checkpoint is also left so that --resume can go on;
-// otherwise any checkpoint is removed.
+// otherwise any checkpoint (and its .xmf) is removed.
 void finish_dynamic(const Common& c, const RunOptions& options, const State& state, bool target_reached,
                     const std::function<void(const std::string&, const State&)>& write);
 

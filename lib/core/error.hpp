@@ -6,8 +6,15 @@
 namespace lab {
 
 // Bad input: a file, dataset, value or flag the user can fix. Messages name the
-// file and dataset when there is one ("in.h5: /particles/radius: ...").
+// file and dataset when there is one ("in.h5: /particles/radius: ..."). Exit 1.
 struct InputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// A bad command line found after parsing (a list that does not parse, flags
+// that contradict each other): "--save-eta: 'abc' is not a number". Exit 2,
+// like the errors of the parser itself.
+struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 

@@ -1,7 +1,9 @@
 // The step loop shared by the dynamic tools: step budget (--max-steps),
 // periodic checkpoints (--checkpoint-every) and progress reports. The number
 // of steps of the tool run is kept in state.run_values["run_steps"], so a
-// resumed run counts from where it stopped.
+// resumed run counts from where it stopped. At every check step the particles
+// are tested for non-finite values, so that a diverging run stops with an
+// error instead of writing NaN.
 #pragma once
 #include <cstdint>
 #include <functional>
@@ -10,6 +12,10 @@
 #include "state/state.hpp"
 
 namespace lab {
+
+// Throws std::runtime_error "step S (t = T s): particle I (id D) has a
+// non-finite position|velocity|force" for the first such particle.
+void check_finite(const State& state);
 
 struct RunOptions {
   int64_t max_steps = 0;         // 0: unlimited; counts the whole tool run
@@ -26,7 +32,9 @@ class Runner {
   Runner(State& state, Engine& engine, const RunOptions& options);
 
   // Advances one step and does the bookkeeping. Returns false, without
-  // stepping, once the step budget is used up.
+  // stepping, once the step budget is used up. Throws std::runtime_error
+  // naming the step and the first particle whose position, velocity or force
+  // is not finite (tested on check steps).
   bool step();
   // Writes the periodic checkpoint when one is due. Called by the loading
   // programs at the very end of each step, once everything the step decides

@@ -1,6 +1,9 @@
 #include "dem/sample_prep.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <fstream>
 #include <numeric>
@@ -99,9 +102,30 @@ std::vector<std::pair<double, double>> read_psd_table(const std::string& path) {
   return t;
 }
 
+namespace {
+
+// A lower bound of the memory one sphere takes in a run (its state alone is
+// 17 doubles; the engine's arrays and pair lists add more): a count that
+// cannot fit is refused before anything is allocated.
+constexpr double kMinBytesPerSphere = 256;
+
+void check_fits_in_memory(int64_t count) {
+  const double physical = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGESIZE));
+  const double need = double(count) * kMinBytesPerSphere;
+  if (physical > 0 && need > physical) {
+    char msg[200];
+    std::snprintf(msg, sizeof msg, "--count %lld: needs at least %.3g GiB of memory (%.0f bytes a sphere); this machine has %.3g GiB",
+                  static_cast<long long>(count), need / 1073741824.0, kMinBytesPerSphere, physical / 1073741824.0);
+    throw UsageError(msg);
+  }
+}
+
+}  // namespace
+
 State make_cloud(const SampleSpec& spec) {
-  if (spec.count < 2) throw InputError("--count must be at least 2");
-  if (spec.psd.empty() && !(spec.radius_ratio >= 1.0)) throw InputError("--radius-ratio must be >= 1");
+  if (spec.count < 2) throw UsageError("--count must be at least 2");
+  check_fits_in_memory(spec.count);
+  if (spec.psd.empty() && !(spec.radius_ratio >= 1.0)) throw UsageError("--radius-ratio must be >= 1");
   std::mt19937_64 rng(spec.seed);
   std::vector<double> radius = spec.psd.empty() ? uniform_radii(spec, rng) : psd_radii(spec, rng);
   std::sort(radius.begin(), radius.end(), std::greater<>());  // big ones first: easier packing

@@ -1,5 +1,6 @@
 #include "io/state_io.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -87,6 +88,36 @@ std::string xdmf_text(const std::string& h5_name, const State& s) {
   attribute("force", true, false);
   x.end_grid();
   return x.text();
+}
+
+// What the schema's per-value checks cannot see: a state the mechanics cannot
+// start from (the engine would push such a particle back with forces of
+// E r^2, stresses of 1e12 Pa).
+void check_physical(const H5Reader& r, const State& s) {
+  const Walls& w = s.walls;
+  for (int ax = 0; ax < 3; ++ax)
+    if (!(w.length(ax) > 0))
+      r.fail("/walls/position", std::string("the ") + "xyz"[ax] + " walls are not ordered (min " +
+                                    shortest(w.position[2 * ax]) + " m, max " + shortest(w.position[2 * ax + 1]) + " m)");
+  for (int k = 0; k < Walls::count; ++k)
+    if (w.mode[k] == WallMode::Stress && !(w.target[k] >= 0))
+      r.fail("/walls/target", "wall " + std::to_string(k) + " is stress-controlled with a negative target " +
+                                  shortest(w.target[k]) + " Pa (compression is positive)");
+  const double edge = std::min({w.length(0), w.length(1), w.length(2)});
+  const Particles& p = s.particles;
+  for (size_t i = 0; i < p.size(); ++i) {
+    const std::string who = "particle " + std::to_string(i) + " (id " + std::to_string(p.id[i]) + ")";
+    if (2 * p.radius[i] > edge)
+      r.fail("/particles/radius", who + " has a diameter " + shortest(2 * p.radius[i]) +
+                                      " m larger than the box (smallest edge " + shortest(edge) + " m)");
+    for (int ax = 0; ax < 3; ++ax) {
+      const double x = p.position[i][ax];
+      if (!(x >= w.position[2 * ax] && x <= w.position[2 * ax + 1]))
+        r.fail("/particles/position", who + " lies outside the walls (" + "xyz"[ax] + " = " + shortest(x) +
+                                          " m, walls at " + shortest(w.position[2 * ax]) + " and " +
+                                          shortest(w.position[2 * ax + 1]) + " m)");
+    }
+  }
 }
 
 }  // namespace
@@ -272,6 +303,7 @@ State read_state(const std::string& path) {
     if (r.attr_type("/run", name).cls == H5TypeInfo::String) s.run_text[name] = r.attr_string("/run", name);
     else s.run_values[name] = r.attr_double("/run", name);
   }
+  check_physical(r, s);
   return s;
 }
 

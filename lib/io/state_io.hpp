@@ -31,7 +31,10 @@ class H5Writer;
 void write_provenance(H5Writer& w, const Provenance& provenance);
 
 // Validates `path` against the state schema and loads it. Throws
-// lab::InputError "<file>: <object>: <what is wrong>". The derived root
+// lab::InputError "<file>: <object>: <what is wrong>", also for a state the
+// mechanics cannot start from: walls out of order, a stress-controlled wall
+// with a negative (tensile) target, a particle whose centre lies outside the
+// walls or whose diameter exceeds the smallest box edge. The derived root
 // attributes (stress, strain, void_ratio) are not read back.
 State read_state(const std::string& path);
 

@@ -104,54 +104,5 @@ n=$(grep -c '^srun -n1 -c1 --quiet bin/' "$S/slurm.log" || true)
 [ "$n" -gt 0 ] || { cat "$S/slurm.log"; echo "error: no command went through srun" >&2; exit 1; }
 echo "$n commands ran through srun in $(( $(date +%s) - start )) s (local and Slurm runs together)"
 
-/usr/bin/python3 - "$S/local/chapter4/tiny" "$S/slurm/chapter4/tiny" <<'EOF'
-"""Every .h5 of the local run equals the Slurm run's: same objects, same
-dataset bits, same attributes, except /provenance (paths, time) and the
-root attribute `source` (an input path)."""
-import os, sys
-import h5py, numpy as np
-
-a_root, b_root = sys.argv[1:3]
-def items(f):
-    out = {}
-    def visit(name, obj):
-        if name == "provenance" or name.startswith("provenance/"):
-            return
-        out[name] = obj
-    f.visititems(visit)
-    return out
-PATH_ATTRS = {"source"}  # input paths recorded outside /provenance (chains, autocorr)
-def attrs(o):
-    return {k: o.attrs[k] for k in o.attrs if not (o.name == "/" and k in PATH_ATTRS)}
-def same(x, y):
-    if isinstance(x, (str, bytes)) or isinstance(y, (str, bytes)):
-        return type(x) is type(y) and x == y
-    x, y = np.asarray(x), np.asarray(y)
-    if x.dtype == object or y.dtype == object:  # variable-length strings
-        return x.shape == y.shape and x.tolist() == y.tolist()
-    return x.shape == y.shape and x.dtype == y.dtype and x.tobytes() == y.tobytes()
-files = sorted(os.path.relpath(os.path.join(r, n), a_root) for r, _, ns in os.walk(a_root) for n in ns if n.endswith(".h5"))
-bad = []
-for rel in files:
-    pb = os.path.join(b_root, rel)
-    if not os.path.exists(pb):
-        bad.append(f"{rel}: missing in the Slurm run"); continue
-    with h5py.File(os.path.join(a_root, rel), "r") as fa, h5py.File(pb, "r") as fb:
-        ia, ib = items(fa), items(fb)
-        if set(ia) != set(ib):
-            bad.append(f"{rel}: objects differ: {sorted(set(ia) ^ set(ib))}"); continue
-        for name in [""] + sorted(ia):
-            oa, ob = (fa, fb) if name == "" else (ia[name], ib[name])
-            if isinstance(oa, h5py.Dataset) and not same(oa[()], ob[()]):
-                bad.append(f"{rel}: /{name} differs")
-            aa, ab = attrs(oa), attrs(ob)
-            if set(aa) != set(ab) or any(not same(aa[k], ab[k]) for k in aa):
-                bad.append(f"{rel}: attributes of /{name} differ")
-if not files:
-    bad.append("no result files")
-for b in bad:
-    print("error:", b, file=sys.stderr)
-print(f"{len(files)} result files compared: {'identical' if not bad else f'{len(bad)} differences'}")
-sys.exit(1 if bad else 0)
-EOF
+/usr/bin/python3 tests/pipelines/same_results.py "$S/local/chapter4/tiny" "$S/slurm/chapter4/tiny" --label-b "the Slurm run"
 echo "test-slurm: passed"
