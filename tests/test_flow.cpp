@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <numeric>
 #include <random>
 
@@ -700,7 +701,8 @@ void expect_same_result(const SeepResult& a, const SeepResult& b) {
 // a run interrupted after its checkpoint at step 1000 (mid-mesh, transient
 // field on) and resumed from the file (state + /seep_resume) ends at step
 // 2,500 exactly where the uninterrupted run ends: particles, contacts,
-// walls, history, run values, pressure field, fluid forces, tracking.
+// walls, history, run values, pressure field, fluid forces, tracking, and
+// with the counters of the whole run.
 TEST(Seep, CoupledCrashResumeIsExact) {
   namespace fs = std::filesystem;
   const std::string ckpt = fs::temp_directory_path() / ("lab-seep-resume-" + std::to_string(getpid()) + ".h5");
@@ -740,6 +742,14 @@ TEST(Seep, CoupledCrashResumeIsExact) {
   for (const auto& col : straight.history.columns) EXPECT_EQ(col.values, *resumed.history.find(col.name)) << col.name;
   EXPECT_EQ(straight.run_values, resumed.run_values);
   expect_same_result(a, b);
+  // Counters are of the whole run: the resume's rebuild of the checkpoint's
+  // mesh is not one of the run's meshes.
+  EXPECT_EQ(a.steps, b.steps);
+  EXPECT_EQ(a.steps, 2500);
+  EXPECT_EQ(a.triangulations, b.triangulations);
+  EXPECT_EQ(a.factorizations, b.factorizations);
+  EXPECT_EQ(a.solves, b.solves);
+  EXPECT_EQ(a.skipped_rebuilds, b.skipped_rebuilds);
   // A resumed state without its carry is refused, not run inexactly.
   State again = packing();
   again.run_values["run_steps"] = 1000;
@@ -774,6 +784,49 @@ TEST(Seep, ToolCoupledResumeIsExact) {
   fs::remove_all(dir);
 }
 
+// The counters of a run stopped twice by --max-steps and resumed are those of
+// the run as a whole: /run (solves, triangulations, run_steps, ...), /flow
+// and the summary line equal the uninterrupted run's, and so does /history.
+TEST(Seep, ToolResumedCountersAreTotals) {
+  namespace fs = std::filesystem;
+  const std::string dir = fs::temp_directory_path() / ("lab-seep-tcount-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string in = dir + "/in.h5", one = dir + "/one.h5", two = dir + "/two.h5", log = dir + "/log";
+  write_state(in, packing(), Provenance{"test", "test", {}, 1, std::nullopt});
+  const std::string args = " --gradient 5 --direction x --mode coupled --duration " +
+                           std::to_string(1200 * packing().timestep) +
+                           " --retriangulate-every 500 --solve-tolerance 0 --threads 1 --quiet -o ";
+  // Exit status and the summary line without its leading "OUT: ".
+  auto run = [&](const std::string& cmd, std::string& summary) {
+    const int st = std::system((cmd + " > " + log + " 2>&1").c_str());
+    std::ifstream f(log);
+    std::getline(f, summary);
+    summary = summary.substr(summary.find(": ") + 1);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  };
+  std::string whole, part;
+  ASSERT_EQ(run(labtest::bin("seep") + " " + in + args + one, whole), 0);
+  ASSERT_EQ(run(labtest::bin("seep") + " " + in + args + two + " --max-steps 400 --checkpoint-every 300", part), 0);
+  EXPECT_NE(part.find(" 400 steps"), std::string::npos) << part;
+  ASSERT_EQ(run(labtest::bin("seep") + " " + in + args + two + " --max-steps 850 --resume", part), 0);
+  EXPECT_NE(part.find(" 850 steps"), std::string::npos) << part;
+  ASSERT_EQ(run(labtest::bin("seep") + " " + in + args + two + " --resume", part), 0);
+  EXPECT_EQ(whole, part);
+  const State a = read_state(one), b = read_state(two);
+  const std::string steps = " " + std::to_string(static_cast<int64_t>(a.run_values.at("run_steps"))) + " steps";
+  EXPECT_NE(whole.find(steps), std::string::npos) << whole;
+  EXPECT_EQ(a.run_values, b.run_values);
+  EXPECT_GT(a.run_values.at("solves"), 100);  // a transient solve every 10 steps
+  ASSERT_EQ(a.history.rows(), b.history.rows());
+  for (const auto& col : a.history.columns) EXPECT_EQ(col.values, *b.history.find(col.name)) << col.name;
+  H5Reader fa(one), fb(two);
+  for (const char* name : {"solves", "triangulations"}) {
+    EXPECT_EQ(fa.attr_int64("/flow", name), fb.attr_int64("/flow", name)) << name;
+    EXPECT_EQ(fa.attr_int64("/flow", name), static_cast<int64_t>(b.run_values.at(name))) << name;
+  }
+  fs::remove_all(dir);
+}
+
 // The same with a checkpoint taken while the mesh uses the factor of an
 // earlier mesh (no transient solves, so every rebuild may adopt): the resumed
 // run rebuilds that factor first and continues bit for bit.
@@ -803,6 +856,11 @@ TEST(Seep, ToolResumeWithAdoptedFactorIsExact) {
   for (const char* d : {"/particles/position", "/particles/velocity", "/flow/pore_pressure", "/flow/particle_force"})
     EXPECT_EQ(a.read_doubles(d), b.read_doubles(d)) << d;
   EXPECT_EQ(a.attr_double("/", "permeability"), b.attr_double("/", "permeability"));
+  // The resume rebuilds two meshes (the factor's, then the current one): neither counts.
+  for (const char* name : {"solves", "triangulations"}) {
+    EXPECT_EQ(a.attr_int64("/flow", name), b.attr_int64("/flow", name)) << name;
+    EXPECT_EQ(a.attr_double("/run", name), b.attr_double("/run", name)) << name;
+  }
   fs::remove_all(dir);
 }
 

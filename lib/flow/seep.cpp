@@ -268,6 +268,11 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
   double transient_ratio = 0;
   std::array<double, 6> wall_fluid = s.walls.position;
   std::vector<Vec3> x_fluid = s.particles.position;
+  // Resumed: the run's factorizations before this part minus those of the
+  // rebuild of the checkpoint's mesh (CHOLMOD counts this part's, the
+  // rebuild included); the wall-clock of the parts before.
+  int64_t factorizations_before = 0;
+  const double setup_before = fresh ? 0.0 : carry->time_setup, total_before = fresh ? 0.0 : carry->time_total;
   if (fresh) {
     build_flow(flow, s, fs, res);
     fext = flow.steady_force;
@@ -294,6 +299,18 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
         throw InputError("seep: /seep_resume: the current mesh does not adopt the factor of its mesh");
       flow.net.set_stale_backsolves(c.stale_backsolves);
     }
+    // Counted as the uninterrupted run counted, without the rebuild above.
+    res.triangulations = c.triangulations;
+    res.solves = c.solves;
+    res.skipped_rebuilds = c.skipped_rebuilds;
+    factorizations_before = c.factorizations - flow.net.cholesky().factorizations();
+    res.time_triangulate = c.time_triangulate;
+    res.time_geometry = c.time_geometry;
+    res.time_assemble = c.time_assemble;
+    res.time_factorize = c.time_factorize;
+    res.time_solve = c.time_solve;
+    res.time_forces = c.time_forces;
+    res.time_dem = c.time_dem;
     fext = flow.steady_force;
     fwall = flow.steady_wall;
     transient = c.transient;
@@ -371,6 +388,19 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
     c.marked.assign(marked.begin(), marked.end());
     std::sort(c.marked.begin(), c.marked.end());
     c.force_stats = res.force_stats;
+    c.triangulations = res.triangulations;
+    c.factorizations = factorizations_before + flow.net.cholesky().factorizations();
+    c.solves = res.solves;
+    c.skipped_rebuilds = res.skipped_rebuilds;
+    c.time_setup = res.time_setup;
+    c.time_triangulate = res.time_triangulate;
+    c.time_geometry = res.time_geometry;
+    c.time_assemble = res.time_assemble;
+    c.time_factorize = res.time_factorize;
+    c.time_solve = res.time_solve;
+    c.time_forces = res.time_forces;
+    c.time_dem = res.time_dem;
+    c.time_total = total_before + (now() - start);
   };
   auto track = [&]() {
     for (size_t p = 0; p < s.particles.size(); ++p) {
@@ -419,12 +449,11 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
   std::array<double, 6> wall_velocity{};
   std::vector<double> rate;
   std::vector<Vec3> mean_velocity(s.particles.size());
-  res.time_setup = now() - start;
+  res.time_setup = setup_before + (now() - start);
   while (runner.run_steps() < total_steps) {
     const double t0 = now();
     if (!runner.step()) break;
     res.time_dem += now() - t0;
-    ++res.steps;
     ++since_mesh;
     ++since_fluid;
     const int64_t k = runner.run_steps();
@@ -566,8 +595,9 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
   s.run_values["target_reached"] = res.target_reached ? 1.0 : 0.0;
   s.run_values["funb"] = engine.unbalanced_force();
   fill_field(flow, s, spec, p0, res, fext, fwall);
-  res.factorizations = flow.net.cholesky().factorizations();
-  res.time_total = now() - start;
+  res.steps = runner.run_steps();
+  res.factorizations = factorizations_before + flow.net.cholesky().factorizations();
+  res.time_total = total_before + (now() - start);
   return res;
 }
 
@@ -636,6 +666,19 @@ void write_seep_carry(H5Writer& w, const SeepCarry& c) {
   w.attr(g, "transient", int64_t{c.transient ? 1 : 0});
   w.attr(g, "transient_ratio", c.transient_ratio);
   w.attr(g, "eroded_mass", c.eroded_mass);
+  w.attr(g, "triangulations", c.triangulations);
+  w.attr(g, "factorizations", c.factorizations);
+  w.attr(g, "solves", c.solves);
+  w.attr(g, "skipped_rebuilds", c.skipped_rebuilds);
+  w.attr(g, "time_setup", c.time_setup);
+  w.attr(g, "time_triangulate", c.time_triangulate);
+  w.attr(g, "time_geometry", c.time_geometry);
+  w.attr(g, "time_assemble", c.time_assemble);
+  w.attr(g, "time_factorize", c.time_factorize);
+  w.attr(g, "time_solve", c.time_solve);
+  w.attr(g, "time_forces", c.time_forces);
+  w.attr(g, "time_dem", c.time_dem);
+  w.attr(g, "time_total", c.time_total);
   write_origin(w, g, "", c.mesh);
   if (!c.factor.position.empty()) {
     write_origin(w, g, "factor_", c.factor);
@@ -687,6 +730,26 @@ SeepCarry read_seep_carry(const std::string& path) {
   c.transient = r.attr_int64(g, "transient") != 0;
   c.transient_ratio = r.attr_double(g, "transient_ratio");
   c.eroded_mass = r.attr_double(g, "eroded_mass");
+  if (r.has_attr(g, "solves")) {  // absent in checkpoints of earlier versions: 0, counted from the checkpoint on
+    c.triangulations = r.attr_int64(g, "triangulations");
+    c.factorizations = r.attr_int64(g, "factorizations");
+    c.solves = r.attr_int64(g, "solves");
+    c.skipped_rebuilds = r.attr_int64(g, "skipped_rebuilds");
+    if (c.triangulations < 1 || c.factorizations < 1 || c.solves < 1 || c.skipped_rebuilds < 0)
+      throw InputError(path + ": " + g + ": counters out of range");
+    c.time_setup = r.attr_double(g, "time_setup");
+    c.time_triangulate = r.attr_double(g, "time_triangulate");
+    c.time_geometry = r.attr_double(g, "time_geometry");
+    c.time_assemble = r.attr_double(g, "time_assemble");
+    c.time_factorize = r.attr_double(g, "time_factorize");
+    c.time_solve = r.attr_double(g, "time_solve");
+    c.time_forces = r.attr_double(g, "time_forces");
+    c.time_dem = r.attr_double(g, "time_dem");
+    c.time_total = r.attr_double(g, "time_total");
+    for (double t : {c.time_setup, c.time_triangulate, c.time_geometry, c.time_assemble, c.time_factorize,
+                     c.time_solve, c.time_forces, c.time_dem, c.time_total})
+      if (!(t >= 0) || !std::isfinite(t)) throw InputError(path + ": " + g + ": timings out of range");
+  }
   c.mesh = read_origin(r, path, g, "");
   if (r.has(g + "/factor_mesh_position")) {
     c.factor = read_origin(r, path, g, "factor_");

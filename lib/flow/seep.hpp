@@ -102,10 +102,15 @@ struct SeepResult {
   std::vector<double> track_radius, d_true, d_short;
   std::vector<int32_t> extracted;  // 1 for particles removed by --extract
   double eroded_mass = 0;
-  // Counters and timings (s).
-  int64_t triangulations = 0, factorizations = 0, solves = 0, steps = 0;
+  // Counters and timings (s) of the whole run: a resumed run starts from
+  // those of its checkpoint (SeepCarry), and its rebuild of the checkpoint's
+  // mesh is not counted (the uninterrupted run did not do it) except in
+  // time_setup and time_total, the wall-clock spent. Timings leave out the
+  // work lost after the last checkpoint of an interrupted part.
+  int64_t triangulations = 0, factorizations = 0, solves = 0;
+  int64_t steps = 0;             // DEM steps (run_values run_steps)
   int64_t skipped_rebuilds = 0;  // K-step rebuilds skipped (nothing moved, retriangulate_displacement)
-  double time_setup = 0;          // s, coupled: before the first step (first mesh, METIS order)
+  double time_setup = 0;          // s, coupled: before the first step of each part (first or restored mesh, METIS order)
   double time_triangulate = 0, time_geometry = 0, time_assemble = 0, time_factorize = 0, time_solve = 0,
          time_forces = 0, time_dem = 0, time_total = 0;
   bool target_reached = false;
@@ -118,8 +123,9 @@ using SaveState = std::function<void(const std::string& label, const State&)>;
 // and the elimination-order memory of the build before it (the same build
 // then gives the same mesh and factor), the transient pressure field, the
 // fluid-update reference positions, the tracking arrays (eq. 3.18), the
-// extraction candidates and marks, and the t = 0 force statistics. Written
-// into the checkpoint as the group /seep_resume.
+// extraction candidates and marks, the t = 0 force statistics, and the
+// counters and timings of the run so far. Written into the checkpoint as
+// the group /seep_resume.
 // What a mesh build is a function of: the positions it is built from and
 // the order memory of the network before it.
 struct MeshOrigin {
@@ -149,6 +155,11 @@ struct SeepCarry {
   std::vector<int32_t> extracted;
   std::vector<int64_t> candidates, marked;  // particle ids
   ForceStatistics force_stats;
+  // The SeepResult counters and timings so far (0 from a checkpoint of an
+  // earlier version: the resumed run then counts from the checkpoint on).
+  int64_t triangulations = 0, factorizations = 0, solves = 0, skipped_rebuilds = 0;
+  double time_setup = 0, time_triangulate = 0, time_geometry = 0, time_assemble = 0, time_factorize = 0,
+         time_solve = 0, time_forces = 0, time_dem = 0, time_total = 0;
 };
 void write_seep_carry(H5Writer& w, const SeepCarry& c);
 // The carry of a checkpoint file (valid = false when the file has none).
