@@ -1,5 +1,5 @@
 # make chapter3 [SCALE=ci|demo|thesis] [RUN=...] [-j N]: thesis chapter 3
-# (SPEC sec. 6), written under out/chapter3/<scale>/:
+# (each step of the study a file target), written under out/chapter3/<scale>/:
 #
 #   sample_e<e>.h5                 gen-sample densified to void ratio e (3.1.1)
 #   triaxial_e<e>.h5               drained triaxial to 20 % (3.1.2, Fig. 3.2-3.3)

@@ -1,5 +1,5 @@
 # make chapter4 [SCALE=ci|demo|thesis] [RUN=...] [-j N]: thesis chapter 4
-# (SPEC sec. 6), written under out/chapter4/<scale>/:
+# (each step of the study a file target), written under out/chapter4/<scale>/:
 #
 #   sample.h5                    gen-sample, loose, r_max = 3.5 r_min (4.1.1)
 #   triaxial.h5                  drained triaxial to 6 % (4.1.2, Fig. 4.1)

@@ -1,5 +1,5 @@
 # make chapter5 [SCALE=ci|demo|thesis] [RUN=...] [-j N]: thesis chapter 5
-# (SPEC sec. 6), written under out/chapter5/<scale>/:
+# (each step of the study a file target), written under out/chapter5/<scale>/:
 #
 # 5.1, the loose sample of chapter 4 at eta = CH5_LOOSE_ETA without rattlers
 # (out/chapter4/<scale>/norattlers/eta<v>.h5, built by chapter 4's rules):

@@ -104,7 +104,7 @@ TEST(PfvGeometry, FacetAreaAndHydraulicRadius) {
   EXPECT_NEAR(g.hydraulic_radius, rh, 1e-14);
   // Normal from cell i (apex x3) to cell j (apex x4).
   EXPECT_GT(dot(g.normal, x[4] - x[3]), 0.0);
-  // Conductance with alpha = 1/2 and R_h squared (SPEC sec. 5).
+  // Conductance with alpha = 1/2 and R_h squared (eq. 2.32 misprints R_h^1).
   EXPECT_DOUBLE_EQ(conductance(g.fluid_area, rh, g.distance, 1e-3), 0.5 * g.fluid_area * rh * rh / (1e-3 * g.distance));
 }
 

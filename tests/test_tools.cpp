@@ -1,5 +1,5 @@
 // The tools end to end: determinism, exact continuation after a checkpoint,
-// wall servo, and the error contract on bad input (SPEC sec. 7).
+// wall servo, and the error contract on bad input (exit code, one-line error, no output).
 #include <gtest/gtest.h>
 #include <hdf5.h>
 #include <sys/wait.h>

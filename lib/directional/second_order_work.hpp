@@ -1,6 +1,6 @@
 // Second-order work and the Rendulic plane (thesis sec. 2.2.3, 4.2.2).
 //
-// Tensors are 3x3 row-major, compression and contraction positive (SPEC 3),
+// Tensors are 3x3 row-major, compression and contraction positive (data-schema/README.md),
 // so that W2 = d sigma : d eps (eq. 4.3). The Rendulic plane holds the
 // axisymmetric increments (sqrt(2) d_xx, d_zz) with d_xx = d_yy; with the
 // sqrt(2) its scalar product is the full tensor product (sec. 4.4.1).

@@ -1,5 +1,5 @@
 // Sparse symmetric positive definite solver: CHOLMOD supernodal Cholesky with
-// METIS fill-reducing ordering (SPEC sec. 2: about 7x faster factorization
+// METIS fill-reducing ordering (about 7x faster factorization
 // than AMD on PFV matrices). The symbolic analysis and the numeric factor are
 // kept, so while the matrix is unchanged each solve is only the two
 // triangular back-substitutions (cholmod_solve2 with reused workspace: no

@@ -150,7 +150,7 @@ struct FacetGeometry {
 FacetGeometry facet_geometry(const Frame& f, const std::array<int32_t, 3>& v, const Vec3& pi, const Vec3& pj,
                              const Vec3& opposite_i, bool opposite_i_is_direction, bool slip_walls = false);
 
-// Hagen-Poiseuille analogy (eq. 2.31-2.32 with R_h squared, SPEC sec. 5):
+// Hagen-Poiseuille analogy (eq. 2.31-2.32 with R_h squared: eq. 2.32 misprints R_h^1):
 // q_ij = g_ij (p_i - p_j) / l_ij, g_ij = alpha A_ij R_h^2 / mu, alpha = 1/2.
 // Returns g_ij / l_ij (m^3 / (Pa s)).
 inline double conductance(double fluid_area, double hydraulic_radius, double distance, double viscosity) {

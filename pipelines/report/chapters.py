@@ -322,7 +322,7 @@ def chapter3(r):
                     if k is not None and t is not None and len(f[k]) == len(t):
                         ax.plot(t, f[k][()], ls, label=f"{w}, I = {number('coupled_I{}.h5', p):g}")
         ax.set_xlabel("t (s) since the flow started"), ax.set_ylabel("particles"), ax.legend(fontsize=7)
-    # headline numbers (SPEC sec. 6)
+    # headline numbers against the thesis values
     head = [["void ratios after preparation", ", ".join(fmt(row[1], "") for row in rows), "0.8, 0.7, 0.6"]]
     fr = [attr(h5py.File(p, "r"), "chained_fraction") for p in chains]
     if fr:

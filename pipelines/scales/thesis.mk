@@ -5,7 +5,7 @@
 # after an interruption continues where it stopped.
 DYN_FLAGS := --checkpoint-every 200000 --resume
 #
-# Time steps (SPEC sec. 6). Our step is dt = 0.6 r_min sqrt(rho/E) with
+# Time steps from the thesis rates. Our step is dt = 0.6 r_min sqrt(rho/E) with
 # rho = 3000 kg/m3, E = 356 MPa (Table 2.1), i.e. dt = 1.742e-3 s/m x r_min.
 # - Chapter 4 states no particle size, but its probe ramp (5 kPa at
 #   142 kPa/s in 10,000 steps) implies dt = 3.52e-6 s, i.e. r_min = 2.02 mm:

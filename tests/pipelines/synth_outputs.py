@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Builds, from the state files of a tiny chapter 4 run, files with the
 output contracts of the tools that may not be in the tree yet (probe, w2env,
-chains, autocorr, porenet, transport, seep, erode: SPEC sec. 7 and issues
+chains, autocorr, porenet, transport, seep, erode: their --help and issues
 3-6), laid out as chapter{3,4,5}.mk lay them out, so that every figure of
 the reports is drawn in a test. The W2 envelopes have a known cone.
 
