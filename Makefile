@@ -8,6 +8,7 @@
 #                   (TEST_SUITES= for the unit and tool tests only)
 #   make demo       gen-sample -> triaxial -> stabilize on ~2,000 spheres
 #   make bench      DEM cost per particle-step (see pipelines/bench.mk)
+#   make install    tools and manual pages to PREFIX (default /usr/local)
 
 SHELL := /bin/bash
 .DEFAULT_GOAL := all
@@ -17,7 +18,7 @@ CXX ?= g++
 # Debian 12 packages: compilers/libraries for the build, tools for tests and plots.
 DEB_PACKAGES := g++ make pkg-config libeigen3-dev libcgal-dev libsuitesparse-dev \
   libhdf5-dev hdf5-tools libcli11-dev libgtest-dev python3-h5py \
-  python3-matplotlib python3-numpy
+  python3-matplotlib python3-numpy help2man man-db
 
 ifeq ($(BUILD),release)
   OPT := -O3 -march=native -mprefer-vector-width=512 -DNDEBUG
@@ -116,7 +117,7 @@ clean:
 	rm -rf build bin
 
 help:
-	@sed -n '1,13p' Makefile | sed 's/^# \{0,1\}//'
+	@sed -n '1,14p' Makefile | sed 's/^# \{0,1\}//'
 
 -include pipelines/*.mk
 -include $(LIB_OBJ:.o=.d) $(TEST_OBJ:.o=.d) $(TOOL_SRC:%.cpp=$(OBJDIR)/%.d)
