@@ -1,5 +1,5 @@
 # SCALE=thesis: the parameters of the thesis (Wautier 2018), chapter by
-# chapter. Runs of hours to days: use a cluster (README, "Clusters"):
+# chapter. Runs of hours to days: use a cluster (pipelines/README.md, "Clusters"):
 #   make -j 300 chapter4 SCALE=thesis RUN='srun -n1 -c4' THREADS=4
 # Every dynamic tool checkpoints and resumes, so rerunning the same make
 # after an interruption continues where it stopped.
