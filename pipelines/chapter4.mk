@@ -41,7 +41,7 @@ $(CH4_DIR)/triaxial.h5 $(CH4_STATES) &: $(CH4_DIR)/sample.h5 $(call params,$(CH4
 	$(call tool,triaxial) $< --confining $(CH4_CONFINING) --strain-rate $(CH4_STRAIN_RATE) \
 	  --axial-strain $(CH4_AXIAL_STRAIN) --funb $(CH4_TRIAX_FUNB) --save-eta $(call csv,$(CH4_ETAS)) \
 	  --save-prefix $(CH4_DIR)/states/triaxial $(DYN_FLAGS) -o $(CH4_DIR)/triaxial.h5
-	@for f in $(CH4_STATES); do [ -f $$f ] || { rm -f $(CH4_DIR)/triaxial.h5; \
+	@for f in $(CH4_STATES); do [ -f $$f ] || { rm -f $(CH4_DIR)/triaxial.h5 $(CH4_DIR)/triaxial.xmf; \
 	  echo "error: chapter4: $$f not saved: the test never reached that eta (see the peak above); lower CH4_ETAS or raise CH4_AXIAL_STRAIN" >&2; exit 1; }; done
 
 $(CH4_DIR)/stable/eta%.h5: $(CH4_DIR)/states/triaxial_eta%.h5 $(call params,$(CH4_DIR),CH4_STABILIZE_FUNB) $(call uses,stabilize)

@@ -46,7 +46,7 @@ $(CH5_G)/triaxial.h5 $(CH5_STATES) &: $(CH5_G)/sample.h5 $(call params,$(CH5_DIR
 	$(call tool,triaxial) $< --confining $(CH5_CONFINING) --strain-rate $(CH5_STRAIN_RATE) \
 	  --axial-strain $(CH5_AXIAL_STRAIN) --funb $(CH5_TRIAX_FUNB) --save-eta $(call csv,$(CH5_ETAS)) \
 	  --save-prefix $(CH5_G)/states/triaxial $(DYN_FLAGS) -o $(CH5_G)/triaxial.h5
-	@for f in $(CH5_STATES); do [ -f $$f ] || { rm -f $(CH5_G)/triaxial.h5; \
+	@for f in $(CH5_STATES); do [ -f $$f ] || { rm -f $(CH5_G)/triaxial.h5 $(CH5_G)/triaxial.xmf; \
 	  echo "error: chapter5: $$f not saved: the test never reached that eta (see the peak above); lower CH5_ETAS or raise CH5_AXIAL_STRAIN" >&2; exit 1; }; done
 
 # eta = 0: the sample brought to sigma_0 isotropically.
