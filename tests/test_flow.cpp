@@ -617,30 +617,93 @@ TEST(PfvFlow, AdoptedFactorGivesTheSameSolution) {
   EXPECT_EQ(net.cholesky().factorizations(), 4);
 }
 
-// Slip walls (YADE's default): the walls take no viscous share, so the
-// particles alone carry p0 A (within 1 %) and the lateral walls no force
-// along the flow; the wall layers conduct more, so k increases.
+// Slip walls: the walls take no viscous share, so the particles alone carry
+// p0 A (within 1 %) and the lateral walls no force along the flow; the wall
+// layers conduct more, so k increases, less with YADE's factor on R_h.
 TEST(PfvFlow, SlipWalls) {
   const State& s = packing();
   FlowSettings fs;
   fs.axis = 0;
   fs.upstream_pressure = 1000.0;
   Mesh m = build_mesh(s);
-  FlowNetwork a, b;
+  FlowNetwork a, b, c;
   a.build(m, s.particles.position, s.particles.radius, s.walls, fs);
-  fs.slip_walls = true;
+  fs.walls = WallSlip::Symmetry;
   b.build(m, s.particles.position, s.particles.radius, s.walls, fs);
+  fs.walls = WallSlip::Yade;
+  c.build(m, s.particles.position, s.particles.radius, s.walls, fs);
   a.solve();
   b.solve();
+  c.solve();
   EXPECT_GT(b.flux_in(), 1.2 * a.flux_in());
-  std::vector<Vec3> fp;
-  std::array<Vec3, 6> fw;
-  b.forces(fp, fw);
-  Vec3 tot{};
-  for (const auto& v : fp) tot += v;
+  EXPECT_GT(c.flux_in(), a.flux_in());
+  EXPECT_LT(c.flux_in(), 0.95 * b.flux_in());
   const double drive = 1000.0 * s.walls.area(0);
-  EXPECT_NEAR(tot.x, drive, 0.01 * drive);
-  for (int w = 2; w < 6; ++w) EXPECT_NEAR(fw[w].x, 0.0, 1e-12 * drive);
+  for (const FlowNetwork* net : {&b, &c}) {
+    std::vector<Vec3> fp;
+    std::array<Vec3, 6> fw;
+    net->forces(fp, fw);
+    Vec3 tot{};
+    for (const auto& v : fp) tot += v;
+    EXPECT_NEAR(tot.x, drive, 0.01 * drive);
+    for (int w = 2; w < 6; ++w) EXPECT_NEAR(fw[w].x, 0.0, 1e-12 * drive);
+  }
+}
+
+// Wall facets, by hand. One wall (zmin, z = 0): spheres r = 1/2 at (0, 0, 1)
+// and (2, 0, 1), facet the 2 x 1 rectangle down to the wall, pore centres
+// (1, -+1, 0) on the wall. Omega_ij is the double pyramid of volume
+// 2 x 1 x 2 / 3; each sphere's cone in it is two cones of solid angle pi/6
+// (tan(Omega/2) = 2 - sqrt 3, Van Oosterom-Strackee), so the spheres wet
+// 2 (pi/3) r^2 and fill 2 (pi/3) r^3/3; the wall face is the rhombus of
+// diagonals 2 and 2, area 2. Two walls (ymin, zmin): sphere r = 1/2 at
+// (0, 1, 1), the unit square down to the box edge, pore centres (-+1, 0, 0):
+// volume 2/3, cone pi/3 again, each wall's face a triangle of area 1.
+// No-slip walls: R_h = fluid / (spheres + walls) (eq. 2.33); symmetry: the
+// spheres alone; YADE: that times 2^-1/4 (one wall vertex), 4^-1/4 (two).
+TEST(PfvGeometry, WallFacetSlip) {
+  const double r = 0.5;
+  auto frame2 = [&](const std::vector<Vec3>& x, const std::vector<double>& rad) {
+    Frame f = frame(x, rad, 10.0);
+    f.wall[2] = f.wall[4] = 0.0;  // ymin, zmin through the origin
+    return f;
+  };
+  {
+    const std::vector<Vec3> x{{0, 0, 1}, {2, 0, 1}};
+    const std::vector<double> rad(2, r);
+    const Frame f = frame2(x, rad);
+    const std::array<int32_t, 3> v{0, 1, 2 + 4};
+    const Vec3 pi{1, -1, 0}, pj{1, 1, 0};
+    const double fluid = 4.0 / 3 - 2 * (M_PI / 3) * r * r * r / 3, spheres = 2 * (M_PI / 3) * r * r;
+    const FacetGeometry a = facet_geometry(f, v, pi, pj, pi, false, WallSlip::None);
+    EXPECT_NEAR(a.area, 2.0, 1e-14);
+    EXPECT_NEAR(a.fluid_area, 2.0 - 2 * (M_PI / 4) * r * r, 1e-14);
+    EXPECT_NEAR(a.pore_volume, fluid, 1e-14);
+    EXPECT_NEAR(a.wetted[2], 2.0, 1e-14);
+    EXPECT_NEAR(a.hydraulic_radius, fluid / (spheres + 2.0), 1e-14);
+    const FacetGeometry b = facet_geometry(f, v, pi, pj, pi, false, WallSlip::Symmetry);
+    EXPECT_EQ(b.wetted[2], 0.0);
+    EXPECT_NEAR(b.fluid_area, a.fluid_area, 1e-15);
+    EXPECT_NEAR(b.hydraulic_radius, fluid / spheres, 1e-14);
+    const FacetGeometry c = facet_geometry(f, v, pi, pj, pi, false, WallSlip::Yade);
+    EXPECT_NEAR(c.hydraulic_radius, std::pow(2.0, -0.25) * fluid / spheres, 1e-14);
+  }
+  {
+    const std::vector<Vec3> x{{0, 1, 1}};
+    const std::vector<double> rad(1, r);
+    const Frame f = frame2(x, rad);
+    const std::array<int32_t, 3> v{0, 1 + 2, 1 + 4};
+    const Vec3 pi{-1, 0, 0}, pj{1, 0, 0};
+    const double fluid = 2.0 / 3 - (M_PI / 3) * r * r * r / 3, spheres = (M_PI / 3) * r * r;
+    const FacetGeometry a = facet_geometry(f, v, pi, pj, pi, false, WallSlip::None);
+    EXPECT_NEAR(a.fluid_area, 1.0 - (M_PI / 4) * r * r, 1e-14);
+    EXPECT_NEAR(a.wetted[1], 1.0, 1e-14);
+    EXPECT_NEAR(a.wetted[2], 1.0, 1e-14);
+    EXPECT_NEAR(a.hydraulic_radius, fluid / (spheres + 2.0), 1e-14);
+    EXPECT_NEAR(facet_geometry(f, v, pi, pj, pi, false, WallSlip::Symmetry).hydraulic_radius, fluid / spheres, 1e-14);
+    EXPECT_NEAR(facet_geometry(f, v, pi, pj, pi, false, WallSlip::Yade).hydraulic_radius,
+                std::pow(4.0, -0.25) * fluid / spheres, 1e-14);
+  }
 }
 
 // A large sphere crossing the opposite edge of its facet: its section is the

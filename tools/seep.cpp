@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
       "seep"};
   cli::Common c;
   SeepSpec spec;
-  std::string input, direction, mode = "one-way", save_times, save_prefix;
+  std::string input, direction, mode = "one-way", save_times, save_prefix, slip;
   app.add_option("input", input, "input state file")->required()->check(CLI::ExistingFile);
   app.add_option("--gradient", spec.gradient, "hydraulic gradient I (eq. 3.17), 1")->required()
       ->check(CLI::NonNegativeNumber);
@@ -48,9 +48,12 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--viscosity", spec.viscosity, "fluid dynamic viscosity, Pa s")->check(CLI::PositiveNumber)
       ->capture_default_str();
-  app.add_flag("--slip-walls", spec.slip_walls,
-               "walls are frictionless for the fluid: their area is not wetted surface in R_h and takes no viscous "
-               "force (YADE's default slipBoundary); default: no-slip walls");
+  app.add_flag("--slip-walls{yade}", slip,
+               "walls frictionless for the fluid: their area is not wetted surface in R_h and takes no viscous "
+               "force; 'yade' (the bare flag): as YADE's default slipBoundary, which also scales R_h of wall facets "
+               "by 2^-1/4 (one wall vertex) or 4^-1/4 (two); '--slip-walls=symmetry': walls as mirror planes, "
+               "without that factor. Default: no-slip walls")
+      ->check(CLI::IsMember({"yade", "symmetry"}));
   app.add_option("--retriangulate-every", spec.retriangulate_every, "rebuild the mesh every K steps; doubling, up to 8 K, while each rebuild finds the cells of the "
                  "last mesh (a packing at rest)")
       ->check(CLI::PositiveNumber)->capture_default_str();
@@ -80,6 +83,7 @@ int main(int argc, char** argv) {
     spec.reverse = direction[0] == '-';
     spec.axis = direction.back() - 'x';
     spec.coupled = mode == "coupled";
+    spec.walls = slip == "yade" ? pfv::WallSlip::Yade : slip == "symmetry" ? pfv::WallSlip::Symmetry : pfv::WallSlip::None;
     if (spec.coupled && !(spec.duration > 0)) throw InputError("--mode coupled needs --duration S");
     if (!spec.coupled && spec.extract) throw InputError("--extract needs --mode coupled");
     if (!save_times.empty()) spec.save_times = cli::parse_list(save_times, "--save-times");
@@ -119,7 +123,7 @@ int main(int argc, char** argv) {
       root("viscosity", spec.viscosity, "Pa*s");
       w.attr("/", "flow_direction", direction);
       w.attr("/", "flow_mode", mode);
-      w.attr("/", "slip_walls", int64_t{spec.slip_walls ? 1 : 0});
+      w.attr("/", "slip_walls", static_cast<int64_t>(spec.walls));
       w.attr("/", "seep_schema", "granular-lab/seep");
       w.attr("/", "seep_schema_version", int64_t{1});
       const size_t nc = r.pore_pressure.size(), np = r.particle_force.size();

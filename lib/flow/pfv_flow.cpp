@@ -73,7 +73,7 @@ void FlowNetwork::build(const Mesh& mesh, const std::vector<Vec3>& position, con
     const int32_t opp = mesh.cell[mf.a][mf.opposite_in_a];
     const bool dir = f.is_wall(opp);
     const Vec3 opp_x = dir ? Frame::outward(f.wall_of(opp)) : position[opp];
-    const FacetGeometry g = facet_geometry(f, mf.vertex, centre_[mf.a], centre_[mf.b], opp_x, dir, settings.slip_walls);
+    const FacetGeometry g = facet_geometry(f, mf.vertex, centre_[mf.a], centre_[mf.b], opp_x, dir, settings.walls);
     double rsum = 0;
     int rcount = 0;
     for (int32_t v : mf.vertex)

@@ -38,7 +38,7 @@ struct FlowSettings {
   double downstream_pressure = 0;  // Pa
   double viscosity = 1e-3;  // Pa s
   double min_conductance_ratio = 1e-4;
-  bool slip_walls = false;  // walls do not wet (no viscous share, not in R_h)
+  WallSlip walls = WallSlip::None;  // fluid condition on the walls (pfv_geometry.hpp)
   double min_distance_ratio = 0.05;  // l_ij >= this times the mean facet radius
   int upstream_wall() const { return 2 * axis + (reverse ? 1 : 0); }
   int downstream_wall() const { return 2 * axis + (reverse ? 0 : 1); }

@@ -278,7 +278,7 @@ VolumeGradient cell_volume_gradient(const Frame& f, const std::array<int32_t, 4>
 }
 
 FacetGeometry facet_geometry(const Frame& f, const std::array<int32_t, 3>& v, const Vec3& pi, const Vec3& pj,
-                             const Vec3& opposite_i, bool opposite_i_is_direction, bool slip_walls) {
+                             const Vec3& opposite_i, bool opposite_i_is_direction, WallSlip walls) {
   FacetGeometry g;
   g.distance = norm(pi - pj);
   const Polygon p = facet_polygon(f, v);
@@ -323,7 +323,7 @@ FacetGeometry facet_geometry(const Frame& f, const std::array<int32_t, 3>& v, co
       wetted += g.wetted[k];
     }
     // Faces lying on a wall: edge (x, next) on the wall plane, P_i and P_j on it too.
-    const uint8_t common = slip_walls ? 0 : p.on_wall[c] & p.on_wall[(c + 1) % p.n];
+    const uint8_t common = walls != WallSlip::None ? 0 : p.on_wall[c] & p.on_wall[(c + 1) % p.n];
     for (int wall = 0; wall < 6; ++wall) {
       if (!(common & bit(wall))) continue;
       const int k = wall_slot(wall);
@@ -363,6 +363,22 @@ FacetGeometry facet_geometry(const Frame& f, const std::array<int32_t, 3>& v, co
   g.fluid_area = g.area - sections;
   g.pore_volume = total - solid;
   g.hydraulic_radius = (wetted > 0 && g.pore_volume > 0) ? g.pore_volume / wetted : 0.0;  // eq. 2.33
+  // A frictionless wall is a symmetry plane of the Stokes flow: mirrored
+  // across it (across both walls at a box edge) the throat has 2 (4) times
+  // the fluid area, volume and sphere surface, so the same R_h without the
+  // wall, and the half (quarter) throat carries 1/2 (1/4) of the flux, which
+  // g = alpha A R_h^2 / mu (eq. 2.32) already gives through A (Symmetry).
+  // YADE's slipBoundary also multiplies R_h by 2^-1/4 (4^-1/4) when the facet
+  // has one (two) wall vertices (multSym1, multSym2 in computeHydraulicRadius,
+  // lib/triangulation/FlowBoundingSphere.ipp): factors meant to give K/2
+  // (K/4) with its former conductance pi R^4 / (8 mu l), which with the area
+  // law scale g by a further 1/sqrt 2 (1/2). Yade reproduces YADE's default.
+  if (walls == WallSlip::Yade) {
+    int nw = 0;
+    for (int32_t x : v) nw += f.is_wall(x) ? 1 : 0;
+    if (nw == 1) g.hydraulic_radius *= std::pow(2.0, -0.25);
+    else if (nw == 2) g.hydraulic_radius *= std::pow(4.0, -0.25);
+  }
   return g;
 }
 

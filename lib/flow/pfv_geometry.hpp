@@ -142,13 +142,20 @@ struct FacetGeometry {
   double distance = 0;          // m, l_ij = |P_i P_j|
 };
 
+// Fluid condition on the walls: whether a wall's area inside Omega_ij is
+// wetted surface |dTheta^s_ij| (eq. 2.33) and takes a viscous force (eq. 2.38).
+enum class WallSlip : int8_t {
+  None = 0,      // no-slip walls: the wall area is wetted
+  Symmetry = 1,  // frictionless walls as mirror planes: not wetted
+  Yade = 2,      // YADE's slipBoundary: Symmetry, and R_h of wall facets scaled (see facet_geometry)
+};
+
 // Facet made of vertices v (3) between cells whose pore centres are pi, pj;
 // `towards_j` is a point (or direction for `direction` = true) on the side of
 // cell j, used only to orient the normal.
-// `slip_walls`: walls are frictionless for the fluid, their area inside
-// Omega_ij is not wetted surface (YADE's slipBoundary, its default).
 FacetGeometry facet_geometry(const Frame& f, const std::array<int32_t, 3>& v, const Vec3& pi, const Vec3& pj,
-                             const Vec3& opposite_i, bool opposite_i_is_direction, bool slip_walls = false);
+                             const Vec3& opposite_i, bool opposite_i_is_direction,
+                             WallSlip walls = WallSlip::None);
 
 // Hagen-Poiseuille analogy (eq. 2.31-2.32 with R_h squared, SPEC sec. 5):
 // q_ij = g_ij (p_i - p_j) / l_ij, g_ij = alpha A_ij R_h^2 / mu, alpha = 1/2.

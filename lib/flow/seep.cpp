@@ -177,7 +177,7 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
   fs.reverse = spec.reverse;
   fs.upstream_pressure = p0;
   fs.viscosity = spec.viscosity;
-  fs.slip_walls = spec.slip_walls;
+  fs.walls = spec.walls;
   Flow flow;
 
   const size_t n0 = s.particles.size();

@@ -49,7 +49,7 @@ struct SeepSpec {
   double viscosity = 1e-3;      // Pa s
   double fluid_density = 1000;  // kg/m^3
   double gravity = 9.81;        // m/s^2
-  bool slip_walls = false;      // walls not wetted (YADE's slipBoundary)
+  pfv::WallSlip walls = pfv::WallSlip::None;  // fluid condition on the walls
   // Rebuild every K steps; while each rebuild finds the cells of the last
   // mesh (a packing at rest: the factor is adopted, see FlowNetwork::build)
   // the interval doubles, up to 8 K, and falls back to K otherwise.

@@ -117,11 +117,11 @@ int main(int argc, char** argv) {
     a = now();
     for (int k = 0; k < solves; ++k) net.volume_rate(loaded.particles.velocity, wv, rate);
     const double t_rate = (now() - a) / solves;
-    // Permeability on the input packing, no-slip (default) and slip walls.
+    // Permeability on the input packing, no-slip (default) and YADE's slip walls.
     const lab::pfv::Mesh mesh0 = lab::pfv::build_mesh(loaded);
-    auto permeability = [&](bool slip, double& flux) {
+    auto permeability = [&](lab::pfv::WallSlip walls, double& flux) {
       lab::pfv::FlowSettings fss = fs;
-      fss.slip_walls = slip;
+      fss.walls = walls;
       lab::pfv::FlowNetwork ns;
       ns.build(mesh0, loaded.particles.position, loaded.particles.radius, loaded.walls, fss, false);
       ns.solve();
@@ -129,7 +129,8 @@ int main(int argc, char** argv) {
       return flux * fs.viscosity * loaded.walls.length(0) / (loaded.walls.area(0) * fs.upstream_pressure);
     };
     double q = 0, q_slip = 0;
-    const double perm = permeability(false, q), perm_slip = permeability(true, q_slip);
+    const double perm = permeability(lab::pfv::WallSlip::None, q),
+                 perm_slip = permeability(lab::pfv::WallSlip::Yade, q_slip);
 
     // Dry steps.
     // Dry steps; with `fluid`, the fluid forces held constant (what the DEM
