@@ -1,16 +1,17 @@
 # YADE counterpart of seep-bench (pipelines/bench_seep.mk, `make bench-seep`):
 #
 #   yade -j1 -n -x tests/bench/yade_flow_bench.py STATE.h5 [--steps K] [--retriangulate R]
-#        [--gradient I] [--ours out/bench/packing-10k-seep-bench.txt] [--out FILE]
+#        [--gradient I] [--direction x|y|z] [--ours out/bench/packing-10k-seep-bench.txt] [--out FILE]
 #
 # The packing of STATE (tests/bench/packing.py) with six frictionless walls at
 # the state's wall positions and the contact law of yade_bench.py; YADE's
 # FlowEngine (the same DEM-PFV method, Chareyre et al. 2012) with the CHOLMOD
-# solver (useSolver = 4), viscosity 1e-3 Pa s, pressure p0 = I rho_f g l_x on
-# xmin and 0 on xmax, no flux on the four other walls, mesh update every R
-# steps. Reports the permeability k = Q mu l_x / (A p0) from the flux through
-# the xmin boundary (with YADE's default slip walls and with no-slip walls), the cost of a dry step, of a coupled step, and the
-# ratios against our figures read from --ours.
+# solver (useSolver = 4), viscosity 1e-3 Pa s, pressure p0 = I rho_f g l on
+# the min face of --direction (default x) and 0 on the max face, no flux on
+# the four other walls, mesh update every R steps. Reports the permeability
+# k = Q mu l / (A p0) from the flux through the upstream boundary (with
+# YADE's default slip walls and with no-slip walls), the cost of a dry step,
+# of a coupled step, and the ratios against our figures read from --ours.
 import argparse
 import math
 import os
@@ -25,6 +26,7 @@ ap.add_argument("state")
 ap.add_argument("--steps", type=int, default=1000)
 ap.add_argument("--retriangulate", type=int, default=200)
 ap.add_argument("--gradient", type=float, default=1.0)
+ap.add_argument("--direction", choices=("x", "y", "z"), default="x")
 ap.add_argument("--ours", default="")
 ap.add_argument("--out", default="")
 args = ap.parse_args(sys.argv[1:])
@@ -58,7 +60,12 @@ O.bodies.append([utils.sphere(tuple(map(float, pos[p])), float(radius[p]), mater
 for p in range(n):
     O.bodies[6 + p].state.vel = Vector3(*map(float, vel[p]))
 rho_f, g, mu = 1000.0, 9.81, 1e-3
-p0 = args.gradient * rho_f * g * size[0]  # eq. 3.17
+ax = "xyz".index(args.direction)
+length, section = size[ax], size[(ax + 1) % 3] * size[(ax + 2) % 3]
+p0 = args.gradient * rho_f * g * length  # eq. 3.17
+is_pressure, value = [0] * 6, [0.0] * 6
+is_pressure[2 * ax] = is_pressure[2 * ax + 1] = 1
+value[2 * ax] = p0
 
 
 def engines(with_flow, slip=True):
@@ -74,7 +81,7 @@ def engines(with_flow, slip=True):
     if with_flow:
         e.append(FlowEngine(dead=0, label="flow", useSolver=4, viscosity=mu, permeabilityFactor=1.0,
                             meshUpdateInterval=args.retriangulate, defTolerance=-1,
-                            bndCondIsPressure=[1, 1, 0, 0, 0, 0], bndCondValue=[p0, 0, 0, 0, 0, 0],
+                            bndCondIsPressure=is_pressure, bndCondValue=value,
                             boundaryUseMaxMin=[0, 0, 0, 0, 0, 0], wallIds=wall_ids, slipBoundary=slip))
     e.append(NewtonIntegrator(damping=mat["damping"], gravity=(0, 0, 0)))
     return e
@@ -91,14 +98,14 @@ for p in range(n):
 # No-slip walls first (our default), then YADE's default slipBoundary, each
 # with a fresh engine.
 O.run(1, True)
-q_noslip = abs(flow.getBoundaryFlux(wall_ids[0]))  # noqa: F821
-k_noslip = q_noslip * mu * size[0] / (size[1] * size[2] * p0)
+q_noslip = abs(flow.getBoundaryFlux(wall_ids[2 * ax]))  # noqa: F821
+k_noslip = q_noslip * mu * length / (section * p0)
 O.engines = engines(True, slip=True)
 t0 = time.perf_counter()
 O.run(1, True)
 first = time.perf_counter() - t0
-q = abs(flow.getBoundaryFlux(wall_ids[0]))  # noqa: F821
-k = q * mu * size[0] / (size[1] * size[2] * p0)
+q = abs(flow.getBoundaryFlux(wall_ids[2 * ax]))  # noqa: F821
+k = q * mu * length / (section * p0)
 for p in range(n):
     b = O.bodies[6 + p]
     b.state.blockedDOFs = ""
@@ -120,7 +127,8 @@ lines = ["# yade-flow-bench: YADE %s, 1 thread; %s: N = %d, dt = %.6g s, FlowEng
          "# first coupled step (triangulation, factorization, solve) %.4f s" % first,
          "yade_dry_step_ms %.4f" % (1e3 * dry),
          "yade_coupled_step_ms %.4f  ratio to dry %.2f" % (1e3 * coupled, coupled / dry),
-         "yade_permeability %.6e  (slipBoundary, YADE's default; flux %.6e m^3/s, p0 %.4g Pa)" % (k, q, p0),
+         "yade_permeability %.6e  (slipBoundary, YADE's default; along %s, flux %.6e m^3/s, p0 %.4g Pa)"
+         % (k, args.direction, q, p0),
          "yade_permeability_noslip %.6e  (slipBoundary = False)" % k_noslip]
 if args.ours and os.path.exists(args.ours):
     ours = {}
