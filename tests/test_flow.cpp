@@ -519,7 +519,18 @@ TEST(Seep, ToolOneWayOutputAndErrors) {
     EXPECT_GT(k, 0.0);
     EXPECT_NEAR(qin, qout, 1e-10 * qin);
     EXPECT_EQ(r.read_doubles("/flow/pore_pressure").size() * 3, r.read_doubles("/flow/pore_center").size());
+    EXPECT_EQ(r.attr_int64("/", "slip_walls"), 0);
   }
+  // The bare --slip-walls is YADE's slipBoundary (2), =symmetry the mirror walls (1).
+  ASSERT_EQ(run(labtest::bin("seep") + " " + in + " --gradient 1 --direction y --slip-walls -o " + out), 0);
+  {
+    H5Reader r(out);
+    validate_against_schema(r, "seep-v1");
+    EXPECT_EQ(r.attr_int64("/", "slip_walls"), 2);
+  }
+  ASSERT_EQ(run(labtest::bin("seep") + " " + in + " --gradient 1 --direction y --slip-walls=symmetry -o " + out), 0);
+  EXPECT_EQ(H5Reader(out).attr_int64("/", "slip_walls"), 1);
+  EXPECT_NE(run(labtest::bin("seep") + " " + in + " --gradient 1 --direction x --slip-walls=none -o " + bad), 0);
   EXPECT_NE(run(labtest::bin("seep") + " " + in + " --gradient 1 --direction w -o " + bad), 0);
   EXPECT_NE(run(labtest::bin("seep") + " " + in + " --gradient 1 --direction x --mode coupled -o " + bad), 0);
   EXPECT_NE(run(labtest::bin("seep") + " " + dir + "/missing.h5 --gradient 1 --direction x -o " + bad), 0);
