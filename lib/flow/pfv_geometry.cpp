@@ -372,7 +372,7 @@ FacetGeometry facet_geometry(const Frame& f, const std::array<int32_t, 3>& v, co
   // has one (two) wall vertices (multSym1, multSym2 in computeHydraulicRadius,
   // lib/triangulation/FlowBoundingSphere.ipp): factors meant to give K/2
   // (K/4) with its former conductance pi R^4 / (8 mu l), which with the area
-  // law scale g by a further 1/sqrt 2 (1/2). Yade reproduces YADE's default.
+  // law scale g by a further 1/sqrt 2 (1/2). WallSlip::Yade reproduces them.
   if (walls == WallSlip::Yade) {
     int nw = 0;
     for (int32_t x : v) nw += f.is_wall(x) ? 1 : 0;
