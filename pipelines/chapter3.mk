@@ -13,7 +13,6 @@
 #   seep/coupled_I<I>.h5           DEM-PFV run: measured transport (Fig. 3.19-3.21)
 #   report.html
 #
-# Parts whose tool is not in this tree are skipped with a message.
 
 include $(dir $(lastword $(MAKEFILE_LIST)))common.mk
 
@@ -40,12 +39,10 @@ $(foreach e,$(CH3_VOID_RATIOS),$(eval $(call ch3_sample,$(e))))
 
 CH3_RESULTS := $(foreach e,$(CH3_VOID_RATIOS),$(CH3_DIR)/triaxial_e$(e).h5)
 
-ifneq ($(call have,chains),)
 $(CH3_DIR)/chains/%.h5: $(CH3_DIR)/states/%.h5 $(call uses,chains)
 	@mkdir -p $(@D)
 	$(call tool,chains) $< -o $@
 CH3_RESULTS += $(foreach k,$(CH3_KEYS),$(CH3_DIR)/chains/$(k).h5)
-ifneq ($(call have,autocorr),)
 define ch3_autocorr
 $(CH3_DIR)/autocorr/%_$(1).h5: $(CH3_DIR)/chains/%.h5 $(call params,$(CH3_DIR),CH3_AUTOCORR_WIDTH) $(call uses,autocorr)
 	@mkdir -p $$(@D)
@@ -53,25 +50,18 @@ $(CH3_DIR)/autocorr/%_$(1).h5: $(CH3_DIR)/chains/%.h5 $(call params,$(CH3_DIR),C
 endef
 $(foreach p,$(CH3_PHASES),$(eval $(call ch3_autocorr,$(p))))
 CH3_RESULTS += $(foreach k,$(CH3_KEYS),$(foreach p,$(CH3_PHASES),$(CH3_DIR)/autocorr/$(k)_$(p).h5))
-endif
-endif
 
-ifneq ($(call have,porenet),)
 # with chains: also the pdfs of chained and non-chained grains (Fig. 3.14)
-$(CH3_DIR)/porenet/%.h5: $(CH3_DIR)/states/%.h5 $(if $(call have,chains),$(CH3_DIR)/chains/%.h5) $(call uses,porenet)
+$(CH3_DIR)/porenet/%.h5: $(CH3_DIR)/states/%.h5 $(CH3_DIR)/chains/%.h5 $(call uses,porenet)
 	@mkdir -p $(@D)
-	$(call tool,porenet) $< $(if $(call have,chains),--chains $(word 2,$^)) -o $@
+	$(call tool,porenet) $< --chains $(word 2,$^) -o $@
 CH3_RESULTS += $(foreach k,$(CH3_KEYS),$(CH3_DIR)/porenet/$(k).h5)
-ifneq ($(call have,transport),)
 CH3_TRANSPORT_ARGS = $(if $(CH3_TRANSPORT_RADII),--radii $(call csv,$(CH3_TRANSPORT_RADII)))
 $(CH3_DIR)/transport/e%.h5: $(CH3_DIR)/porenet/e%.h5 $(call params,$(CH3_DIR),CH3_TRANSPORT_RADII CH3_FLOW_DIRECTION) $(call uses,transport)
 	@mkdir -p $(@D)
 	$(call tool,transport) $< --theta $(CH3_FLOW_THETA) $(CH3_TRANSPORT_ARGS) -o $@
 CH3_RESULTS += $(foreach k,$(CH3_KEYS),$(CH3_DIR)/transport/$(k).h5)
-endif
-endif
 
-ifneq ($(call have,seep),)
 # Flow along CH3_FLOW_DIRECTION through the densest sample at eps_zz = 0
 # (the isotropic state at sigma_0): pressure field alone, and coupled run.
 $(CH3_DIR)/seep/oneway_I%.h5: $(CH3_FLOW_STATE) $(call params,$(CH3_DIR),CH3_FLOW_DIRECTION) $(call uses,seep)
@@ -81,24 +71,16 @@ $(CH3_DIR)/seep/coupled_I%.h5: $(CH3_FLOW_STATE) $(call params,$(CH3_DIR),CH3_FL
 	@mkdir -p $(@D)
 	$(call tool,seep) $< --gradient $* --direction $(CH3_FLOW_DIRECTION) --mode coupled --duration $(CH3_FLOW_DURATION) $(DYN_FLAGS) -o $@
 CH3_RESULTS += $(foreach i,$(CH3_FLOW_GRADIENTS),$(CH3_DIR)/seep/oneway_I$(i).h5 $(CH3_DIR)/seep/coupled_I$(i).h5)
-ifneq ($(and $(call have,porenet),$(call have,transport)),)
 $(CH3_DIR)/transport/pfv_I%.h5: $(CH3_DIR)/porenet/e$(CH3_DENSE)_strain$(firstword $(CH3_STRAINS)).h5 $(CH3_DIR)/seep/oneway_I%.h5 $(call params,$(CH3_DIR),CH3_TRANSPORT_RADII) $(call uses,transport)
 	@mkdir -p $(@D)
 	$(call tool,transport) $< --pressure $(word 2,$^) $(CH3_TRANSPORT_ARGS) -o $@
 CH3_RESULTS += $(foreach i,$(CH3_FLOW_GRADIENTS),$(CH3_DIR)/transport/pfv_I$(i).h5)
-endif
-endif
 
 $(CH3_DIR)/report.html: $(CH3_RESULTS) $(REPORT_PY) | deps
 	$(call report,3,$(CH3_DIR))
 
 .PHONY: chapter3 chapter3-clean
 chapter3: $(CH3_DIR)/report.html
-	$(call skipped,chapter3,chains,force chain statistics)
-	$(call skipped,chapter3,autocorr,autocorrelation lengths)
-	$(call skipped,chapter3,porenet,pore and constriction pdfs)
-	$(call skipped,chapter3,transport,travel distances and tortuosity)
-	$(call skipped,chapter3,seep,flow through the dense sample)
 	@echo "chapter3: open $(CH3_DIR)/report.html"
 
 chapter3-clean:

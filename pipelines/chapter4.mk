@@ -16,7 +16,6 @@
 #   addrattlers/eta<v>.h5        erode --add-rattlers r_th (4.6.2), then probes/envelope
 #   report.html                  figures and headline numbers
 #
-# Parts whose tool is not in this tree are skipped with a message.
 
 include $(dir $(lastword $(MAKEFILE_LIST)))common.mk
 
@@ -50,14 +49,11 @@ $(CH4_DIR)/stable/eta%.h5: $(CH4_DIR)/states/triaxial_eta%.h5 $(call params,$(CH
 
 CH4_RESULTS := $(CH4_DIR)/triaxial.h5 $(CH4_STABLE)
 
-ifneq ($(call have,chains),)
 $(CH4_DIR)/chains/eta%.h5: $(CH4_DIR)/stable/eta%.h5 $(call uses,chains)
 	@mkdir -p $(@D)
 	$(call tool,chains) $< -o $@
 CH4_RESULTS += $(foreach e,$(CH4_ETAS),$(CH4_DIR)/chains/eta$(e).h5)
-endif
 
-ifneq ($(and $(call have,probe),$(call have,w2env)),)
 # Directional analyses of every state; the elastic probes join the
 # envelopes of CH4_ELASTIC_ETAS for the elasto-plastic fit.
 ch4_elastic = $(if $(filter $(1),$(CH4_ELASTIC_ETAS)),$(foreach t,$(CH4_ELASTIC_THETAS),$(CH4_DIR)/probe/elastic_eta$(1)/theta$(t).h5))
@@ -78,17 +74,14 @@ $(CH4_DIR)/micro/probe.h5: $(CH4_DIR)/stable/eta$(CH4_MICRO_ETA).h5 $(call param
 	$(call tool,probe) $< --theta $(CH4_MICRO_THETA) $(CH4_PROBE_ARGS) --save-every $(CH4_MICRO_SAVE_EVERY) \
 	  --save-prefix $(@D)/states/probe $(DYN_FLAGS) -o $@
 CH4_RESULTS += $(CH4_DIR)/micro/probe.h5
-ifneq ($(call have,chains),)
 # the series: the state before, the saved states (probe_step<K>.h5), the end
 $(CH4_DIR)/micro/chains.h5: $(CH4_DIR)/stable/eta$(CH4_MICRO_ETA).h5 $(CH4_DIR)/micro/probe.h5 $(call uses,chains)
 	$(call tool,chains) $< $$(ls $(@D)/states/probe_step*.h5 2>/dev/null) $(word 2,$^) -o $@
 CH4_RESULTS += $(CH4_DIR)/micro/chains.h5
 endif
-endif
 
 # Rattlers removed and added (4.6): r_th = CH4_RTH_FACTOR r_min, with
 # r_min = 2 r_mean / (1 + r_max/r_min) for radii uniform by number.
-ifneq ($(call have,erode),)
 CH4_RTH = $$(awk 'BEGIN{printf "%.6g", $(CH4_RTH_FACTOR) * 2 * $(CH4_MEAN_RADIUS) / (1 + $(CH4_RADIUS_RATIO))}')
 $(CH4_DIR)/norattlers/eta%.h5: $(CH4_DIR)/stable/eta%.h5 $(call uses,erode)
 	@mkdir -p $(@D)
@@ -98,18 +91,12 @@ $(CH4_DIR)/addrattlers/eta%.h5: $(CH4_DIR)/stable/eta%.h5 $(call params,$(CH4_DI
 	$(call tool,erode) $< --add-rattlers $(CH4_RTH) -o $@
 $(foreach v,norattlers addrattlers,$(foreach e,$(CH4_RATTLER_ETAS),$(eval $(call directional,$(CH4_DIR),$(v)_eta$(e),$(CH4_DIR)/$(v)/eta$(e).h5,$(CH4_PROBE_ARGS),$(CH4_PROBE_P) CH4_THETAS,$(CH4_THETAS),))))
 CH4_RESULTS += $(foreach v,norattlers addrattlers,$(foreach e,$(CH4_RATTLER_ETAS),$(CH4_DIR)/$(v)/eta$(e).h5 $(CH4_DIR)/envelope/$(v)_eta$(e).h5))
-endif
-endif
 
 $(CH4_DIR)/report.html: $(CH4_RESULTS) $(REPORT_PY) | deps
 	$(call report,4,$(CH4_DIR))
 
 .PHONY: chapter4 chapter4-clean
 chapter4: $(CH4_DIR)/report.html
-	$(call skipped,chapter4,chains,force chains and rattlers and sliding index of the states)
-	$(call skipped,chapter4,probe,directional analyses and probe-size sweep and micro-analysis)
-	$(call skipped,chapter4,w2env,W2 envelopes and the elasto-plastic fit)
-	$(call skipped,chapter4,erode,rattlers removed and added)
 	@echo "chapter4: open $(CH4_DIR)/report.html"
 
 chapter4-clean:

@@ -59,8 +59,6 @@ $(CH5_G)/stable/eta%.h5: $(CH5_G)/states/triaxial_eta%.h5 $(call params,$(CH5_DI
 
 CH5_RESULTS := $(CH5_G)/triaxial.h5 $(CH5_STABLE)
 
-ifneq ($(call have,seep),)
-ifneq ($(call have,erode),)
 CH5_LOOSE_IN := $(CH4_DIR)/norattlers/eta$(CH5_LOOSE_ETA).h5
 # states saved during the flow in loose/states/flow_<d>-t<s>.h5
 $(CH5_DIR)/loose/flow_%.h5: $(CH5_LOOSE_IN) $(call params,$(CH5_DIR),CH5_LOOSE_ETA CH5_LOOSE_GRADIENT CH5_LOOSE_DURATION CH5_LOOSE_SAVE_TIMES) $(call uses,seep)
@@ -68,12 +66,9 @@ $(CH5_DIR)/loose/flow_%.h5: $(CH5_LOOSE_IN) $(call params,$(CH5_DIR),CH5_LOOSE_E
 	$(call tool,seep) $< --gradient $(CH5_LOOSE_GRADIENT) --direction $* --mode coupled --duration $(CH5_LOOSE_DURATION) \
 	  $(if $(CH5_LOOSE_SAVE_TIMES),--save-times $(call csv,$(CH5_LOOSE_SAVE_TIMES)) --save-prefix $(@D)/states/flow_$*) $(DYN_FLAGS) -o $@
 CH5_RESULTS += $(foreach d,$(CH5_LOOSE_DIRECTIONS),$(CH5_DIR)/loose/flow_$(d).h5)
-ifneq ($(call have,chains),)
 $(CH5_DIR)/loose/chains_%.h5: $(CH5_LOOSE_IN) $(CH5_DIR)/loose/flow_%.h5 $(call uses,chains)
 	$(call tool,chains) $< $(foreach t,$(CH5_LOOSE_SAVE_TIMES),$(@D)/states/flow_$*-t$(t).h5) $(word 2,$^) -o $@
 CH5_RESULTS += $(foreach d,$(CH5_LOOSE_DIRECTIONS),$(CH5_DIR)/loose/chains_$(d).h5)
-endif
-endif
 
 # Flow with extraction of the particles reaching the downstream wall (5.2.3).
 define ch5_flow
@@ -87,19 +82,13 @@ $(CH5_G)/after/$(1).h5: $(CH5_G)/flow/$(1).h5 $(call params,$(CH5_DIR),CH5_STABI
 endef
 $(foreach f,$(CH5_FLOWS),$(eval $(call ch5_flow,$(f))))
 CH5_RESULTS += $(foreach f,$(CH5_FLOWS),$(CH5_G)/after/$(f).h5)
-endif
 
-ifneq ($(and $(call have,probe),$(call have,w2env)),)
 # Before flow: every stabilized state; after flow: every eroded sample.
 $(foreach e,0 $(CH5_ETAS),$(eval $(call directional,$(CH5_DIR),eta$(e),$(CH5_G)/stable/eta$(e).h5,$(CH5_PROBE_ARGS),$(CH5_PROBE_P) CH5_THETAS,$(CH5_THETAS),)))
 CH5_RESULTS += $(foreach e,0 $(CH5_ETAS),$(CH5_DIR)/envelope/eta$(e).h5)
-ifneq ($(call have,seep),)
 $(foreach f,$(CH5_FLOWS),$(eval $(call directional,$(CH5_DIR),after_$(f),$(CH5_G)/after/$(f).h5,$(CH5_PROBE_ARGS),$(CH5_PROBE_P) CH5_THETAS,$(CH5_THETAS),)))
 CH5_RESULTS += $(foreach f,$(CH5_FLOWS),$(CH5_DIR)/envelope/after_$(f).h5)
-endif
-endif
 
-ifneq ($(and $(call have,porenet),$(call have,transport)),)
 # Directional analysis of transport (5.2.4, Fig. 5.25) on the states that
 # the flows start from: bounds of the shortest mean travel distance for
 # theta = 360 k / CH5_SWEEP_DIRECTIONS in the (x, z) plane, on the network of
@@ -114,19 +103,12 @@ $(CH5_DIR)/sweep/eta%.h5: $(CH5_DIR)/porenet/eta%.h5 $(call params,$(CH5_DIR),CH
 	@mkdir -p $(@D)
 	$(call tool,transport) $< --radii $(CH5_SWEEP_RADIUS) --sweep $(CH5_SWEEP_DIRECTIONS) -o $@
 CH5_RESULTS += $(foreach e,$(CH5_FLOW_ETAS),$(foreach n,all nonfree,$(CH5_DIR)/porenet/eta$(e)_$(n).h5 $(CH5_DIR)/sweep/eta$(e)_$(n).h5))
-endif
 
 $(CH5_DIR)/report.html: $(CH5_RESULTS) $(REPORT_PY) | deps
 	$(call report,5,$(CH5_DIR))
 
 .PHONY: chapter5 chapter5-clean
 chapter5: $(CH5_DIR)/report.html
-	$(call skipped,chapter5,seep,flow-induced collapse and eroded mass)
-	$(call skipped,chapter5,erode,the chapter 4 sample without rattlers)
-	$(call skipped,chapter5,probe,directional analyses before and after flow)
-	$(call skipped,chapter5,w2env,W2 envelopes)
-	$(call skipped,chapter5,porenet,pore networks of the directional transport analysis)
-	$(call skipped,chapter5,transport,directional analysis of the travel distances)
 	@echo "chapter5: open $(CH5_DIR)/report.html"
 
 chapter5-clean:

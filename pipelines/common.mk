@@ -47,10 +47,6 @@ space := $(empty) $(empty)
 # 0.2 0.35 -> 0.2,0.35
 csv = $(subst $(space),$(comma),$(strip $(1)))
 
-# $(call have,probe): non-empty when the tool's source is in this tree (it
-# is then built on demand); chapters skip, with a message, what needs a
-# missing tool.
-have = $(wildcard tools/$(subst -,_,$(1)).cpp)
 # The command of a tool: RUN prefix, binary, common flags.
 tool = $(RUN) $(BINDIR)/$(1) $(QUIET) $(if $(THREADS),--threads $(THREADS))
 # Order-only prerequisite on the tools a target runs.
@@ -86,9 +82,6 @@ endef
 REPORT_PY := $(wildcard pipelines/report/*.py)
 report = $(PYTHON) pipelines/report/report.py --chapter $(1) --scale $(SCALE) --dir $(2)
 
-# $(call skipped,CHAPTER,TOOL,WHAT): one line for a part that needs a tool
-# not in this tree.
-skipped = $(if $(call have,$(2)),,@echo "$(1): skipped, needs $(2) (tools/$(subst -,_,$(2)).cpp not in this tree): $(3)")
 
 .PHONY: all-chapters test-pipelines test-chapters test-slurm
 all-chapters: chapter3 chapter4 chapter5

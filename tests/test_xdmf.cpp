@@ -1,19 +1,28 @@
 // The XDMF writer (lib/io/xdmf): the exact text ParaView's Xdmf3 reader is
 // given (element nesting, indentation, DataItem attributes, escaping of the
 // referenced file name), misuse of the grid nesting, and the atomic write of
-// the .xmf beside the .h5 (no temporary left behind, on success or failure).
+// the .xmf beside the .h5 (no temporary left behind, on success or failure;
+// the pair of one writer among concurrent writers).
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/file.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 #include "core/error.hpp"
 #include "io/h5.hpp"
+#include "io/state_io.hpp"
 #include "io/xdmf.hpp"
+#include "test_helpers.hpp"
 
 using namespace lab;
 namespace fs = std::filesystem;
@@ -90,6 +99,23 @@ TEST(Xdmf, EscapesTheFileNameAndRefusesBadNesting) {
   EXPECT_THROW(x.end_grid(), std::logic_error);
 }
 
+// A small valid document, as the tools' writers make them.
+std::string document(const std::string& h5_name, size_t n) {
+  XdmfWriter x(h5_name);
+  x.begin_grid("particles");
+  x.topology("Polyvertex", n, 1);
+  x.geometry_xyz({"/p", {n, 3}, "Float", 8});
+  x.end_grid();
+  return x.text();
+}
+
+// The particle count of a state's .xmf (its Polyvertex NumberOfElements).
+int64_t xmf_count(const std::string& xmf) {
+  const std::string text = slurp(xmf), key = "NumberOfElements=\"";
+  const size_t at = text.find(key);
+  return at == std::string::npos ? -1 : std::stoll(text.substr(at + key.size()));
+}
+
 TEST(Xdmf, CommitWritesBothFilesOrLeavesNoTemporary) {
   const fs::path dir = fs::temp_directory_path() / ("lab-xdmf-" + std::to_string(getpid()));
   fs::remove_all(dir);
@@ -99,10 +125,10 @@ TEST(Xdmf, CommitWritesBothFilesOrLeavesNoTemporary) {
   {
     H5Writer w(h5);
     w.write("/v", std::vector<double>{1.0, 2.0}, {2}, "m");
-    commit_with_xdmf(w, "<Xdmf/>\n");
+    commit_with_xdmf(w, document("out.h5", 2));
   }
   EXPECT_EQ(listing(dir), (std::vector<std::string>{"out.h5", "out.xmf"}));
-  EXPECT_EQ(slurp((dir / "out.xmf").string()), "<Xdmf/>\n");
+  EXPECT_EQ(slurp((dir / "out.xmf").string()), document("out.h5", 2));
 
   // The .xmf cannot replace a directory: an error, and no temporary stays.
   const std::string h5b = (dir / "blocked.h5").string();
@@ -110,8 +136,105 @@ TEST(Xdmf, CommitWritesBothFilesOrLeavesNoTemporary) {
   {
     H5Writer w(h5b);
     w.write("/v", std::vector<double>{1.0}, {1}, "m");
-    EXPECT_THROW(commit_with_xdmf(w, "<Xdmf/>\n"), InputError);
+    EXPECT_THROW(commit_with_xdmf(w, document("blocked.h5", 1)), InputError);
   }
   for (const auto& name : listing(dir)) EXPECT_EQ(name.find(".tmp."), std::string::npos) << name;
+  fs::remove_all(dir);
+}
+
+// The two renames of a commit wait for the exclusive lock of the directory:
+// while the test holds it, the old pair stays; released, the commit ends.
+TEST(Xdmf, CommitRenamesUnderTheDirectoryLock) {
+  const fs::path dir = fs::temp_directory_path() / ("lab-xdmf-lock-" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string h5 = (dir / "out.h5").string(), xmf = (dir / "out.xmf").string();
+  std::ofstream(h5) << "old h5";
+  std::ofstream(xmf) << "old xmf";
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX), 0);
+  H5Writer w(h5);
+  w.write("/v", std::vector<double>{1.0, 2.0, 3.0}, {3}, "m");
+  std::exception_ptr failure;
+  std::thread commit([&] {
+    try {
+      commit_with_xdmf(w, document("out.h5", 3));
+    } catch (...) {
+      failure = std::current_exception();
+    }
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  EXPECT_EQ(slurp(h5), "old h5");
+  EXPECT_EQ(slurp(xmf), "old xmf");
+  ::close(fd);  // releases the lock
+  commit.join();
+  ASSERT_FALSE(failure);
+  EXPECT_EQ(slurp(xmf), document("out.h5", 3));
+  EXPECT_EQ(H5Reader(h5).shape("/v"), (std::vector<size_t>{3}));
+  EXPECT_EQ(listing(dir), (std::vector<std::string>{"out.h5", "out.xmf"}));
+  fs::remove_all(dir);
+}
+
+// Writers racing on one output (processes started together, each writing its
+// own particle count many times) leave an .h5 and an .xmf of the same write,
+// and a reader taking a shared lock of the directory never sees a mixed pair.
+TEST(Xdmf, ConcurrentWritersLeaveAMatchingPair) {
+  const fs::path dir = fs::temp_directory_path() / ("lab-xdmf-race-" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string h5 = (dir / "out.h5").string(), xmf = (dir / "out.xmf").string();
+  constexpr int kWriters = 6, kWrites = 15;
+  int start[2];
+  ASSERT_EQ(::pipe(start), 0);
+  std::vector<pid_t> children;
+  for (int k = 0; k < kWriters; ++k) {
+    const pid_t pid = ::fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      ::close(start[1]);
+      char c;
+      (void)!::read(start[0], &c, 1);  // returns at EOF: all writers start together
+      const size_t n = 1 + static_cast<size_t>(k);
+      const State s = labtest::spheres(std::vector<Vec3>(n, Vec3{0, 0, 0}), std::vector<double>(n, 0.1), 1.0);
+      int code = 0;
+      try {
+        for (int i = 0; i < kWrites; ++i) write_state(h5, s, Provenance{"test", "", {}, 1, std::nullopt});
+      } catch (...) {
+        code = 1;
+      }
+      ::_exit(code);
+    }
+    children.push_back(pid);
+  }
+  ::close(start[0]);
+  ::close(start[1]);
+  // Meanwhile a reader holding a shared lock of the directory always sees a
+  // matching pair (between the two renames of an unlocked writer it would not).
+  int looks = 0, mismatches = 0;
+  const int dir_fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  ASSERT_GE(dir_fd, 0);
+  for (size_t done = 0; done < children.size();) {
+    ASSERT_EQ(::flock(dir_fd, LOCK_SH), 0);
+    if (fs::exists(h5) && fs::exists(xmf)) {
+      ++looks;
+      mismatches += xmf_count(xmf) != H5Reader(h5).attr_int64("/", "particle_count");
+    }
+    ::flock(dir_fd, LOCK_UN);
+    for (pid_t& pid : children) {
+      int status = 0;
+      if (pid > 0 && ::waitpid(pid, &status, WNOHANG) == pid) {
+        EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+        pid = -1;
+        ++done;
+      }
+    }
+  }
+  ::close(dir_fd);
+  EXPECT_GT(looks, 10);
+  EXPECT_EQ(mismatches, 0) << looks << " looks";
+  const int64_t n = H5Reader(h5).attr_int64("/", "particle_count");
+  EXPECT_EQ(xmf_count(xmf), n);
+  EXPECT_EQ(listing(dir), (std::vector<std::string>{"out.h5", "out.xmf"}));
   fs::remove_all(dir);
 }

@@ -46,7 +46,12 @@ hid_t H5Id::release() {
 }
 
 void h5_quiet() {
-  static const bool done = (H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr), true);
+  // No clean-up at exit: HDF5 1.10 (Debian 12) leaves a file whose H5Fclose
+  // failed (a full disk) registered, and its at-exit clean-up then crashes
+  // on it (fixed upstream in 1.14.1). Every file we open is closed
+  // explicitly, so there is nothing for that clean-up to do. Must precede
+  // the first other HDF5 call.
+  static const bool done = (H5dont_atexit(), H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr), true);
   (void)done;
 }
 

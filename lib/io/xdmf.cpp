@@ -1,7 +1,10 @@
 #include "io/xdmf.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
@@ -40,6 +43,27 @@ void write_text_file(const std::string& path, const std::string& text) {
     throw InputError(path + ": cannot write file");
   }
 }
+
+// Exclusive flock() of the directory of `file` while the object lives.
+// Best effort: where the file system has no flock (some NFS mounts) the pair
+// is renamed unlocked.
+class DirectoryLock {
+ public:
+  explicit DirectoryLock(const std::string& file) {
+    const std::string dir = std::filesystem::path(file).parent_path().string();
+    fd_ = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    while (fd_ >= 0 && ::flock(fd_, LOCK_EX) != 0 && errno == EINTR) {
+    }
+  }
+  ~DirectoryLock() {
+    if (fd_ >= 0) ::close(fd_);  // releases the lock
+  }
+  DirectoryLock(const DirectoryLock&) = delete;
+  DirectoryLock& operator=(const DirectoryLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
 
 }  // namespace
 
@@ -107,6 +131,9 @@ void commit_with_xdmf(H5Writer& w, const std::string& xmf_text) {
   const std::string xmf = xdmf_path(w.path());
   const std::string xmf_tmp = xmf + ".tmp." + std::to_string(static_cast<long>(getpid()));
   write_text_file(xmf_tmp, xmf_text);
+  // Both renames under the directory's lock: among concurrent writers of the
+  // same output the last one wins for both files.
+  DirectoryLock lock(w.path());
   try {
     w.commit();
   } catch (...) {

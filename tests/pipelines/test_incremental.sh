@@ -9,7 +9,7 @@
 #  4. changing the strain rate reruns triaxial and stabilize, not gen-sample;
 #  5. the RUN prefix reaches every heavy command, and changing it alone
 #     reruns nothing;
-#  6. with probe and w2env in the tree: changing the probe magnitude reruns
+#  6. changing the probe magnitude reruns
 #     the probes and envelopes, not triaxial or stabilize.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -68,20 +68,14 @@ s5=$(snap)
 "${M[@]}" CH4_STRAIN_RATE=0.25 CH4_STABILIZE_FUNB=3e-2 RUN='env LAB_VIA_RUN=1' > "$out/log5b" 2>&1 || { cat "$out/log5b"; fail "make with RUN failed"; }
 n=$(grep -c '^env LAB_VIA_RUN=1 bin/stabilize ' "$out/log5b" || true)
 [ "$n" = 2 ] || { cat "$out/log5b"; fail "RUN did not prefix the two stabilize commands ($n)"; }
-if [ -f tools/probe.cpp ]; then
-  n=$(grep -c '^env LAB_VIA_RUN=1 bin/probe ' "$out/log5b" || true)
-  [ "$n" = 8 ] || fail "RUN did not prefix the 8 probe commands ($n)"
-fi
+n=$(grep -c '^env LAB_VIA_RUN=1 bin/probe ' "$out/log5b" || true)
+[ "$n" = 8 ] || fail "RUN did not prefix the 8 probe commands ($n)"
 
-if [ -f tools/probe.cpp ] && [ -f tools/w2env.cpp ]; then
-  echo "6. CH4_PROBE_MAGNITUDE reaches probes and envelopes only"
-  [ -f "$D/envelope/eta0.3.h5" ] || fail "no envelope with probe and w2env in the tree"
-  s6=$(snap)
-  "${M[@]}" CH4_STRAIN_RATE=0.25 CH4_STABILIZE_FUNB=3e-2 CH4_PROBE_MAGNITUDE=2e3 > "$out/log6" 2>&1 || { cat "$out/log6"; fail "make with a new magnitude failed"; }
-  c=$(changed "$s6" "$(snap)" | grep -Ev '^(probe/|envelope/|report.html)' || true)
-  [ -z "$c" ] || fail "CH4_PROBE_MAGNITUDE changed more than probes and envelopes: $c"
-  [ "$(changed "$s6" "$(snap)" | grep -c '^probe/')" = 8 ] || fail "CH4_PROBE_MAGNITUDE did not rerun the 8 probes"
-else
-  echo "6. skipped: probe/w2env not in this tree"
-fi
+echo "6. CH4_PROBE_MAGNITUDE reaches probes and envelopes only"
+[ -f "$D/envelope/eta0.3.h5" ] || fail "no envelope"
+s6=$(snap)
+"${M[@]}" CH4_STRAIN_RATE=0.25 CH4_STABILIZE_FUNB=3e-2 CH4_PROBE_MAGNITUDE=2e3 > "$out/log6" 2>&1 || { cat "$out/log6"; fail "make with a new magnitude failed"; }
+c=$(changed "$s6" "$(snap)" | grep -Ev '^(probe/|envelope/|report.html)' || true)
+[ -z "$c" ] || fail "CH4_PROBE_MAGNITUDE changed more than probes and envelopes: $c"
+[ "$(changed "$s6" "$(snap)" | grep -c '^probe/')" = 8 ] || fail "CH4_PROBE_MAGNITUDE did not rerun the 8 probes"
 echo "test_incremental: all checks passed"
