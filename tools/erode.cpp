@@ -7,6 +7,8 @@
 #include "edit/erode.hpp"
 #include "edit/pores.hpp"
 #include "io/h5.hpp"
+#include "io/schema.hpp"
+#include "io/schema_writer.hpp"
 #include "io/state_io.hpp"
 
 int main(int argc, char** argv) {
@@ -54,8 +56,9 @@ int main(int argc, char** argv) {
     s.run_values["added"] = static_cast<double>(added);
     Provenance prov{"erode", cli::command_line(argc, argv), inputs, cli::thread_count(), std::nullopt};
     write_state(c.out, s, prov, [&](H5Writer& w) {
-      w.attr("/", "removed", static_cast<int64_t>(removed));
-      w.attr("/", "added", static_cast<int64_t>(added));
+      SchemaWriter o(w, schema("erode-v1"));
+      o.put_attr("/@removed", static_cast<int64_t>(removed));
+      o.put_attr("/@added", static_cast<int64_t>(added));
     });
     std::printf("%s: %zu particles removed, %zu added, %zu remain\n", c.out.c_str(), removed, added,
                 s.particles.size());

@@ -4,6 +4,7 @@
 
 #include "io/h5.hpp"
 #include "io/schema.hpp"
+#include "io/schema_writer.hpp"
 
 namespace lab {
 
@@ -20,31 +21,23 @@ std::vector<double> flat2(const std::vector<Rendulic>& v) {
 }  // namespace
 
 void write_directional_analysis(const std::string& path, const DirectionalAnalysis& a, const Provenance& prov) {
-  const Schema& sc = schema(kW2envSchemaName);
   H5Writer w(path);
-  auto put = [&](const std::string& p, const std::vector<double>& data, const std::vector<size_t>& dims) {
-    const SchemaEntry& e = sc.at(p);
-    w.write(p, data, dims, e.unit, e.description);
-  };
-  auto attr = [&](const std::string& name, double v) {
-    const SchemaEntry& e = sc.at("/@" + name);
-    w.attr("/", name, v);
-    if (e.unit != "-") w.attr("/", name + "_unit", e.unit);
-  };
-  auto flag = [&](const std::string& name, bool v) { w.attr("/", name, int64_t{v ? 1 : 0}); };
+  SchemaWriter o(w, schema(kW2envSchemaName));  // units and descriptions from the compiled-in schema
+  auto put = [&](const std::string& p, const auto& data, const std::vector<size_t>& dims) { o.put(p, data, dims); };
+  auto attr = [&](const std::string& name, double v) { o.put_attr("/@" + name, v); };
+  auto flag = [&](const std::string& name, bool v) { o.put_attr("/@" + name, int64_t{v ? 1 : 0}); };
 
   const Envelope& env = a.envelope;
   const size_t P = env.theta_deg.size();
-  w.attr("/", "schema", "granular-lab/w2env");
-  w.attr("/", "schema_version", int64_t{1});
-  w.attr("/", "probe_count", static_cast<int64_t>(P));
+  o.put_attr("/@schema", std::string("granular-lab/w2env"));
+  o.put_attr("/@schema_version", int64_t{1});
+  o.put_attr("/@probe_count", static_cast<int64_t>(P));
   flag("unstable", env.unstable());
-  w.attr("/", "cone_count", static_cast<int64_t>(env.cones.size()));
+  o.put_attr("/@cone_count", static_cast<int64_t>(env.cones.size()));
   attr("w2n_min", env.w2n_min);
   attr("theta_w2n_min", env.theta_min_deg);
   attr("magnitude", a.magnitude);
-  w.attr("/", "initial_stress", std::vector<double>(a.initial_stress.begin(), a.initial_stress.end()), {3, 3});
-  w.attr("/", "initial_stress_unit", "Pa");
+  o.put_attr("/@initial_stress", std::vector<double>(a.initial_stress.begin(), a.initial_stress.end()), {3, 3});
   attr("material_friction_deg", a.mohr_coulomb.phi_m * kDeg);
   attr("plastic_range_start", wrap_degrees(a.mohr_coulomb.start * kDeg));
   attr("plastic_range_end", wrap_degrees(a.mohr_coulomb.end * kDeg));
@@ -68,7 +61,7 @@ void write_directional_analysis(const std::string& path, const DirectionalAnalys
   put("/envelope/dstrain", de, {P, 3, 3});
   put("/envelope/stress_rendulic", flat2(a.stress_rendulic), {P, 2});
   put("/envelope/strain_rendulic", flat2(a.strain_rendulic), {P, 2});
-  w.write("/envelope/converged", conv, {P}, "-", sc.at("/envelope/converged").description);
+  put("/envelope/converged", conv, {P});
   std::vector<double> cs, ce;
   for (const auto& c : env.cones) cs.push_back(c.start_deg), ce.push_back(c.end_deg);
   put("/cones/start", cs, {cs.size()});

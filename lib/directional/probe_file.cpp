@@ -4,21 +4,12 @@
 
 #include "io/h5.hpp"
 #include "io/schema.hpp"
+#include "io/schema_writer.hpp"
 #include "io/state_io.hpp"
 
 namespace lab {
 
 namespace {
-
-void attr_with_unit(H5Writer& w, const std::string& name, double v, const char* unit) {
-  w.attr("/", name, v);
-  w.attr("/", name + "_unit", unit);
-}
-
-void tensor_with_unit(H5Writer& w, const std::string& name, const Tensor3& t, const char* unit) {
-  w.attr("/", name, std::vector<double>(t.begin(), t.end()), {3, 3});
-  w.attr("/", name + "_unit", unit);
-}
 
 Tensor3 tensor(const H5Reader& r, const char* name) {
   const auto v = r.attr_doubles("/", name);
@@ -31,20 +22,24 @@ Tensor3 tensor(const H5Reader& r, const char* name) {
 
 void write_probe_attributes(H5Writer& w, const ProbeRecord& p) {
   const ProbeResult& r = p.result;
-  w.attr("/", "probe_schema_version", int64_t{1});
-  attr_with_unit(w, "theta", wrap_degrees(r.theta_deg), "deg");
-  attr_with_unit(w, "magnitude", r.magnitude, "Pa");
-  attr_with_unit(w, "rate", p.rate, "Pa/s");
-  attr_with_unit(w, "probe_friction_angle", r.friction_deg, "deg");
-  attr_with_unit(w, "stiffness_scale", p.stiffness_scale, "1");
-  tensor_with_unit(w, "initial_stress", r.initial_stress, "Pa");
-  tensor_with_unit(w, "dsigma", r.dsigma, "Pa");
-  tensor_with_unit(w, "dstrain", r.dstrain, "1");
-  attr_with_unit(w, "w2", second_order_work(r.dsigma, r.dstrain), "Pa");
-  attr_with_unit(w, "w2_normalized", normalized_second_order_work(r.dsigma, r.dstrain), "1");
-  w.attr("/", "converged", int64_t{r.converged ? 1 : 0});
-  attr_with_unit(w, "funb_tolerance", p.funb_tolerance, "1");
-  attr_with_unit(w, "funb", p.funb, "1");
+  SchemaWriter o(w, schema(kProbeSchemaName));  // units and descriptions from the compiled-in schema
+  auto tensor = [&](const char* path, const Tensor3& t) {
+    o.put_attr(path, std::vector<double>(t.begin(), t.end()), {3, 3});
+  };
+  o.put_attr("/@probe_schema_version", int64_t{1});
+  o.put_attr("/@theta", wrap_degrees(r.theta_deg));
+  o.put_attr("/@magnitude", r.magnitude);
+  o.put_attr("/@rate", p.rate);
+  o.put_attr("/@probe_friction_angle", r.friction_deg);
+  o.put_attr("/@stiffness_scale", p.stiffness_scale);
+  tensor("/@initial_stress", r.initial_stress);
+  tensor("/@dsigma", r.dsigma);
+  tensor("/@dstrain", r.dstrain);
+  o.put_attr("/@w2", second_order_work(r.dsigma, r.dstrain));
+  o.put_attr("/@w2_normalized", normalized_second_order_work(r.dsigma, r.dstrain));
+  o.put_attr("/@converged", int64_t{r.converged ? 1 : 0});
+  o.put_attr("/@funb_tolerance", p.funb_tolerance);
+  o.put_attr("/@funb", p.funb);
 }
 
 ProbeRecord read_probe_record(const std::string& path) {

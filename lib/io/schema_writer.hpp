@@ -31,6 +31,14 @@ class SchemaWriter {
     put_attr_at(prefix.empty() || object != "/" ? object : std::string(), p, value);
   }
 
+  // An array attribute (a tensor: dims {3, 3}).
+  void put_attr(const std::string& p, const std::vector<double>& values, const std::vector<size_t>& dims) {
+    const SchemaEntry& e = sc_.at(p);
+    const std::string object = prefix + (prefix.empty() || e.object != "/" ? e.object : std::string());
+    w_.attr(object, e.attribute, values, dims);
+    if (e.unit != "-") w_.attr(object, e.attribute + "_unit", e.unit);
+  }
+
   // The same for an object that shares the layout of a documented one
   // (`/axis_y/h` written with the entry of `/axis_x/h`): entry `p` at `where`.
   template <class T>
