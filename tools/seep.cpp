@@ -4,8 +4,8 @@
 
 #include "cli/cli.hpp"
 #include "core/error.hpp"
-#include "core/flatten.hpp"
 #include "flow/seep.hpp"
+#include "flow/seep_file.hpp"
 #include "io/h5.hpp"
 #include "io/state_io.hpp"
 
@@ -105,62 +105,8 @@ int main(int argc, char** argv) {
     s.run_values["eroded_mass"] = r.eroded_mass;
     s.run_values["triangulations"] = static_cast<double>(r.triangulations);
     s.run_values["solves"] = static_cast<double>(r.solves);
-    auto extra = [&](H5Writer& w) {
-      auto root = [&](const char* name, double v, const char* unit) {
-        w.attr("/", name, v);
-        w.attr("/", std::string(name) + "_unit", unit);
-      };
-      root("permeability", r.permeability, "m^2");
-      root("flux_in", r.flux_in, "m^3/s");
-      root("flux_out", r.flux_out, "m^3/s");
-      root("upstream_pressure", r.upstream_pressure, "Pa");
-      root("gradient", spec.gradient, "1");
-      root("viscosity", spec.viscosity, "Pa*s");
-      w.attr("/", "flow_direction", direction);
-      w.attr("/", "flow_mode", mode);
-      w.attr("/", "slip_walls", int64_t{spec.slip_walls ? 1 : 0});
-      w.attr("/", "seep_schema", "granular-lab/seep");
-      w.attr("/", "seep_schema_version", int64_t{1});
-      const size_t nc = r.pore_pressure.size(), np = r.particle_force.size();
-      w.write("/flow/pore_center", lab::flatten(r.pore_centre), {nc, 3}, "m", "pore centre P_i (power centre; on the wall plane for wall cells)");
-      w.write("/flow/pore_pressure", r.pore_pressure, {nc}, "Pa", "pore pressure p_i");
-      w.write("/flow/pore_volume", r.pore_volume, {nc}, "m^3", "fluid volume of the cell at the last mesh");
-      w.write("/flow/pore_kind", r.pore_kind, {nc}, "1", "0 unknown, 1 upstream (p = p0), 2 downstream (p = 0)");
-      w.write("/flow/particle_force", lab::flatten(r.particle_force), {np, 3}, "N", "fluid force on each particle (eq. 2.35 + 2.38)");
-      std::vector<Vec3> wf(r.wall_force.begin(), r.wall_force.end());
-      w.write("/flow/wall_force", lab::flatten(wf), {6, 3}, "N", "fluid force on each wall");
-      const auto& pr = r.profile;
-      const size_t nb = pr.position.size();
-      w.write("/flow/profile/position", pr.position, {nb}, "m", "slab centre along the flow axis");
-      w.write("/flow/profile/mean", pr.mean, {nb}, "Pa", "mean pore pressure of the slab (Fig. 3.23)");
-      w.write("/flow/profile/stddev", pr.stddev, {nb}, "Pa", "standard deviation of the slab's pore pressures");
-      w.write("/flow/profile/linear", pr.linear, {nb}, "Pa", "p_macro = p0 (1 - x / l)");
-      w.write("/flow/profile/count", pr.count, {nb}, "1", "cells in the slab");
-      const auto& fs = r.force_stats;
-      w.write("/flow/force_statistics/mean", std::vector<double>(fs.mean.begin(), fs.mean.end()), {3}, "N",
-              "mean fluid force component on the particles at the first solve (Fig. 5.5)");
-      w.write("/flow/force_statistics/stddev", std::vector<double>(fs.stddev.begin(), fs.stddev.end()), {3}, "N",
-              "standard deviation of the components");
-      w.write("/flow/force_statistics/edges", fs.edges, {fs.edges.size()}, "N", "histogram bin edges");
-      w.write("/flow/force_statistics/density", fs.density, {fs.density.size() / 3, 3}, "1/N",
-              "probability density of F_x, F_y, F_z per bin");
-      w.attr("/flow", "triangulations", r.triangulations);
-      w.attr("/flow", "solves", r.solves);
-      w.attr("/flow", "time_triangulate", r.time_triangulate);
-      w.attr("/flow", "time_geometry", r.time_geometry);
-      w.attr("/flow", "time_factorize", r.time_factorize);
-      w.attr("/flow", "time_solve", r.time_solve);
-      if (spec.coupled) {
-        const size_t nt = r.track_id.size();
-        w.write("/tracking/id", r.track_id, {nt}, "1", "particle id (particles present at the start)");
-        w.write("/tracking/radius", r.track_radius, {nt}, "m", "particle radius");
-        w.write("/tracking/d_true", r.d_true, {nt}, "m", "D_true: sum of the displacements between history rows (eq. 3.18)");
-        w.write("/tracking/d_short", r.d_short, {nt}, "m", "D_short: |x(t_f) - x(t_0)| (eq. 3.18)");
-        w.write("/tracking/extracted", r.extracted, {nt}, "1", "1 if removed at the downstream wall (--extract)");
-      }
-    };
     if (options.progress) std::fputc('\n', stderr);
-    write_state(c.out, s, prov, extra);
+    write_state(c.out, s, prov, [&](H5Writer& w) { write_seep_output(w, spec, r); });
     if (spec.coupled) {
       if (r.target_reached) cli::remove_checkpoint(c.out);
       else options.checkpoint(s);
