@@ -20,6 +20,7 @@
 #include "flow/pfv_geometry.hpp"
 #include "flow/pfv_mesh.hpp"
 #include "flow/seep.hpp"
+#include "flow/seep_file.hpp"
 #include "io/h5.hpp"
 #include "io/schema.hpp"
 #include "io/state_io.hpp"

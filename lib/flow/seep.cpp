@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <unordered_map>
-#include <unordered_set>
 
 #include "core/error.hpp"
 #include "core/flatten.hpp"
@@ -39,7 +38,7 @@ struct Flow {
 };
 
 // `reuse_factor`: see FlowNetwork::build.
-void build_flow(Flow& f, const State& s, const FlowSettings& fs, SeepResult& res, bool reuse_factor = false) {
+void build_flow(Flow& f, const State& s, const FlowSettings& fs, SeepCounters& res, bool reuse_factor = false) {
   const double t0 = now();
   f.mesh = pfv::build_mesh(s);
   const double t1 = now();
@@ -151,6 +150,401 @@ double volumetric_strain(const Walls& w, const Vec3& ref) {
   return e[0] + e[4] + e[8];
 }
 
+// One coupled DEM-PFV run. Its saved state is the SeepCarry it works in
+// (c_): a checkpoint writes that as it stands, after snapshot() has put in
+// the few values kept by the network; the rest is rebuilt from the State
+// and the spec.
+class CoupledRun {
+ public:
+  CoupledRun(State& s, const SeepSpec& spec, const RunOptions& options, const SaveState& save,
+             const FlowSettings& fs, SeepCarry& carry, double start)
+      : s_(s), spec_(spec), save_(save), fs_(fs), start_(start), c_(carry),
+        fresh_(!s.run_values.count("run_steps")), down_(fs.downstream_wall()), nd_(pfv::Frame::outward(down_)),
+        engine_(s), runner_(s, engine_, checkpointing(options)), dt_(engine_.timestep()),
+        total_steps_(std::max<int64_t>(1, static_cast<int64_t>(std::ceil(spec.duration / dt_ - 1e-9)))),
+        history_every_(std::max<int64_t>(1, total_steps_ / std::max(1, spec.history_rows))),
+        t_start_(s.run_values["seep_start_time"]), progress_(options.progress) {}
+
+  void run(SeepResult& res);
+
+ private:
+  // Checkpoints carry the run's state, brought up to date just before.
+  RunOptions checkpointing(const RunOptions& options) {
+    RunOptions o = options;
+    if (options.checkpoint)
+      o.checkpoint = [this, write = options.checkpoint](const State& st) {
+        snapshot();
+        write(st);
+      };
+    return o;
+  }
+  void start_fresh();
+  void resume();
+  bool extract(int64_t k);  // true when particles were deleted
+  bool rebuild_due(bool extracted, double ev);
+  void remesh(bool extracted, double ev);
+  void update_fluid();
+  void track(std::vector<double>& d_true, std::vector<double>& d_short, std::vector<Vec3>& x_last) const;
+  void track() { track(c_.d_true, c_.d_short, c_.x_last); }
+  void record();
+  void save_due();
+  void snapshot();
+  bool moved_since_mesh() const;
+  State at_origin(const MeshOrigin& o) const {
+    State at = s_;
+    at.particles.position = o.position;
+    at.walls.position = o.walls;
+    return at;
+  }
+  bool marked(int64_t id) const { return std::binary_search(c_.marked.begin(), c_.marked.end(), id); }
+
+  State& s_;
+  const SeepSpec& spec_;
+  const SaveState& save_;
+  const FlowSettings fs_;
+  const double start_;
+  SeepCarry& c_;
+  const bool fresh_;
+  const int down_;
+  const Vec3 nd_;  // outward normal of the downstream wall
+  Engine engine_;
+  Runner runner_;
+  const double dt_;
+  const int64_t total_steps_, history_every_;
+  const double t_start_;
+  const bool progress_;
+  Flow flow_;
+  std::vector<Vec3> fext_;  // fluid forces applied to the particles
+  std::array<Vec3, 6> fwall_{};
+  // Resumed: the run's factorizations before this part minus those of the
+  // rebuild of the checkpoint's mesh (CHOLMOD counts this part's, the
+  // rebuild included); the wall-clock of the parts before.
+  int64_t factorizations_before_ = 0;
+  double total_before_ = 0;
+  size_t next_save_ = 0;
+  std::array<double, 6> wall_velocity_{};  // work arrays of the fluid update
+  std::vector<double> rate_;
+  std::vector<Vec3> mean_velocity_;
+};
+
+void CoupledRun::start_fresh() {
+  c_ = SeepCarry{};
+  const size_t n0 = s_.particles.size();
+  // The mesh is a function of the positions it is built from and of the
+  // order memory of the previous build: both are kept for the checkpoints.
+  c_.mesh = {s_.particles.position, s_.walls.position, {}};
+  c_.ev_mesh = volumetric_strain(s_.walls, s_.reference_length);
+  // Adaptive intervals (see SeepSpec): the K-step rebuild check and the
+  // fluid update, stretched while the packing is at rest.
+  c_.mesh_interval = spec_.retriangulate_every;
+  c_.fluid_interval = spec_.fluid_every;
+  c_.row.resize(n0);
+  for (size_t p = 0; p < n0; ++p) c_.row[p] = static_cast<int64_t>(p);
+  c_.track_id = s_.particles.id;
+  c_.track_radius = s_.particles.radius;
+  c_.d_true.assign(n0, 0.0);
+  c_.d_short.assign(n0, 0.0);
+  c_.extracted.assign(n0, 0);
+  c_.x_start = c_.x_last = s_.particles.position;
+  c_.wall_fluid = s_.walls.position;
+  c_.x_fluid = s_.particles.position;
+  build_flow(flow_, s_, fs_, c_);
+  fext_ = flow_.steady_force;
+  fwall_ = flow_.steady_wall;
+  c_.force_stats = force_statistics(fext_, spec_.histogram_bins);
+}
+
+// The same mesh and factor as the interrupted run, then its transient field.
+void CoupledRun::resume() {
+  const size_t n = s_.particles.size();
+  if (c_.mesh.position.size() != n || c_.x_fluid.size() != n || c_.row.size() != n || c_.track_id.empty() ||
+      (!c_.factor.position.empty() && c_.factor.position.size() != n))
+    throw InputError("seep: /seep_resume does not match the checkpoint's particles");
+  SeepCounters rebuild;  // not counted: the uninterrupted run did not rebuild here
+  if (c_.factor.position.empty()) {
+    flow_.net.restore_order_memory(c_.mesh.order);
+    build_flow(flow_, at_origin(c_.mesh), fs_, rebuild);
+  } else {  // the factor's mesh first, then the current one adopting it
+    flow_.net.restore_order_memory(c_.factor.order);
+    build_flow(flow_, at_origin(c_.factor), fs_, rebuild);
+    build_flow(flow_, at_origin(c_.mesh), fs_, rebuild, true);
+    if (!flow_.net.factor_adopted())
+      throw InputError("seep: /seep_resume: the current mesh does not adopt the factor of its mesh");
+    flow_.net.set_stale_backsolves(c_.stale_backsolves);
+  }
+  factorizations_before_ = c_.factorizations - flow_.net.cholesky().factorizations();
+  total_before_ = c_.time_total;
+  fext_ = flow_.steady_force;
+  fwall_ = flow_.steady_wall;
+  if (c_.transient) {
+    if (c_.pressure.size() != flow_.net.cell_count())
+      throw InputError("seep: /seep_resume pressure does not match the rebuilt mesh");
+    flow_.net.set_pressure(c_.pressure);
+    flow_.net.forces(fext_, fwall_);
+  }
+  if (c_.mesh_interval <= 0) c_.mesh_interval = spec_.retriangulate_every;
+  if (c_.fluid_interval <= 0) {  // a checkpoint of the fixed intervals
+    c_.fluid_interval = spec_.fluid_every;
+    c_.since_fluid = c_.since_mesh % spec_.fluid_every;
+  }
+}
+
+// What a checkpoint holds beside the members the run works in.
+void CoupledRun::snapshot() {
+  c_.valid = true;
+  const bool adopted = flow_.net.factor_adopted();
+  if (!adopted) c_.factor = MeshOrigin{};  // no longer read: the next rebuild starts from the current mesh
+  c_.stale_backsolves = adopted ? flow_.net.stale_backsolves() : 0;
+  c_.pressure = flow_.net.pressure();
+  c_.factorizations = factorizations_before_ + flow_.net.cholesky().factorizations();
+  c_.time_total = total_before_ + (now() - start_);
+}
+
+bool CoupledRun::moved_since_mesh() const {
+  const double d = spec_.retriangulate_displacement;
+  if (!(d > 0)) return true;
+  double mean_radius = 0;
+  for (double r : s_.particles.radius) mean_radius += r;
+  mean_radius /= static_cast<double>(s_.particles.size());
+  for (int w = 0; w < 6; ++w)
+    if (std::abs(s_.walls.position[w] - c_.mesh.walls[w]) > d * mean_radius) return true;
+  const size_t n = s_.particles.size();
+  for (size_t p = 0; p < n; ++p) {
+    const double r = d * s_.particles.radius[p];
+    if (norm2(s_.particles.position[p] - c_.mesh.position[p]) > r * r) return true;
+  }
+  return false;
+}
+
+void CoupledRun::track(std::vector<double>& d_true, std::vector<double>& d_short, std::vector<Vec3>& x_last) const {
+  for (size_t p = 0; p < s_.particles.size(); ++p) {
+    const Vec3& x = s_.particles.position[p];
+    const size_t i = static_cast<size_t>(c_.row[p]);
+    d_true[i] += norm(x - x_last[i]);  // eq. 3.18
+    x_last[i] = x;
+    d_short[i] = norm(x - c_.x_start[i]);
+  }
+}
+
+void CoupledRun::record() {
+  record_history(s_, engine_);
+  const auto z = engine_.contacts_per_particle();
+  double transportable = 0, clogged = 0;
+  for (int32_t zc : z) {
+    transportable += zc < 3 ? 1 : 0;
+    clogged += zc == 3 ? 1 : 0;
+  }
+  History& h = s_.history;
+  auto put = [&](const char* name, const char* unit, const char* desc, double v) {
+    // A new column is created padded to the current row count (this row included).
+    auto& col = h.columns[h.define(name, unit, desc)].values;
+    if (col.size() < h.rows()) col.push_back(v);
+    else col.back() = v;
+  };
+  put("transportable", "1", "particles with Z_c < 3 (Fig. 3.20)", transportable);
+  put("clogged", "1", "particles with Z_c = 3 (Fig. 3.20)", clogged);
+  put("core_pressure", "Pa", "mean pore pressure in the central box [0.45, 0.55]^3 (Fig. 5.10)",
+      core_pressure(flow_.net, s_));
+  put("flux_in", "m^3/s", "flux entering through the upstream face", flow_.net.flux_in());
+  put("flux_out", "m^3/s", "flux leaving through the downstream face", flow_.net.flux_out());
+  put("eroded_mass", "kg", "mass of the particles extracted so far (Fig. 5.24)", c_.eroded_mass);
+  put("transient_ratio", "1", "sum |dV/dt| / through flux at the last fluid update", c_.transient_ratio);
+  Vec3 tot{};
+  for (const Vec3& f : fext_) tot += f;
+  put("fluid_force_x", "N", "sum of the fluid forces on the particles, x", tot.x);
+  put("fluid_force_y", "N", "sum of the fluid forces on the particles, y", tot.y);
+  put("fluid_force_z", "N", "sum of the fluid forces on the particles, z", tot.z);
+}
+
+// Extraction (sec. 5.2.3): every K1 steps the correction and prediction of
+// the candidates, every K2 steps the deletion of the marked particles.
+bool CoupledRun::extract(int64_t k) {
+  State& s = s_;
+  if (k % spec_.predict_every == 0) {
+    const auto z = engine_.contacts_per_particle();
+    std::unordered_map<int64_t, size_t> index;
+    for (size_t p = 0; p < s.particles.size(); ++p) index[s.particles.id[p]] = p;
+    // Correction: candidates that bounced back on the downstream wall.
+    for (int64_t id : c_.candidates) {
+      auto it = index.find(id);
+      if (it != index.end() && dot(s.particles.velocity[it->second], nd_) < 0) {
+        auto at = std::lower_bound(c_.marked.begin(), c_.marked.end(), id);
+        if (at == c_.marked.end() || *at != id) c_.marked.insert(at, id);
+      }
+    }
+    c_.candidates.clear();
+    // Prediction: rattlers that would cross the downstream wall within K1 steps.
+    const double horizon = spec_.predict_every * dt_;
+    for (size_t p = 0; p < s.particles.size(); ++p) {
+      if (z[p] != 0 || marked(s.particles.id[p])) continue;
+      const Vec3& x = s.particles.position[p];
+      const double hgap =
+          Walls::is_max(down_) ? s.walls.position[down_] - x[spec_.axis] : x[spec_.axis] - s.walls.position[down_];
+      if (hgap - dot(s.particles.velocity[p], nd_) * horizon < s.particles.radius[p])
+        c_.candidates.push_back(s.particles.id[p]);
+    }
+  }
+  if (k % spec_.delete_every != 0 || c_.marked.empty()) return false;
+  std::vector<size_t> idx;
+  for (size_t p = 0; p < s.particles.size(); ++p)
+    if (marked(s.particles.id[p])) idx.push_back(p);
+  track();
+  for (size_t p : idx) {
+    c_.extracted[c_.row[p]] = 1;
+    const double r = s.particles.radius[p];
+    c_.eroded_mass += s.material.density * 4.0 / 3.0 * M_PI * r * r * r;
+  }
+  engine_.export_contacts();
+  std::vector<int64_t> keep_row;
+  {
+    std::vector<char> gone(s.particles.size(), 0);
+    for (size_t p : idx) gone[p] = 1;
+    for (size_t p = 0; p < s.particles.size(); ++p)
+      if (!gone[p]) keep_row.push_back(c_.row[p]);
+  }
+  remove_particles(s, idx);
+  c_.row = keep_row;
+  engine_.reset();
+  c_.marked.clear();
+  return true;
+}
+
+// After a deletion, every K steps unless nothing moved since the last mesh
+// (checked at the interval, then every K steps), or past the strain tolerance.
+bool CoupledRun::rebuild_due(bool extracted, double ev) {
+  bool due = extracted;
+  const int64_t K = spec_.retriangulate_every;
+  if (!due && c_.since_mesh >= c_.mesh_interval && (c_.since_mesh - c_.mesh_interval) % K == 0) {
+    if (moved_since_mesh()) due = true;
+    else ++c_.skipped_rebuilds;
+  }
+  return due || std::abs(ev - c_.ev_mesh) > spec_.retriangulate_strain;
+}
+
+void CoupledRun::remesh(bool extracted, double ev) {
+  // Steady flow: the new mesh may adopt the factor of the last one (no
+  // factorization at rest); not after an extraction (other vertices).
+  if (!flow_.net.factor_adopted()) c_.factor = c_.mesh;  // the factor is of the current mesh
+  c_.mesh = {s_.particles.position, s_.walls.position, flow_.net.order_memory()};
+  build_flow(flow_, s_, fs_, c_, !c_.transient && !extracted);
+  if (!flow_.net.factor_adopted()) c_.factor = c_.mesh;
+  // At rest (the new mesh has the cells of the factor's: it adopted it)
+  // the next rebuild waits twice as long, up to kMeshStretch K.
+  const int64_t K = spec_.retriangulate_every;
+  c_.mesh_interval = flow_.net.timings().reused_factor ? std::min(2 * c_.mesh_interval, kMeshStretch * K) : K;
+  c_.since_fluid = 0;
+  fext_ = flow_.steady_force;
+  fwall_ = flow_.steady_wall;
+  engine_.set_external_force(&fext_);
+  c_.transient = false;
+  c_.since_mesh = 0;
+  c_.ev_mesh = ev;
+  c_.x_fluid = s_.particles.position;
+  c_.wall_fluid = s_.walls.position;
+  mean_velocity_.resize(s_.particles.size());
+}
+
+// Mean velocities over the last fluid interval (positions since the
+// previous update), then the rates with the frozen gradients; the transient
+// is solved when it matters (SeepSpec::solve_tolerance).
+void CoupledRun::update_fluid() {
+  const double span = static_cast<double>(c_.since_fluid) * dt_;
+  c_.since_fluid = 0;
+  const size_t n = s_.particles.size();
+  for (size_t p = 0; p < n; ++p) mean_velocity_[p] = (1.0 / span) * (s_.particles.position[p] - c_.x_fluid[p]);
+  for (int w = 0; w < 6; ++w) wall_velocity_[w] = (s_.walls.position[w] - c_.wall_fluid[w]) / span;
+  c_.x_fluid = s_.particles.position;
+  c_.wall_fluid = s_.walls.position;
+  const double t1 = now();
+  flow_.net.volume_rate(mean_velocity_, wall_velocity_, rate_);
+  double total = 0;
+  for (double r : rate_) total += std::abs(r);
+  c_.transient_ratio = flow_.through_flux > 0 ? total / flow_.through_flux : 0.0;
+  if (total > spec_.solve_tolerance * flow_.through_flux) {
+    flow_.net.solve(rate_);
+    const double t2 = now();
+    flow_.net.forces(fext_, fwall_);
+    c_.time_solve += t2 - t1;
+    c_.time_forces += now() - t2;
+    ++c_.solves;
+    c_.transient = true;
+    c_.fluid_interval = spec_.fluid_every;
+  } else if (c_.transient) {
+    flow_.net.solve();
+    ++c_.solves;
+    fext_ = flow_.steady_force;
+    fwall_ = flow_.steady_wall;
+    c_.transient = false;
+    c_.fluid_interval = spec_.fluid_every;
+    c_.time_solve += now() - t1;
+  } else {  // steady and still steady: check half as often, up to kFluidStretch M
+    c_.fluid_interval = std::min(2 * c_.fluid_interval, kFluidStretch * spec_.fluid_every);
+    c_.time_solve += now() - t1;
+  }
+}
+
+// The states of --save-times reached by this step.
+void CoupledRun::save_due() {
+  while (next_save_ < spec_.save_times.size() && s_.time - t_start_ >= spec_.save_times[next_save_] - 0.5 * dt_) {
+    engine_.export_contacts();
+    runner_.sync();
+    char label[64];
+    std::snprintf(label, sizeof label, "t%g", spec_.save_times[next_save_]);
+    if (save_) save_(label, s_);
+    ++next_save_;
+  }
+}
+
+void CoupledRun::run(SeepResult& res) {
+  if (fresh_) start_fresh();
+  else resume();
+  engine_.set_external_force(&fext_);
+  if (fresh_) record();
+  while (next_save_ < spec_.save_times.size() && spec_.save_times[next_save_] <= s_.time - t_start_) ++next_save_;
+  mean_velocity_.resize(s_.particles.size());
+  c_.time_setup += now() - start_;
+  while (runner_.run_steps() < total_steps_) {
+    const double t0 = now();
+    if (!runner_.step()) break;
+    c_.time_dem += now() - t0;
+    ++c_.since_mesh;
+    ++c_.since_fluid;
+    const int64_t k = runner_.run_steps();
+    const bool extracted = spec_.extract && extract(k);
+    const double ev = volumetric_strain(s_.walls, s_.reference_length);
+    if (rebuild_due(extracted, ev)) remesh(extracted, ev);
+    else if (c_.since_fluid >= c_.fluid_interval) update_fluid();
+    if (k % history_every_ == 0 || k == total_steps_) {
+      track();
+      record();
+    }
+    if (progress_ && runner_.check_due()) runner_.report(engine_.unbalanced_force(), double(k) / double(total_steps_));
+    save_due();
+    runner_.end_of_step();
+  }
+  // The carry before the last tracking sample: a resumed run samples where
+  // this one would have; the result takes that sample.
+  snapshot();
+  res.track_id = c_.track_id;
+  res.track_radius = c_.track_radius;
+  res.d_true = c_.d_true;
+  res.d_short = c_.d_short;
+  res.extracted = c_.extracted;
+  std::vector<Vec3> x_last = c_.x_last;
+  track(res.d_true, res.d_short, x_last);
+  runner_.sync();
+  engine_.export_contacts();
+  res.target_reached = runner_.run_steps() >= total_steps_;
+  s_.run_values["target_reached"] = res.target_reached ? 1.0 : 0.0;
+  s_.run_values["funb"] = engine_.unbalanced_force();
+  fill_field(flow_, s_, spec_, fs_.upstream_pressure, res, fext_, fwall_);
+  res.steps = runner_.run_steps();
+  res.eroded_mass = c_.eroded_mass;
+  res.force_stats = c_.force_stats;
+  static_cast<SeepCounters&>(res) = c_;
+  res.time_total = total_before_ + (now() - start_);
+}
+
 }  // namespace
 
 double upstream_pressure(const State& s, const SeepSpec& spec) {
@@ -178,26 +572,23 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
   fs.upstream_pressure = p0;
   fs.viscosity = spec.viscosity;
   fs.slip_walls = spec.slip_walls;
-  Flow flow;
-
-  const size_t n0 = s.particles.size();
-  res.track_id = s.particles.id;
-  res.track_radius = s.particles.radius;
-  res.d_true.assign(n0, 0.0);
-  res.d_short.assign(n0, 0.0);
-  res.extracted.assign(n0, 0);
 
   if (!spec.coupled) {
+    Flow flow;
     build_flow(flow, s, fs, res);
     fill_field(flow, s, spec, p0, res, flow.steady_force, flow.steady_wall);
     res.force_stats = force_statistics(flow.steady_force, spec.histogram_bins);
+    res.track_id = s.particles.id;
+    res.track_radius = s.particles.radius;
+    res.d_true.assign(s.particles.size(), 0.0);
+    res.d_short.assign(s.particles.size(), 0.0);
+    res.extracted.assign(s.particles.size(), 0);
     res.target_reached = true;
     res.time_total = now() - start;
     return res;
   }
 
   if (!(spec.duration > 0)) throw InputError("--duration must be > 0 in coupled mode");
-  const int down = fs.downstream_wall();
   const bool fresh = !s.run_values.count("run_steps");
   if (!fresh && !(carry && carry->valid))
     throw InputError("seep: resumed coupled run without its flow state (/seep_resume missing from the checkpoint)");
@@ -206,6 +597,7 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
     // stress of the input state, each its own: an input that is itself at
     // rest under a flow has different stresses on its up- and downstream
     // walls, and continuing it must not load it again.
+    const int down = fs.downstream_wall();
     for (int w = 0; w < 6; ++w) {
       if (w == down) {
         s.walls.mode[w] = WallMode::Fixed;
@@ -224,566 +616,10 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
     s.run_values["seep_start_time"] = s.time;
     s.run_values["seep_upstream_pressure"] = p0;
   }
-  Engine engine(s);
-  // Checkpoints carry the driver's state (SeepCarry), filled just before.
-  std::function<void()> fill_carry;
-  RunOptions ropt = options;
-  if (options.checkpoint)
-    ropt.checkpoint = [&fill_carry, write = options.checkpoint](const State& st) {
-      if (fill_carry) fill_carry();
-      write(st);
-    };
-  Runner runner(s, engine, ropt);
-  const double dt = engine.timestep();
-  const int64_t total_steps = std::max<int64_t>(1, static_cast<int64_t>(std::ceil(spec.duration / dt - 1e-9)));
-  const int64_t history_every = std::max<int64_t>(1, total_steps / std::max(1, spec.history_rows));
-  const double t_start = s.run_values["seep_start_time"];
-
-  // The mesh is a function of the positions it is built from and of the
-  // order memory of the previous build: both are kept for the checkpoints.
-  // The origin of the current mesh and of the factor in use (the same mesh
-  // unless the factor was adopted from an earlier one).
-  MeshOrigin mesh{s.particles.position, s.walls.position, {}};
-  MeshOrigin factor_mesh;
-  auto at_origin = [&](const MeshOrigin& o) {
-    State at = s;
-    at.particles.position = o.position;
-    at.walls.position = o.walls;
-    return at;
-  };
-
-  bool transient = false;
-  double ev_mesh = volumetric_strain(s.walls, s.reference_length);
-  int64_t since_mesh = 0;
-  // Adaptive intervals (see SeepSpec): the K-step rebuild check and the
-  // fluid update, stretched while the packing is at rest.
-  int64_t mesh_interval = spec.retriangulate_every, fluid_interval = spec.fluid_every, since_fluid = 0;
-  std::vector<size_t> row(n0);  // tracking: current index -> row of the tracking arrays
-  for (size_t p = 0; p < n0; ++p) row[p] = p;
-  std::vector<Vec3> x_start = s.particles.position, x_last = s.particles.position;
-  std::vector<Vec3> fext;
-  std::array<Vec3, 6> fwall{};
-  std::vector<int64_t> candidates;  // extraction bookkeeping by particle id
-  std::unordered_set<int64_t> marked;
-  double transient_ratio = 0;
-  std::array<double, 6> wall_fluid = s.walls.position;
-  std::vector<Vec3> x_fluid = s.particles.position;
-  // Resumed: the run's factorizations before this part minus those of the
-  // rebuild of the checkpoint's mesh (CHOLMOD counts this part's, the
-  // rebuild included); the wall-clock of the parts before.
-  int64_t factorizations_before = 0;
-  const double setup_before = fresh ? 0.0 : carry->time_setup, total_before = fresh ? 0.0 : carry->time_total;
-  if (fresh) {
-    build_flow(flow, s, fs, res);
-    fext = flow.steady_force;
-    fwall = flow.steady_wall;
-    res.force_stats = force_statistics(fext, spec.histogram_bins);
-  } else {
-    // Resume: the same mesh and factor as the interrupted run, then its
-    // transient field and bookkeeping.
-    const SeepCarry& c = *carry;
-    const size_t n = s.particles.size();
-    if (c.mesh.position.size() != n || c.x_fluid.size() != n || c.row.size() != n || c.track_id.empty() ||
-        (!c.factor.position.empty() && c.factor.position.size() != n))
-      throw InputError("seep: /seep_resume does not match the checkpoint's particles");
-    mesh = c.mesh;
-    if (c.factor.position.empty()) {
-      flow.net.restore_order_memory(mesh.order);
-      build_flow(flow, at_origin(mesh), fs, res);
-    } else {  // the factor's mesh first, then the current one adopting it
-      factor_mesh = c.factor;
-      flow.net.restore_order_memory(factor_mesh.order);
-      build_flow(flow, at_origin(factor_mesh), fs, res);
-      build_flow(flow, at_origin(mesh), fs, res, true);
-      if (!flow.net.factor_adopted())
-        throw InputError("seep: /seep_resume: the current mesh does not adopt the factor of its mesh");
-      flow.net.set_stale_backsolves(c.stale_backsolves);
-    }
-    // Counted as the uninterrupted run counted, without the rebuild above.
-    res.triangulations = c.triangulations;
-    res.solves = c.solves;
-    res.skipped_rebuilds = c.skipped_rebuilds;
-    factorizations_before = c.factorizations - flow.net.cholesky().factorizations();
-    res.time_triangulate = c.time_triangulate;
-    res.time_geometry = c.time_geometry;
-    res.time_assemble = c.time_assemble;
-    res.time_factorize = c.time_factorize;
-    res.time_solve = c.time_solve;
-    res.time_forces = c.time_forces;
-    res.time_dem = c.time_dem;
-    fext = flow.steady_force;
-    fwall = flow.steady_wall;
-    transient = c.transient;
-    if (transient) {
-      if (c.pressure.size() != flow.net.cell_count())
-        throw InputError("seep: /seep_resume pressure does not match the rebuilt mesh");
-      flow.net.set_pressure(c.pressure);
-      flow.net.forces(fext, fwall);
-    }
-    since_mesh = c.since_mesh;
-    mesh_interval = c.mesh_interval > 0 ? c.mesh_interval : spec.retriangulate_every;
-    fluid_interval = c.fluid_interval > 0 ? c.fluid_interval : spec.fluid_every;
-    since_fluid = c.fluid_interval > 0 ? c.since_fluid : since_mesh % spec.fluid_every;
-    ev_mesh = c.ev_mesh;
-    transient_ratio = c.transient_ratio;
-    res.eroded_mass = c.eroded_mass;
-    res.track_id = c.track_id;
-    res.track_radius = c.track_radius;
-    res.d_true = c.d_true;
-    res.d_short = c.d_short;
-    res.extracted = c.extracted;
-    x_start = c.x_start;
-    x_last = c.x_last;
-    row.assign(c.row.begin(), c.row.end());
-    candidates = c.candidates;
-    marked.insert(c.marked.begin(), c.marked.end());
-    x_fluid = c.x_fluid;
-    wall_fluid = c.wall_fluid;
-    res.force_stats = c.force_stats;
-  }
-  engine.set_external_force(&fext);
-  auto moved_since_mesh = [&]() {
-    const double d = spec.retriangulate_displacement;
-    if (!(d > 0)) return true;
-    double mean_radius = 0;
-    for (double r : s.particles.radius) mean_radius += r;
-    mean_radius /= static_cast<double>(s.particles.size());
-    for (int w = 0; w < 6; ++w)
-      if (std::abs(s.walls.position[w] - mesh.walls[w]) > d * mean_radius) return true;
-    const size_t n = s.particles.size();
-    for (size_t p = 0; p < n; ++p) {
-      const double r = d * s.particles.radius[p];
-      if (norm2(s.particles.position[p] - mesh.position[p]) > r * r) return true;
-    }
-    return false;
-  };
-  fill_carry = [&]() {
-    if (!carry) return;
-    SeepCarry& c = *carry;
-    c.valid = true;
-    c.since_mesh = since_mesh;
-    c.mesh_interval = mesh_interval;
-    c.fluid_interval = fluid_interval;
-    c.since_fluid = since_fluid;
-    c.ev_mesh = ev_mesh;
-    c.transient = transient;
-    c.transient_ratio = transient_ratio;
-    c.eroded_mass = res.eroded_mass;
-    c.mesh = mesh;
-    const bool adopted = flow.net.factor_adopted();
-    c.factor = adopted ? factor_mesh : MeshOrigin{};
-    c.stale_backsolves = adopted ? flow.net.stale_backsolves() : 0;
-    c.pressure = flow.net.pressure();
-    c.x_fluid = x_fluid;
-    c.wall_fluid = wall_fluid;
-    c.track_id = res.track_id;
-    c.row.assign(row.begin(), row.end());
-    c.track_radius = res.track_radius;
-    c.d_true = res.d_true;
-    c.d_short = res.d_short;
-    c.x_start = x_start;
-    c.x_last = x_last;
-    c.extracted = res.extracted;
-    c.candidates = candidates;
-    c.marked.assign(marked.begin(), marked.end());
-    std::sort(c.marked.begin(), c.marked.end());
-    c.force_stats = res.force_stats;
-    c.triangulations = res.triangulations;
-    c.factorizations = factorizations_before + flow.net.cholesky().factorizations();
-    c.solves = res.solves;
-    c.skipped_rebuilds = res.skipped_rebuilds;
-    c.time_setup = res.time_setup;
-    c.time_triangulate = res.time_triangulate;
-    c.time_geometry = res.time_geometry;
-    c.time_assemble = res.time_assemble;
-    c.time_factorize = res.time_factorize;
-    c.time_solve = res.time_solve;
-    c.time_forces = res.time_forces;
-    c.time_dem = res.time_dem;
-    c.time_total = total_before + (now() - start);
-  };
-  auto track = [&]() {
-    for (size_t p = 0; p < s.particles.size(); ++p) {
-      const Vec3& x = s.particles.position[p];
-      res.d_true[row[p]] += norm(x - x_last[row[p]]);  // eq. 3.18
-      x_last[row[p]] = x;
-      res.d_short[row[p]] = norm(x - x_start[row[p]]);
-    }
-  };
-
-  History& h = s.history;
-  auto record = [&]() {
-    record_history(s, engine);
-    const auto z = engine.contacts_per_particle();
-    double transportable = 0, clogged = 0;
-    for (int32_t zc : z) {
-      transportable += zc < 3 ? 1 : 0;
-      clogged += zc == 3 ? 1 : 0;
-    }
-    auto put = [&](const char* name, const char* unit, const char* desc, double v) {
-      // A new column is created padded to the current row count (this row included).
-      auto& col = h.columns[h.define(name, unit, desc)].values;
-      if (col.size() < h.rows()) col.push_back(v);
-      else col.back() = v;
-    };
-    put("transportable", "1", "particles with Z_c < 3 (Fig. 3.20)", transportable);
-    put("clogged", "1", "particles with Z_c = 3 (Fig. 3.20)", clogged);
-    put("core_pressure", "Pa", "mean pore pressure in the central box [0.45, 0.55]^3 (Fig. 5.10)",
-        core_pressure(flow.net, s));
-    put("flux_in", "m^3/s", "flux entering through the upstream face", flow.net.flux_in());
-    put("flux_out", "m^3/s", "flux leaving through the downstream face", flow.net.flux_out());
-    put("eroded_mass", "kg", "mass of the particles extracted so far (Fig. 5.24)", res.eroded_mass);
-    put("transient_ratio", "1", "sum |dV/dt| / through flux at the last fluid update", transient_ratio);
-    Vec3 tot{};
-    for (const Vec3& f : fext) tot += f;
-    put("fluid_force_x", "N", "sum of the fluid forces on the particles, x", tot.x);
-    put("fluid_force_y", "N", "sum of the fluid forces on the particles, y", tot.y);
-    put("fluid_force_z", "N", "sum of the fluid forces on the particles, z", tot.z);
-  };
-  if (fresh) record();
-
-  const Vec3 nd = pfv::Frame::outward(down);
-  size_t next_save = 0;
-  while (next_save < spec.save_times.size() && spec.save_times[next_save] <= s.time - t_start) ++next_save;
-
-  std::array<double, 6> wall_velocity{};
-  std::vector<double> rate;
-  std::vector<Vec3> mean_velocity(s.particles.size());
-  res.time_setup = setup_before + (now() - start);
-  while (runner.run_steps() < total_steps) {
-    const double t0 = now();
-    if (!runner.step()) break;
-    res.time_dem += now() - t0;
-    ++since_mesh;
-    ++since_fluid;
-    const int64_t k = runner.run_steps();
-    bool remesh = false, extracted_now = false;
-
-    if (spec.extract && k % spec.predict_every == 0) {
-      const auto z = engine.contacts_per_particle();
-      std::unordered_map<int64_t, size_t> index;
-      for (size_t p = 0; p < s.particles.size(); ++p) index[s.particles.id[p]] = p;
-      // Correction: candidates that bounced back on the downstream wall.
-      for (int64_t id : candidates) {
-        auto it = index.find(id);
-        if (it != index.end() && dot(s.particles.velocity[it->second], nd) < 0) marked.insert(id);
-      }
-      candidates.clear();
-      // Prediction: rattlers that would cross the downstream wall within K1 steps.
-      const double horizon = spec.predict_every * dt;
-      for (size_t p = 0; p < s.particles.size(); ++p) {
-        if (z[p] != 0 || marked.count(s.particles.id[p])) continue;
-        const Vec3& x = s.particles.position[p];
-        const double hgap = Walls::is_max(down) ? s.walls.position[down] - x[spec.axis] : x[spec.axis] - s.walls.position[down];
-        if (hgap - dot(s.particles.velocity[p], nd) * horizon < s.particles.radius[p]) candidates.push_back(s.particles.id[p]);
-      }
-    }
-    if (spec.extract && k % spec.delete_every == 0 && !marked.empty()) {
-      std::vector<size_t> idx;
-      for (size_t p = 0; p < s.particles.size(); ++p)
-        if (marked.count(s.particles.id[p])) idx.push_back(p);
-      track();
-      for (size_t p : idx) {
-        res.extracted[row[p]] = 1;
-        const double r = s.particles.radius[p];
-        res.eroded_mass += s.material.density * 4.0 / 3.0 * M_PI * r * r * r;
-      }
-      engine.export_contacts();
-      std::vector<size_t> keep_row;
-      {
-        std::vector<char> gone(s.particles.size(), 0);
-        for (size_t p : idx) gone[p] = 1;
-        for (size_t p = 0; p < s.particles.size(); ++p)
-          if (!gone[p]) keep_row.push_back(row[p]);
-      }
-      remove_particles(s, idx);
-      row = keep_row;
-      engine.reset();
-      marked.clear();
-      remesh = extracted_now = true;
-    }
-
-    const double ev = volumetric_strain(s.walls, s.reference_length);
-    // The K-step rebuild, unless nothing moved since the last mesh (checked
-    // at the interval, then every K steps).
-    const int64_t K = spec.retriangulate_every;
-    if (!remesh && since_mesh >= mesh_interval && (since_mesh - mesh_interval) % K == 0) {
-      if (moved_since_mesh()) remesh = true;
-      else ++res.skipped_rebuilds;
-    }
-    if (remesh || std::abs(ev - ev_mesh) > spec.retriangulate_strain) {
-      // Steady flow: the new mesh may adopt the factor of the last one (no
-      // factorization at rest); not after an extraction (other vertices).
-      if (!flow.net.factor_adopted()) factor_mesh = mesh;  // the factor is of the current mesh
-      mesh = {s.particles.position, s.walls.position, flow.net.order_memory()};
-      build_flow(flow, s, fs, res, !transient && !extracted_now);
-      if (!flow.net.factor_adopted()) factor_mesh = mesh;
-      // At rest (the new mesh has the cells of the factor's: it adopted it)
-      // the next rebuild waits twice as long, up to kMeshStretch K.
-      mesh_interval = flow.net.timings().reused_factor ? std::min(2 * mesh_interval, kMeshStretch * K) : K;
-      since_fluid = 0;
-      fext = flow.steady_force;
-      fwall = flow.steady_wall;
-      engine.set_external_force(&fext);
-      transient = false;
-      since_mesh = 0;
-      ev_mesh = ev;
-      x_fluid = s.particles.position;
-      wall_fluid = s.walls.position;
-      mean_velocity.resize(s.particles.size());
-    } else {
-      if (since_fluid >= fluid_interval) {
-        // Mean velocities over the last fluid interval (positions since the
-        // previous update), then the rates with the frozen gradients.
-        const double span = static_cast<double>(since_fluid) * dt;
-        since_fluid = 0;
-        const size_t n = s.particles.size();
-        for (size_t p = 0; p < n; ++p) mean_velocity[p] = (1.0 / span) * (s.particles.position[p] - x_fluid[p]);
-        for (int w = 0; w < 6; ++w) wall_velocity[w] = (s.walls.position[w] - wall_fluid[w]) / span;
-        x_fluid = s.particles.position;
-        wall_fluid = s.walls.position;
-        const double t1 = now();
-        flow.net.volume_rate(mean_velocity, wall_velocity, rate);
-        double total = 0;
-        for (double r : rate) total += std::abs(r);
-        transient_ratio = flow.through_flux > 0 ? total / flow.through_flux : 0.0;
-        if (total > spec.solve_tolerance * flow.through_flux) {
-          flow.net.solve(rate);
-          const double t2 = now();
-          flow.net.forces(fext, fwall);
-          res.time_solve += t2 - t1;
-          res.time_forces += now() - t2;
-          ++res.solves;
-          transient = true;
-          fluid_interval = spec.fluid_every;
-        } else if (transient) {
-          flow.net.solve();
-          ++res.solves;
-          fext = flow.steady_force;
-          fwall = flow.steady_wall;
-          transient = false;
-          fluid_interval = spec.fluid_every;
-          res.time_solve += now() - t1;
-        } else {  // steady and still steady: check half as often, up to kFluidStretch M
-          fluid_interval = std::min(2 * fluid_interval, kFluidStretch * spec.fluid_every);
-          res.time_solve += now() - t1;
-        }
-      }
-    }
-
-    if (k % history_every == 0 || k == total_steps) {
-      track();
-      record();
-    }
-    if (options.progress && runner.check_due())
-      runner.report(engine.unbalanced_force(), double(k) / double(total_steps));
-    while (next_save < spec.save_times.size() && s.time - t_start >= spec.save_times[next_save] - 0.5 * dt) {
-      engine.export_contacts();
-      runner.sync();
-      char label[64];
-      std::snprintf(label, sizeof label, "t%g", spec.save_times[next_save]);
-      if (save) save(label, s);
-      ++next_save;
-    }
-    runner.end_of_step();
-  }
-  fill_carry();  // before the last tracking sample: a resumed run samples where this one would have
-  track();
-  runner.sync();
-  engine.export_contacts();
-  res.target_reached = runner.run_steps() >= total_steps;
-  s.run_values["target_reached"] = res.target_reached ? 1.0 : 0.0;
-  s.run_values["funb"] = engine.unbalanced_force();
-  fill_field(flow, s, spec, p0, res, fext, fwall);
-  res.steps = runner.run_steps();
-  res.factorizations = factorizations_before + flow.net.cholesky().factorizations();
-  res.time_total = total_before + (now() - start);
+  SeepCarry own;  // the caller keeps no checkpoints
+  CoupledRun run(s, spec, options, save, fs, carry ? *carry : own, start);
+  run.run(res);
   return res;
-}
-
-namespace {
-
-const char* const kCarry = "/seep_resume";
-
-}  // namespace
-
-namespace {
-
-// One mesh origin under `prefix` ("" for the current mesh, "factor_" for
-// the mesh of an adopted factor).
-void write_origin(H5Writer& w, const std::string& g, const std::string& prefix, const MeshOrigin& o) {
-  const size_t n = o.position.size();
-  w.attr(g, prefix + "order_metis_fill", o.order.metis_fill);
-  w.write(g + "/" + prefix + "mesh_position", flatten(o.position), {n, 3}, "m", "particle positions the mesh was built from");
-  w.write(g + "/" + prefix + "mesh_walls", std::vector<double>(o.walls.begin(), o.walls.end()), {6}, "m",
-          "wall positions the mesh was built from");
-  std::vector<int64_t> key;
-  key.reserve(4 * o.order.key.size());
-  for (const auto& k : o.order.key) key.insert(key.end(), k.begin(), k.end());
-  w.write(g + "/" + prefix + "order_key", key, {o.order.key.size(), 4}, "1",
-          "order memory before the mesh build: cells (sorted vertices) of the last factor");
-  w.write(g + "/" + prefix + "order_rank", std::vector<int64_t>(o.order.rank.begin(), o.order.rank.end()),
-          {o.order.rank.size()}, "1", "their elimination ranks");
-  w.write(g + "/" + prefix + "order_parent", std::vector<int64_t>(o.order.parent.begin(), o.order.parent.end()),
-          {o.order.parent.size()}, "1", "elimination tree of that factor: parent rank of each rank, -1 for roots");
-}
-
-MeshOrigin read_origin(H5Reader& r, const std::string& path, const std::string& g, const std::string& prefix) {
-  MeshOrigin o;
-  o.order.metis_fill = r.attr_double(g, prefix + "order_metis_fill");
-  o.position = unflatten3(r.read_doubles(g + "/" + prefix + "mesh_position"));
-  const auto walls = r.read_doubles(g + "/" + prefix + "mesh_walls");
-  if (walls.size() != 6) throw InputError(path + ": " + g + "/" + prefix + "mesh_walls: expected 6 values");
-  std::copy(walls.begin(), walls.end(), o.walls.begin());
-  const auto key = r.read_int64(g + "/" + prefix + "order_key");
-  o.order.key.resize(key.size() / 4);
-  for (size_t k = 0; k < o.order.key.size(); ++k)
-    for (int j = 0; j < 4; ++j) o.order.key[k][j] = static_cast<int32_t>(key[4 * k + j]);
-  const auto rank = r.read_int64(g + "/" + prefix + "order_rank");
-  o.order.rank.assign(rank.begin(), rank.end());
-  if (o.order.rank.size() != o.order.key.size()) throw InputError(path + ": " + g + ": inconsistent sizes");
-  if (r.has(g + "/" + prefix + "order_parent")) {  // absent in checkpoints of earlier versions
-    const auto parent = r.read_int64(g + "/" + prefix + "order_parent");
-    o.order.parent.assign(parent.begin(), parent.end());
-    for (const int32_t p : o.order.parent)
-      if (p < -1 || p >= static_cast<int64_t>(o.order.parent.size()))
-        throw InputError(path + ": " + g + "/" + prefix + "order_parent: rank out of range");
-  }
-  return o;
-}
-
-}  // namespace
-
-void write_seep_carry(H5Writer& w, const SeepCarry& c) {
-  if (!c.valid) return;
-  const std::string g = kCarry;
-  w.group(g);
-  w.attr(g, "since_mesh", c.since_mesh);
-  w.attr(g, "mesh_interval", c.mesh_interval);
-  w.attr(g, "fluid_interval", c.fluid_interval);
-  w.attr(g, "since_fluid", c.since_fluid);
-  w.attr(g, "ev_mesh", c.ev_mesh);
-  w.attr(g, "transient", int64_t{c.transient ? 1 : 0});
-  w.attr(g, "transient_ratio", c.transient_ratio);
-  w.attr(g, "eroded_mass", c.eroded_mass);
-  w.attr(g, "triangulations", c.triangulations);
-  w.attr(g, "factorizations", c.factorizations);
-  w.attr(g, "solves", c.solves);
-  w.attr(g, "skipped_rebuilds", c.skipped_rebuilds);
-  w.attr(g, "time_setup", c.time_setup);
-  w.attr(g, "time_triangulate", c.time_triangulate);
-  w.attr(g, "time_geometry", c.time_geometry);
-  w.attr(g, "time_assemble", c.time_assemble);
-  w.attr(g, "time_factorize", c.time_factorize);
-  w.attr(g, "time_solve", c.time_solve);
-  w.attr(g, "time_forces", c.time_forces);
-  w.attr(g, "time_dem", c.time_dem);
-  w.attr(g, "time_total", c.time_total);
-  write_origin(w, g, "", c.mesh);
-  if (!c.factor.position.empty()) {
-    write_origin(w, g, "factor_", c.factor);
-    w.attr(g, "stale_backsolves", c.stale_backsolves);
-  }
-  const size_t n = c.mesh.position.size(), nt = c.track_id.size();
-  w.write(g + "/pressure", c.pressure, {c.pressure.size()}, "Pa", "pore pressures of the current mesh");
-  w.write(g + "/x_fluid", flatten(c.x_fluid), {n, 3}, "m", "positions at the last fluid update");
-  w.write(g + "/wall_fluid", std::vector<double>(c.wall_fluid.begin(), c.wall_fluid.end()), {6}, "m",
-          "wall positions at the last fluid update");
-  w.write(g + "/track_id", c.track_id, {nt}, "1", "tracking rows: particle id");
-  w.write(g + "/row", c.row, {c.row.size()}, "1", "tracking row of each current particle");
-  w.write(g + "/track_radius", c.track_radius, {nt}, "m", "tracking rows: radius");
-  w.write(g + "/d_true", c.d_true, {nt}, "m", "D_true so far (eq. 3.18)");
-  w.write(g + "/d_short", c.d_short, {nt}, "m", "D_short so far (eq. 3.18)");
-  w.write(g + "/x_start", flatten(c.x_start), {nt, 3}, "m", "tracking start positions");
-  w.write(g + "/x_last", flatten(c.x_last), {nt, 3}, "m", "positions at the last tracking sample");
-  w.write(g + "/extracted", c.extracted, {nt}, "1", "1 if extracted");
-  w.write(g + "/candidates", c.candidates, {c.candidates.size()}, "1", "extraction candidates (ids)");
-  w.write(g + "/marked", c.marked, {c.marked.size()}, "1", "particles marked for extraction (ids)");
-  const auto& fs = c.force_stats;
-  w.write(g + "/fs_mean", std::vector<double>(fs.mean.begin(), fs.mean.end()), {3}, "N", "t = 0 force statistics");
-  w.write(g + "/fs_stddev", std::vector<double>(fs.stddev.begin(), fs.stddev.end()), {3}, "N", "t = 0 force statistics");
-  w.write(g + "/fs_edges", fs.edges, {fs.edges.size()}, "N", "t = 0 force statistics");
-  w.write(g + "/fs_density", fs.density, {fs.density.size()}, "1/N", "t = 0 force statistics");
-}
-
-SeepCarry read_seep_carry(const std::string& path) {
-  SeepCarry c;
-  H5Reader r(path);
-  const std::string g = kCarry;
-  if (!r.has(g)) return c;
-  auto d = [&](const char* name) { return r.read_doubles(g + "/" + name); };
-  auto i = [&](const char* name) { return r.read_int64(g + "/" + name); };
-  auto six = [&](const char* name) {
-    const auto v = d(name);
-    if (v.size() != 6) throw InputError(path + ": " + g + "/" + name + ": expected 6 values");
-    std::array<double, 6> a{};
-    std::copy(v.begin(), v.end(), a.begin());
-    return a;
-  };
-  c.since_mesh = r.attr_int64(g, "since_mesh");
-  if (r.has_attr(g, "mesh_interval")) {  // absent in checkpoints of earlier versions: the fixed intervals
-    c.mesh_interval = r.attr_int64(g, "mesh_interval");
-    c.fluid_interval = r.attr_int64(g, "fluid_interval");
-    c.since_fluid = r.attr_int64(g, "since_fluid");
-  }
-  c.ev_mesh = r.attr_double(g, "ev_mesh");
-  c.transient = r.attr_int64(g, "transient") != 0;
-  c.transient_ratio = r.attr_double(g, "transient_ratio");
-  c.eroded_mass = r.attr_double(g, "eroded_mass");
-  if (r.has_attr(g, "solves")) {  // absent in checkpoints of earlier versions: 0, counted from the checkpoint on
-    c.triangulations = r.attr_int64(g, "triangulations");
-    c.factorizations = r.attr_int64(g, "factorizations");
-    c.solves = r.attr_int64(g, "solves");
-    c.skipped_rebuilds = r.attr_int64(g, "skipped_rebuilds");
-    if (c.triangulations < 1 || c.factorizations < 1 || c.solves < 1 || c.skipped_rebuilds < 0)
-      throw InputError(path + ": " + g + ": counters out of range");
-    c.time_setup = r.attr_double(g, "time_setup");
-    c.time_triangulate = r.attr_double(g, "time_triangulate");
-    c.time_geometry = r.attr_double(g, "time_geometry");
-    c.time_assemble = r.attr_double(g, "time_assemble");
-    c.time_factorize = r.attr_double(g, "time_factorize");
-    c.time_solve = r.attr_double(g, "time_solve");
-    c.time_forces = r.attr_double(g, "time_forces");
-    c.time_dem = r.attr_double(g, "time_dem");
-    c.time_total = r.attr_double(g, "time_total");
-    for (double t : {c.time_setup, c.time_triangulate, c.time_geometry, c.time_assemble, c.time_factorize,
-                     c.time_solve, c.time_forces, c.time_dem, c.time_total})
-      if (!(t >= 0) || !std::isfinite(t)) throw InputError(path + ": " + g + ": timings out of range");
-  }
-  c.mesh = read_origin(r, path, g, "");
-  if (r.has(g + "/factor_mesh_position")) {
-    c.factor = read_origin(r, path, g, "factor_");
-    c.stale_backsolves = r.attr_int64(g, "stale_backsolves");
-  }
-  c.pressure = d("pressure");
-  c.x_fluid = unflatten3(d("x_fluid"));
-  c.wall_fluid = six("wall_fluid");
-  c.track_id = i("track_id");
-  c.row = i("row");
-  c.track_radius = d("track_radius");
-  c.d_true = d("d_true");
-  c.d_short = d("d_short");
-  c.x_start = unflatten3(d("x_start"));
-  c.x_last = unflatten3(d("x_last"));
-  const auto ex = i("extracted");
-  c.extracted.assign(ex.begin(), ex.end());
-  c.candidates = i("candidates");
-  c.marked = i("marked");
-  auto& fs = c.force_stats;
-  const auto m = d("fs_mean"), sd = d("fs_stddev");
-  if (m.size() != 3 || sd.size() != 3) throw InputError(path + ": " + g + ": bad force statistics");
-  std::copy(m.begin(), m.end(), fs.mean.begin());
-  std::copy(sd.begin(), sd.end(), fs.stddev.begin());
-  fs.edges = d("fs_edges");
-  fs.density = d("fs_density");
-  const size_t nt = c.track_id.size();
-  if (c.track_radius.size() != nt || c.d_true.size() != nt || c.d_short.size() != nt || c.x_start.size() != nt ||
-      c.x_last.size() != nt || c.extracted.size() != nt)
-    throw InputError(path + ": " + g + ": inconsistent sizes");
-  for (int64_t v : c.row)
-    if (v < 0 || static_cast<size_t>(v) >= nt) throw InputError(path + ": " + g + "/row: row out of range");
-  c.valid = true;
-  return c;
 }
 
 }  // namespace lab

@@ -34,7 +34,6 @@
 #include <vector>
 
 #include "dem/runner.hpp"
-#include "io/h5.hpp"
 #include "flow/pfv_flow.hpp"
 #include "state/state.hpp"
 
@@ -87,7 +86,20 @@ struct ForceStatistics {
   std::vector<double> density;    // B x 3 probability densities, 1/N
 };
 
-struct SeepResult {
+// Counters and timings (s) of the whole run: a resumed run starts from those
+// of its checkpoint (SeepCarry), and its rebuild of the checkpoint's mesh is
+// not counted (the uninterrupted run did not do it) except in time_setup and
+// time_total, the wall-clock spent. Timings leave out the work lost after the
+// last checkpoint of an interrupted part.
+struct SeepCounters {
+  int64_t triangulations = 0, factorizations = 0, solves = 0;
+  int64_t skipped_rebuilds = 0;  // K-step rebuilds skipped (nothing moved, retriangulate_displacement)
+  double time_setup = 0;          // s, coupled: before the first step of each part (first or restored mesh, METIS order)
+  double time_triangulate = 0, time_geometry = 0, time_assemble = 0, time_factorize = 0, time_solve = 0,
+         time_forces = 0, time_dem = 0, time_total = 0;
+};
+
+struct SeepResult : SeepCounters {
   // Flow field at the end (coupled: the last solve).
   std::vector<Vec3> pore_centre;
   std::vector<double> pore_pressure, pore_volume;
@@ -102,30 +114,12 @@ struct SeepResult {
   std::vector<double> track_radius, d_true, d_short;
   std::vector<int32_t> extracted;  // 1 for particles removed by --extract
   double eroded_mass = 0;
-  // Counters and timings (s) of the whole run: a resumed run starts from
-  // those of its checkpoint (SeepCarry), and its rebuild of the checkpoint's
-  // mesh is not counted (the uninterrupted run did not do it) except in
-  // time_setup and time_total, the wall-clock spent. Timings leave out the
-  // work lost after the last checkpoint of an interrupted part.
-  int64_t triangulations = 0, factorizations = 0, solves = 0;
-  int64_t steps = 0;             // DEM steps (run_values run_steps)
-  int64_t skipped_rebuilds = 0;  // K-step rebuilds skipped (nothing moved, retriangulate_displacement)
-  double time_setup = 0;          // s, coupled: before the first step of each part (first or restored mesh, METIS order)
-  double time_triangulate = 0, time_geometry = 0, time_assemble = 0, time_factorize = 0, time_solve = 0,
-         time_forces = 0, time_dem = 0, time_total = 0;
+  int64_t steps = 0;  // DEM steps (run_values run_steps)
   bool target_reached = false;
 };
 
 using SaveState = std::function<void(const std::string& label, const State&)>;
 
-// What a coupled run needs besides the State to continue exactly as if never
-// stopped (checkpoint/resume): the positions the current mesh was built from
-// and the elimination-order memory of the build before it (the same build
-// then gives the same mesh and factor), the transient pressure field, the
-// fluid-update reference positions, the tracking arrays (eq. 3.18), the
-// extraction candidates and marks, the t = 0 force statistics, and the
-// counters and timings of the run so far. Written into the checkpoint as
-// the group /seep_resume.
 // What a mesh build is a function of: the positions it is built from and
 // the order memory of the network before it.
 struct MeshOrigin {
@@ -133,38 +127,91 @@ struct MeshOrigin {
   std::array<double, 6> walls{};
   pfv::FlowNetwork::OrderMemory order;
 };
-struct SeepCarry {
-  bool valid = false;
+
+// The state of a coupled run besides the State, what it needs to continue
+// exactly as if never stopped (checkpoint/resume): the run works in these
+// members, and a checkpoint writes them as they stand, as the group
+// /seep_resume (data-schema/seep-resume-v1.schema, units and descriptions).
+struct SeepCarry : SeepCounters {  // the counters and timings so far
+  bool valid = false;  // holds a run (not saved)
   int64_t since_mesh = 0;  // steps since the last mesh
   // The adaptive intervals (0: a checkpoint without them, fixed intervals).
   int64_t mesh_interval = 0, fluid_interval = 0, since_fluid = 0;
   double ev_mesh = 0;      // volumetric strain at the last mesh
-  bool transient = false;  // fext holds the transient solution of `pressure`
+  bool transient = false;  // the forces come from the transient solution of `pressure`
   double transient_ratio = 0, eroded_mass = 0;
-  MeshOrigin mesh;    // of the current mesh
-  // With a factor adopted from an earlier mesh (FlowNetwork::build): that
-  // mesh (position empty otherwise) and the back-substitutions spent on it.
-  MeshOrigin factor;
+  // The origin of the current mesh, and of the factor in use when adopted
+  // from an earlier mesh (FlowNetwork::build; position empty otherwise)
+  // with the back-substitutions spent on it.
+  MeshOrigin mesh, factor;
   int64_t stale_backsolves = 0;
   std::vector<double> pressure;         // Pa, per cell of the current mesh
   std::vector<Vec3> x_fluid;            // m, positions at the last fluid update
   std::array<double, 6> wall_fluid{};
   std::vector<int64_t> track_id, row;   // tracking rows; current particle -> row
   std::vector<double> track_radius, d_true, d_short;
-  std::vector<Vec3> x_start, x_last;
+  std::vector<Vec3> x_start, x_last;    // tracking: at the start, at the last sample
   std::vector<int32_t> extracted;
-  std::vector<int64_t> candidates, marked;  // particle ids
-  ForceStatistics force_stats;
-  // The SeepResult counters and timings so far (0 from a checkpoint of an
-  // earlier version: the resumed run then counts from the checkpoint on).
-  int64_t triangulations = 0, factorizations = 0, solves = 0, skipped_rebuilds = 0;
-  double time_setup = 0, time_triangulate = 0, time_geometry = 0, time_assemble = 0, time_factorize = 0,
-         time_solve = 0, time_forces = 0, time_dem = 0, time_total = 0;
-};
-void write_seep_carry(H5Writer& w, const SeepCarry& c);
-// The carry of a checkpoint file (valid = false when the file has none).
-SeepCarry read_seep_carry(const std::string& path);
+  std::vector<int64_t> candidates, marked;  // extraction: particle ids, marked sorted
+  ForceStatistics force_stats;          // at t = 0
 
+  // Every saved member once with its name in /seep_resume ("@name" an
+  // attribute, "/name" a dataset): the checkpoint writer and reader visit
+  // this list. `with_factor(c)` tells whether the factor_ origin is there.
+  template <class Carry, class V>
+  static void fields(Carry& c, V&& v) {
+    v("@since_mesh", c.since_mesh);
+    v("@mesh_interval", c.mesh_interval);
+    v("@fluid_interval", c.fluid_interval);
+    v("@since_fluid", c.since_fluid);
+    v("@ev_mesh", c.ev_mesh);
+    v("@transient", c.transient);
+    v("@transient_ratio", c.transient_ratio);
+    v("@eroded_mass", c.eroded_mass);
+    v("@triangulations", c.triangulations);
+    v("@factorizations", c.factorizations);
+    v("@solves", c.solves);
+    v("@skipped_rebuilds", c.skipped_rebuilds);
+    v("@time_setup", c.time_setup);
+    v("@time_triangulate", c.time_triangulate);
+    v("@time_geometry", c.time_geometry);
+    v("@time_assemble", c.time_assemble);
+    v("@time_factorize", c.time_factorize);
+    v("@time_solve", c.time_solve);
+    v("@time_forces", c.time_forces);
+    v("@time_dem", c.time_dem);
+    v("@time_total", c.time_total);
+    origin(c.mesh, "", v);
+    if (v.with_factor(c)) origin(c.factor, "factor_", v);
+    v("@stale_backsolves", c.stale_backsolves);
+    v("/pressure", c.pressure);
+    v("/x_fluid", c.x_fluid);
+    v("/wall_fluid", c.wall_fluid);
+    v("/track_id", c.track_id);
+    v("/row", c.row);
+    v("/track_radius", c.track_radius);
+    v("/d_true", c.d_true);
+    v("/d_short", c.d_short);
+    v("/x_start", c.x_start);
+    v("/x_last", c.x_last);
+    v("/extracted", c.extracted);
+    v("/candidates", c.candidates);
+    v("/marked", c.marked);
+    v("/fs_mean", c.force_stats.mean);
+    v("/fs_stddev", c.force_stats.stddev);
+    v("/fs_edges", c.force_stats.edges);
+    v("/fs_density", c.force_stats.density);
+  }
+  template <class Origin, class V>
+  static void origin(Origin& o, const std::string& prefix, V& v) {
+    v("@" + prefix + "order_metis_fill", o.order.metis_fill);
+    v("/" + prefix + "mesh_position", o.position);
+    v("/" + prefix + "mesh_walls", o.walls);
+    v("/" + prefix + "order_key", o.order.key);
+    v("/" + prefix + "order_rank", o.order.rank);
+    v("/" + prefix + "order_parent", o.order.parent);
+  }
+};
 // Runs seep on the state (coupled: advanced in place). Throws InputError for
 // bad input (no particles, gradient < 0, ...). `carry` (coupled mode): on a
 // resumed state (run_values has run_steps) the carry of its checkpoint,

@@ -1,8 +1,11 @@
 #include "flow/seep_file.hpp"
 
+#include <algorithm>
+#include <array>
 #include <string>
 #include <vector>
 
+#include "core/error.hpp"
 #include "core/flatten.hpp"
 #include "io/schema.hpp"
 #include "io/schema_writer.hpp"
@@ -56,6 +59,125 @@ void write_seep_output(H5Writer& w, const SeepSpec& spec, const SeepResult& r) {
     o.put("/tracking/d_short", r.d_short, {nt});
     o.put("/tracking/extracted", r.extracted, {nt});
   }
+}
+
+namespace {
+
+const char* const kCarry = "/seep_resume";
+
+// Writes each field of SeepCarry::fields with its schema entry; integer
+// arrays in the entry's type (int64 or int32).
+struct CarryWriter {
+  SchemaWriter& o;
+  bool with_factor(const SeepCarry& c) const { return !c.factor.position.empty(); }
+
+  template <class T>
+  void scalar(const std::string& name, T v) { o.put_attr(kCarry + name, v); }
+  void operator()(const std::string& name, int64_t v) { scalar(name, v); }
+  void operator()(const std::string& name, double v) { scalar(name, v); }
+  void operator()(const std::string& name, bool v) { scalar(name, int64_t{v ? 1 : 0}); }
+
+  template <class T>
+  void ints(const std::string& name, const std::vector<T>& v, const std::vector<size_t>& dims) {
+    const std::string p = kCarry + name;
+    if (o.schema().at(p).types.at(0) == "int32") o.put(p, std::vector<int32_t>(v.begin(), v.end()), dims);
+    else o.put(p, std::vector<int64_t>(v.begin(), v.end()), dims);
+  }
+  void operator()(const std::string& name, const std::vector<int64_t>& v) { ints(name, v, {v.size()}); }
+  void operator()(const std::string& name, const std::vector<int32_t>& v) { ints(name, v, {v.size()}); }
+  void operator()(const std::string& name, const std::vector<std::array<int32_t, 4>>& v) {
+    ints(name, flatten(v), {v.size(), 4});
+  }
+  void operator()(const std::string& name, const std::vector<double>& v) { o.put(kCarry + name, v, {v.size()}); }
+  void operator()(const std::string& name, const std::vector<Vec3>& v) {
+    o.put(kCarry + name, flatten(v), {v.size(), 3});
+  }
+  template <size_t K>
+  void operator()(const std::string& name, const std::array<double, K>& v) {
+    o.put(kCarry + name, std::vector<double>(v.begin(), v.end()), {K});
+  }
+};
+
+// Reads each field; an optional entry (schema) absent from the file keeps
+// its default. Shapes and values are those the validator accepted.
+struct CarryReader {
+  const H5Reader& r;
+  const Schema& sc;
+  bool with_factor(const SeepCarry&) const { return r.has(std::string(kCarry) + "/factor_mesh_position"); }
+
+  // False when the object is absent (and may be).
+  bool present(const std::string& name) const {
+    const SchemaEntry& e = sc.at(kCarry + name);
+    const bool there = e.kind == SchemaEntry::Kind::Attribute ? r.has_attr(kCarry, e.attribute) : r.has(kCarry + name);
+    if (!there && !e.optional) r.fail(kCarry + name, "missing");
+    return there;
+  }
+  std::string attr(const std::string& name) const { return sc.at(kCarry + name).attribute; }
+  void operator()(const std::string& name, int64_t& v) const {
+    if (present(name)) v = r.attr_int64(kCarry, attr(name));
+  }
+  void operator()(const std::string& name, double& v) const {
+    if (present(name)) v = r.attr_double(kCarry, attr(name));
+  }
+  void operator()(const std::string& name, bool& v) const {
+    if (present(name)) v = r.attr_int64(kCarry, attr(name)) != 0;
+  }
+  template <class T>
+  void operator()(const std::string& name, std::vector<T>& v) const {
+    if (!present(name)) return;
+    if constexpr (std::is_floating_point_v<T>) {
+      v = r.read_doubles(kCarry + name);
+    } else {
+      const auto i = r.read_int64(kCarry + name);
+      v.assign(i.begin(), i.end());
+    }
+  }
+  void operator()(const std::string& name, std::vector<Vec3>& v) const {
+    if (present(name)) v = unflatten3(r.read_doubles(kCarry + name));
+  }
+  void operator()(const std::string& name, std::vector<std::array<int32_t, 4>>& v) const {
+    if (!present(name)) return;
+    const auto key = r.read_int64(kCarry + name);
+    v.resize(key.size() / 4);
+    for (size_t k = 0; k < v.size(); ++k)
+      for (int j = 0; j < 4; ++j) v[k][j] = static_cast<int32_t>(key[4 * k + j]);
+  }
+  template <size_t K>
+  void operator()(const std::string& name, std::array<double, K>& v) const {
+    if (!present(name)) return;
+    const auto d = r.read_doubles(kCarry + name);
+    std::copy(d.begin(), d.end(), v.begin());  // K values: checked by the validator
+  }
+};
+
+void check_parent(const H5Reader& r, const std::string& name, const std::vector<int32_t>& parent) {
+  for (const int32_t p : parent)
+    if (p < -1 || p >= static_cast<int64_t>(parent.size()))
+      r.fail(std::string(kCarry) + "/" + name, "rank out of range");
+}
+
+}  // namespace
+
+void write_seep_carry(H5Writer& w, const SeepCarry& c) {
+  if (!c.valid) return;
+  SchemaWriter o(w, schema(kSeepResumeSchemaName));
+  w.group(kCarry);
+  SeepCarry::fields(c, CarryWriter{o});
+}
+
+SeepCarry read_seep_carry(const std::string& path) {
+  SeepCarry c;
+  H5Reader r(path);
+  if (!r.has(kCarry)) return c;
+  const Schema& sc = schema(kSeepResumeSchemaName);
+  validate_against_schema(r, sc);
+  SeepCarry::fields(c, CarryReader{r, sc});
+  check_parent(r, "order_parent", c.mesh.order.parent);
+  check_parent(r, "factor_order_parent", c.factor.order.parent);
+  std::sort(c.marked.begin(), c.marked.end());
+  c.marked.erase(std::unique(c.marked.begin(), c.marked.end()), c.marked.end());
+  c.valid = true;
+  return c;
 }
 
 }  // namespace lab
