@@ -3,12 +3,14 @@
 // problem on random packings: mass conservation, linearity, scaling,
 // Kozeny-Carman, momentum balance.
 #include <gtest/gtest.h>
+#include <hdf5.h>
 #include <omp.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <numeric>
 #include <random>
@@ -697,6 +699,150 @@ void expect_same_result(const SeepResult& a, const SeepResult& b) {
 }
 
 }  // namespace
+
+namespace {
+
+// Every field of SeepCarry::fields as numbers (the factor's origin included),
+// by its name in /seep_resume.
+struct CarryDump {
+  std::map<std::string, std::vector<double>>& out;
+  bool with_factor(const SeepCarry&) const { return true; }
+  template <class T>
+  void operator()(const std::string& name, const T& v) {
+    std::vector<double>& d = out[name];
+    if constexpr (std::is_arithmetic_v<T>) {
+      d.push_back(static_cast<double>(v));
+    } else {
+      for (const auto& x : v) {
+        using E = std::decay_t<decltype(x)>;
+        if constexpr (std::is_arithmetic_v<E>) d.push_back(static_cast<double>(x));
+        else if constexpr (std::is_same_v<E, Vec3>)
+          d.insert(d.end(), {x.x, x.y, x.z});
+        else
+          d.insert(d.end(), x.begin(), x.end());
+      }
+    }
+  }
+};
+
+std::map<std::string, std::vector<double>> dump(const SeepCarry& c) {
+  std::map<std::string, std::vector<double>> m;
+  SeepCarry::fields(c, CarryDump{m});
+  return m;
+}
+
+}  // namespace
+
+// The checkpoint group /seep_resume (seep-resume-v1.schema): SeepCarry::fields
+// names every entry of the schema once, each field reads back as written, an
+// optional field absent (a checkpoint of an earlier version) keeps its
+// default, and a malformed group is refused naming the object.
+TEST(SeepFile, CarryRoundTripAndValidation) {
+  namespace fs = std::filesystem;
+  const std::string path = fs::temp_directory_path() / ("lab-seep-carry-" + std::to_string(getpid()) + ".h5");
+  SeepCarry c;
+  c.valid = true;
+  c.since_mesh = 7, c.mesh_interval = 200, c.fluid_interval = 20, c.since_fluid = 3;
+  c.ev_mesh = 1.5e-4, c.transient = true, c.transient_ratio = 0.25, c.eroded_mass = 2e-6;
+  c.triangulations = 3, c.factorizations = 2, c.solves = 9, c.skipped_rebuilds = 1;
+  c.time_setup = 0.5, c.time_triangulate = 0.1, c.time_geometry = 0.2, c.time_assemble = 0.3;
+  c.time_factorize = 0.4, c.time_solve = 0.6, c.time_forces = 0.7, c.time_dem = 0.8, c.time_total = 4.0;
+  c.mesh.position = {{0.1, 0.2, 0.3}, {1.0, 2.0, 3.0}};
+  c.mesh.walls = {0, 1, 0, 1, 0, 1};
+  c.mesh.order.key = {{0, 1, 2, 3}, {1, 2, 3, 4}};
+  c.mesh.order.rank = {1, 0};
+  c.mesh.order.parent = {-1, 0};
+  c.mesh.order.metis_fill = 1.25;
+  c.factor = c.mesh;
+  c.factor.position[1].x = 1.5;
+  c.factor.order.key.push_back({2, 3, 4, 5});
+  c.factor.order.rank = {2, 0, 1};
+  c.factor.order.parent = {1, 2, -1};
+  c.stale_backsolves = 4;
+  c.pressure = {10.0, 20.0, 30.0};
+  c.x_fluid = {{0.2, 0.2, 0.3}, {1.1, 2.0, 3.0}};
+  c.wall_fluid = {0, 1.1, 0, 1, 0, 1};
+  c.track_id = {10, 11, 12};
+  c.row = {2, 0};
+  c.track_radius = {1e-3, 2e-3, 3e-3};
+  c.d_true = {1e-4, 0, 3e-4};
+  c.d_short = {1e-5, 0, 2e-4};
+  c.x_start = {{0, 0, 0}, {1, 1, 1}, {2, 2, 2}};
+  c.x_last = {{0, 0, 1}, {1, 1, 2}, {2, 2, 3}};
+  c.extracted = {0, 1, 0};
+  c.candidates = {11};
+  c.marked = {10, 12};
+  c.force_stats.mean = {1, 2, 3};
+  c.force_stats.stddev = {0.1, 0.2, 0.3};
+  c.force_stats.edges = {-1, 0, 1};
+  c.force_stats.density = {0.5, 0.5, 0.5, 0.5, 0.5, 0.5};
+  auto write = [&](const SeepCarry& carry) {
+    H5Writer w(path);
+    write_seep_carry(w, carry);
+    w.commit();
+  };
+  write(c);
+  const auto written = dump(c);
+  size_t entries = 0;
+  for (const auto& e : schema("seep-resume-v1").entries) {
+    if (e.kind == SchemaEntry::Kind::Group) continue;
+    ++entries;
+    EXPECT_EQ(written.count(e.path.substr(std::string("/seep_resume").size())), 1u) << e.path;
+  }
+  EXPECT_EQ(written.size(), entries);
+  const SeepCarry back = read_seep_carry(path);
+  EXPECT_TRUE(back.valid);
+  EXPECT_EQ(dump(back), written);
+  EXPECT_EQ(back.factor.order.parent, c.factor.order.parent);
+  EXPECT_EQ(back.marked, c.marked);
+
+  // Without the adopted factor, and as an earlier version wrote it.
+  SeepCarry plain = c;
+  plain.factor = MeshOrigin{};
+  write(plain);
+  {
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    for (const char* a : {"mesh_interval", "fluid_interval", "since_fluid", "solves"})
+      H5Adelete_by_name(f, "/seep_resume", a, H5P_DEFAULT);
+    H5Ldelete(f, "/seep_resume/order_parent", H5P_DEFAULT);
+    H5Fclose(f);
+  }
+  const SeepCarry old = read_seep_carry(path);
+  EXPECT_TRUE(old.factor.position.empty());
+  EXPECT_EQ(old.mesh_interval, 0);
+  EXPECT_EQ(old.fluid_interval, 0);
+  EXPECT_EQ(old.since_fluid, 0);
+  EXPECT_EQ(old.solves, 0);
+  EXPECT_TRUE(old.mesh.order.parent.empty());
+  EXPECT_EQ(old.since_mesh, 7);
+
+  auto refused = [&](const SeepCarry& bad, const std::string& object) {
+    write(bad);
+    try {
+      read_seep_carry(path);
+    } catch (const InputError& e) {
+      return std::string(e.what()).find(object) != std::string::npos;
+    }
+    return false;
+  };
+  SeepCarry bad = c;
+  bad.row = {3, 0};  // no tracking row 3
+  EXPECT_TRUE(refused(bad, "/seep_resume/row"));
+  bad = c;
+  bad.mesh.order.parent = {-1, 2};  // rank 2 of 2
+  EXPECT_TRUE(refused(bad, "/seep_resume/order_parent"));
+  bad = c;
+  bad.d_short.pop_back();  // T rows
+  EXPECT_TRUE(refused(bad, "/seep_resume/d_short"));
+  write(c);
+  {
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    H5Adelete_by_name(f, "/seep_resume", "since_mesh", H5P_DEFAULT);
+    H5Fclose(f);
+  }
+  EXPECT_THROW(read_seep_carry(path), InputError);
+  fs::remove(path);
+}
 
 // Crash/resume of the coupled driver (as labtest::expect_crash_resume_exact):
 // a run interrupted after its checkpoint at step 1000 (mid-mesh, transient
