@@ -1,6 +1,7 @@
 """Every .h5 under directory A equals the one at the same place under B: same
-objects, same dataset bits, same attributes, except /provenance (paths, time)
-and the root attribute `source` (an input path).
+objects, same dataset bits, same attributes, except /provenance (paths, time),
+the root attribute `source` (an input path) and seep's wall-clock timings
+(/flow@time_*).
 
     same_results.py A B [--label-b NAME]     exit 0 when identical
 """
@@ -32,7 +33,8 @@ def items(f):
 
 
 def attrs(o):
-    return {k: o.attrs[k] for k in o.attrs if not (o.name == "/" and k in PATH_ATTRS)}
+    return {k: o.attrs[k] for k in o.attrs
+            if not (o.name == "/" and k in PATH_ATTRS) and not (o.name == "/flow" and k.startswith("time_"))}
 
 
 def same(x, y):
