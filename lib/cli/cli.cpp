@@ -9,7 +9,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
-#include <limits>
 #include <sstream>
 
 #include "core/error.hpp"
@@ -29,8 +28,8 @@ std::string g(double v) {
   return buf;
 }
 
-// The whole text as a number; false for anything else ("1x", "", "0x1p3" is
-// accepted as C does).
+// The whole text as a number in strtod's syntax ("nan" and "inf" included);
+// false for anything else ("1x", "").
 bool parse_number(const std::string& text, double& x) {
   if (text.empty()) return false;
   char* end = nullptr;
