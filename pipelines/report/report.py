@@ -1,20 +1,26 @@
 #!/usr/bin/env python3
-"""HTML report of one chapter pipeline: the chapter's thesis figures
-reproduced as SVG from the HDF5 files under out/<chapter>/<scale>/, each
-with a caption naming the thesis figure and the thesis value where one is
-stated, a table of headline numbers, and the XDMF files for ParaView.
+"""HTML report of one chapter pipeline, opening with the reproduction ledger:
+every figure and table of the thesis chapter in thesis order with its status
+(drawn, empty, not computed, failed, schematic, not reproduced yet, needs
+external data), a link to our figure and its headline numbers against the
+thesis's; then the headline numbers, the figures (SVG) and tables drawn from
+the HDF5 files under out/<chapter>/<scale>/, and the XDMF files for ParaView.
 
   report.py --chapter 4 --scale ci --dir out/chapter4/ci
 
-Figures whose input files do not exist (a tool not yet built, a part not in
-the scale) are listed as "not computed" with the file they need; a figure
-whose drawing fails is shown as an error box and reported on stderr, and the
-exit status is then 1 (a report must not hide a broken result)."""
+Writes report.html, figures/*.svg and ledger.json (the ledger's rows and each
+figure function's status, for tests and scripts). A figure whose inputs do
+not exist (a tool not yet built, a part not in the scale) is "not computed"
+with the file it needs; one whose lookup finds nothing to plot is "empty";
+one whose loading or drawing raises is shown as an error box and reported on
+stderr, the rest of the report is still written and the exit status is 1 (a
+report must not hide a broken result). Figure functions: chapter3.py,
+chapter4.py, chapter5.py; the thesis's figures and numbers: thesis.py."""
 import argparse
 import html
+import json
 import os
 import sys
-import traceback
 
 import matplotlib
 
@@ -23,106 +29,107 @@ matplotlib.rcParams["svg.hashsalt"] = "granular-lab"  # reproducible SVG ids
 import matplotlib.pyplot as plt  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import chapters  # noqa: E402
+import chapter3  # noqa: E402
+import chapter4  # noqa: E402
+import chapter5  # noqa: E402
+import ledger as lg  # noqa: E402
+import thesis  # noqa: E402
+
+REGISTRIES = {3: chapter3.reg, 4: chapter4.reg, 5: chapter5.reg}
+STYLE = ("body{font-family:sans-serif;max-width:60em;margin:2em auto;padding:0 1em}"
+         "figure{margin:2em 0}img{max-width:100%}figcaption{font-size:.92em;color:#333}"
+         "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #aaa;padding:.25em .6em;text-align:left}"
+         ".missing{color:#777}.error{color:#a00;border:1px solid #a00;padding:.5em}"
+         ".empty{color:#850;border:1px solid #850;padding:.5em}"
+         "tr.drawn td:nth-child(3){color:#060}tr.failed td:nth-child(3),tr.empty td:nth-child(3){color:#a00}")
 
 
-class Report:
-    def __init__(self, chapter, scale, directory):
-        self.chapter, self.scale, self.dir = chapter, scale, directory
-        self.figdir = os.path.join(directory, "figures")
-        os.makedirs(self.figdir, exist_ok=True)
-        self.figures = []   # dicts: key, title, caption, svg | missing | error
-        self.tables = []    # (title, header, rows)
-        self.notes = []
-        self.failed = 0
+def table_html(header, rows, attrs=""):
+    e = html.escape
+    h = [f"<table{attrs}><tr>" + "".join(f"<th>{e(str(c))}</th>" for c in header) + "</tr>"]
+    h += ["<tr>" + "".join(f"<td>{e(str(c))}</td>" for c in r) + "</tr>" for r in rows]
+    return h + ["</table>"]
 
-    def path(self, *parts):
-        return os.path.join(self.dir, *parts)
 
-    def figure(self, key, title, caption, needs, draw, size=(6.4, 4.2), polar=False):
-        """needs: list of (files, what) where files is a list of existing
-        inputs (empty when missing) and what names the tool/output. draw(fig)
-        draws into a new figure."""
-        missing = [what for files, what in needs if not files]
-        entry = {"key": key, "title": title, "caption": caption}
-        if missing:
-            entry["missing"] = missing
-            self.figures.append(entry)
-            return
-        fig = plt.figure(figsize=size)
-        try:
-            draw(fig)
-            svg = os.path.join(self.figdir, key + ".svg")
-            fig.savefig(svg + ".tmp", format="svg", bbox_inches="tight", metadata={"Date": None})
-            os.replace(svg + ".tmp", svg)
-            entry["svg"] = os.path.relpath(svg, self.dir)
-        except Exception as e:  # shown in the report and counted as a failure
-            entry["error"] = f"{type(e).__name__}: {e}"
-            self.failed += 1
-            print(f"report: chapter {self.chapter}: figure {key}: {entry['error']}", file=sys.stderr)
-            traceback.print_exc(file=sys.stderr)
-        finally:
-            plt.close(fig)
-        self.figures.append(entry)
+def status_text(status, note):
+    return status + (f" ({note})" if note else "")
 
-    def table(self, title, header, rows):
-        if rows:
-            self.tables.append((title, header, rows))
 
-    def write(self):
-        out = os.path.join(self.dir, "report.html")
-        e = html.escape
-        h = [
-            "<!DOCTYPE html>", "<html lang='en'><head><meta charset='utf-8'>",
-            f"<title>Chapter {self.chapter} ({e(self.scale)})</title>",
-            "<style>body{font-family:sans-serif;max-width:60em;margin:2em auto;padding:0 1em}"
-            "figure{margin:2em 0}img{max-width:100%}figcaption{font-size:.92em;color:#333}"
-            "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #aaa;padding:.25em .6em;text-align:left}"
-            ".missing{color:#777}.error{color:#a00;border:1px solid #a00;padding:.5em}</style></head><body>",
-            f"<h1>Thesis chapter {self.chapter}: reproduction at scale <code>{e(self.scale)}</code></h1>",
-            f"<p>Files in <code>{e(self.dir)}</code>. Numbers from small scales (ci, demo) are not"
-            " expected to match the thesis values; <code>SCALE=thesis</code> uses the thesis parameters.</p>",
-        ]
-        for title, header, rows in self.tables:
-            h.append(f"<h2>{e(title)}</h2><table><tr>" + "".join(f"<th>{e(c)}</th>" for c in header) + "</tr>")
-            for r in rows:
-                h.append("<tr>" + "".join(f"<td>{e(str(c))}</td>" for c in r) + "</tr>")
-            h.append("</table>")
-        h.append("<h2>Figures</h2>")
-        for f in self.figures:
-            h.append(f"<figure id='{e(f['key'])}'>")
-            if "svg" in f:
-                h.append(f"<img src='{e(f['svg'])}' alt='{e(f['title'])}'>")
-            elif "error" in f:
-                h.append(f"<div class='error'>could not draw: {e(f['error'])}</div>")
-            else:
-                h.append("<div class='missing'>not computed: needs " + e("; ".join(f["missing"])) + "</div>")
-            h.append(f"<figcaption><b>{e(f['title'])}.</b> {e(f['caption'])}</figcaption></figure>")
-        xmf = sorted(os.path.relpath(os.path.join(r, n), self.dir)
-                     for r, _, ns in os.walk(self.dir) for n in ns if n.endswith(".xmf"))
-        h.append("<h2>ParaView</h2><p>Open these XDMF files (each beside its HDF5 file) in ParaView to"
-                 " see the particles, force chains and pore networks:</p><ul>")
-        h += [f"<li><code>{e(x)}</code></li>" for x in xmf] or ["<li>none</li>"]
-        h.append("</ul>")
-        if self.notes:
-            h.append("<h2>Notes</h2><ul>" + "".join(f"<li>{e(n)}</li>" for n in self.notes) + "</ul>")
-        # After loading, the page states how many figures loaded (what the
-        # headless-browser test of tests/pipelines/chapters_ci.sh reads).
-        h.append("<p id='image-check'>checking figures...</p><script>window.addEventListener('load',function(){"
-                 "var im=document.images,ok=0,bad=[];for(var i=0;i<im.length;i++){"
-                 "if(im[i].complete&&im[i].naturalWidth>0)ok++;else bad.push(im[i].getAttribute('src'));}"
-                 "var p=document.getElementById('image-check');p.setAttribute('data-loaded',ok);"
-                 "p.setAttribute('data-failed',bad.length);"
-                 "p.textContent=ok+' of '+im.length+' figures loaded'+(bad.length?'; failed: '+bad.join(', '):'');});</script>")
-        h.append("</body></html>")
-        with open(out + ".tmp", "w") as fh:
-            fh.write("\n".join(h) + "\n")
-        os.replace(out + ".tmp", out)
-        if self.failed:  # older than any input: the next make redraws it
-            os.utime(out, (0, 0))
-        drawn = sum("svg" in f for f in self.figures)
-        missing = sum("missing" in f for f in self.figures)
-        print(f"{out}: {drawn} figures, {missing} not computed, {self.failed} failed")
+def write(chapter, scale, directory, led):
+    e = html.escape
+    h = [
+        "<!DOCTYPE html>", "<html lang='en'><head><meta charset='utf-8'>",
+        f"<title>Chapter {chapter} ({e(scale)})</title>", f"<style>{STYLE}</style></head><body>",
+        f"<h1>Thesis chapter {chapter}: reproduction at scale <code>{e(scale)}</code></h1>",
+        f"<p>Files in <code>{e(directory)}</code>. Numbers from small scales (ci, demo) are not"
+        " expected to match the thesis values; <code>SCALE=thesis</code> uses the thesis parameters.</p>",
+    ]
+    data = led.data_items()
+    drawn = sum(s == lg.DRAWN for _, s in data)
+    h.append(f"<h2>Reproduction ledger</h2><p id='ledger-summary'>{drawn} of {len(data)} data figures and tables of"
+             f" the thesis chapter drawn at this scale; {len(led.rows) - len(data)} schematic.</p>")
+    h.append("<table id='ledger'><tr><th>thesis</th><th>what it shows</th><th>status</th><th>our figure</th>"
+             "<th>ours (thesis)</th></tr>")
+    for item, status, res, note in led.rows:
+        # what the page shows: a figure always (its picture or why not), a table when made or failed
+        links = ", ".join(f"<a href='#{e(r.artifact.key)}'>{e(r.artifact.key)}</a>" for r in res
+                          if r.artifact.kind == "figure" or r.status in (lg.DRAWN, lg.FAILED) or item.id.startswith("Table"))
+        heads = [f"{e(q)}: {e(str(o))} ({e(t)})" for r in res if r.status == lg.DRAWN
+                 for q, o, t, ref in r.heads if t and (ref or r.artifact.ids[0]) == item.id]
+        h.append(f"<tr class='{e(status.replace(' ', '-'))}' data-status='{e(status)}'><td>{e(item.id)}</td>"
+                 f"<td>{e(item.title)}</td><td>{e(status_text(status, note))}</td><td>{links}</td>"
+                 f"<td>{'<br>'.join(heads)}</td></tr>")
+    h.append("</table>")
+    heads = led.headlines()
+    if heads:
+        h.append("<h2>Headline numbers</h2>")
+        h += table_html(["quantity", "this run", "thesis", "figure"], heads)
+    h.append("<h2>Figures and tables</h2>")
+    for r in led.results.values():
+        a, key, title = r.artifact, e(r.artifact.key), e(led.title(r.artifact))
+        if a.kind == "table":
+            main = any(i.startswith("Table") for i in a.ids)
+            if r.status == lg.DRAWN:
+                h.append(f"<h3 id='{key}'>{title}</h3>")
+                h += table_html(r.header, r.rows)
+            elif r.status == lg.FAILED:
+                h.append(f"<h3 id='{key}'>{title}</h3><div class='error'>could not make the table: {e(r.detail)}</div>")
+            elif main:  # a thesis table says why it is not there; a table of ours beside a figure is left out
+                h.append(f"<h3 id='{key}'>{title}</h3><div class='{'missing' if r.status == lg.NOT_COMPUTED else 'empty'}'>"
+                         f"{e(r.status)}: {e(r.detail)}</div>")
+            continue
+        h.append(f"<figure id='{key}'>")
+        if r.status == lg.DRAWN:
+            h.append(f"<img src='{e(r.svg)}' alt='{title}'>")
+        elif r.status == lg.FAILED:
+            h.append(f"<div class='error'>could not draw: {e(r.detail)}</div>")
+        elif r.status == lg.EMPTY:
+            h.append(f"<div class='empty'>empty: {e(r.detail)}</div>")
+        else:
+            h.append(f"<div class='missing'>not computed: {e(r.detail)}</div>")
+        h.append(f"<figcaption><b>{title}.</b> {e(r.caption)}</figcaption></figure>")
+    xmf = sorted(os.path.relpath(os.path.join(r, n), directory)
+                 for r, _, ns in os.walk(directory) for n in ns if n.endswith(".xmf"))
+    h.append("<h2>ParaView</h2><p>Open these XDMF files (each beside its HDF5 file) in ParaView to"
+             " see the particles, force chains and pore networks:</p><ul>")
+    h += [f"<li><code>{e(x)}</code></li>" for x in xmf] or ["<li>none</li>"]
+    h.append("</ul>")
+    # After loading, the page states how many figures loaded (what the
+    # headless-browser test of tests/pipelines/chapters_ci.sh reads).
+    h.append("<p id='image-check'>checking figures...</p><script>window.addEventListener('load',function(){"
+             "var im=document.images,ok=0,bad=[];for(var i=0;i<im.length;i++){"
+             "if(im[i].complete&&im[i].naturalWidth>0)ok++;else bad.push(im[i].getAttribute('src'));}"
+             "var p=document.getElementById('image-check');p.setAttribute('data-loaded',ok);"
+             "p.setAttribute('data-failed',bad.length);"
+             "p.textContent=ok+' of '+im.length+' figures loaded'+(bad.length?'; failed: '+bad.join(', '):'');});</script>")
+    h.append("</body></html>")
+    return "\n".join(h) + "\n", drawn, len(data)
+
+
+def replace(path, content):
+    with open(path + ".tmp", "w") as fh:
+        fh.write(content)
+    os.replace(path + ".tmp", path)
 
 
 def main():
@@ -134,10 +141,23 @@ def main():
     if not os.path.isdir(a.dir):
         print(f"error: {a.dir}: no such directory", file=sys.stderr)
         return 1
-    r = Report(a.chapter, a.scale, a.dir)
-    {3: chapters.chapter3, 4: chapters.chapter4, 5: chapters.chapter5}[a.chapter](r)
-    r.write()
-    return 1 if r.failed else 0
+    figdir = os.path.join(a.dir, "figures")
+    os.makedirs(figdir, exist_ok=True)
+    led = lg.Ledger(REGISTRIES[a.chapter], a.dir, figdir)
+    led.run(plt)
+    page, drawn, ndata = write(a.chapter, a.scale, a.dir, led)
+    out = os.path.join(a.dir, "report.html")
+    replace(os.path.join(a.dir, "ledger.json"), json.dumps(dict(led.json(), scale=a.scale), indent=1) + "\n")
+    replace(out, page)
+    failed = led.failed()
+    if failed:  # older than any input: the next make redraws it
+        os.utime(out, (0, 0))
+    n = led.counts()
+    figs = sum(r.status == lg.DRAWN and r.artifact.kind == "figure" for r in led.results.values())
+    print(f"{out}: {figs} figures, {n.get(lg.DRAWN, 0) - figs} tables, {n.get(lg.EMPTY, 0)} empty, "
+          f"{n.get(lg.NOT_COMPUTED, 0)} not computed, {failed} failed; ledger: {drawn} of {ndata} data figures and "
+          f"tables of the thesis chapter drawn")
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":

@@ -1,0 +1,325 @@
+"""Thesis chapter 3 (force chains, autocorrelation, pore network, transport,
+DEM-PFV flow) from the files of pipelines/chapter3.mk."""
+import os
+from functools import cached_property
+
+import h5py
+import numpy as np
+
+from common import fmt, find, last, mean_radius, triaxial_axes
+from h5util import attr, files, history, number, sorted_by
+from ledger import Context, Registry, reference
+
+
+class Chapter3(Context):
+    @cached_property
+    def samples(self):
+        """triaxial_e<e>.h5, densest (lowest void ratio) first."""
+        return sorted_by(files(self.dir, "triaxial_e*.h5"), "triaxial_e{}.h5")
+
+    @cached_property
+    def chains(self):
+        return files(self.dir, "chains/e*_strain*.h5")
+
+    @cached_property
+    def chains_by_sample(self):
+        """void ratio -> [(strain, chains file)]."""
+        out = {}
+        for p in self.chains:
+            e, s = os.path.basename(p)[1:-3].split("_strain")
+            out.setdefault(float(e), []).append((float(s), p))
+        return {k: sorted(v) for k, v in sorted(out.items())}
+
+    @cached_property
+    def dense_e(self):
+        return number("triaxial_e{}.h5", self.samples[0]) if self.samples else None
+
+    @cached_property
+    def first_strain(self):
+        """The dense sample's first (isotropic) state."""
+        if self.dense_e is None:
+            return None
+        st = sorted_by(files(self.dir, f"states/e{self.dense_e:g}_strain*.h5"), "_strain{}.h5")
+        return st[0] if st else None
+
+    @cached_property
+    def r_mean_dense(self):
+        return mean_radius(self.first_strain) if self.first_strain else 1.0
+
+    @cached_property
+    def coupled(self):
+        return sorted_by(files(self.dir, "seep/coupled_I*.h5"), "coupled_I{}.h5")
+
+
+reg = Registry(3, Chapter3)
+
+
+@reg.figure("Fig. 3.2", size=(9, 3.6))
+def fig3_2(c, fig):
+    """drained triaxial response of the three samples
+
+    Stress ratio (left) and volumetric strain (right) against axial strain for the samples densified to the void
+    ratios of the scale (thesis: {ch3_void_ratios} = loose, medium, dense; sigma_0 = {confinement},
+    {ch3_axial_strain} axial strain). The dense sample dilates after a peak; the loose one contracts."""
+    runs = []
+    for p in c.need(c.samples, "triaxial_e*.h5 (gen-sample, triaxial)"):
+        with h5py.File(p, "r") as f:
+            runs.append((f"e = {number('triaxial_e{}.h5', p):g} (e0 {fmt(attr(f, 'void_ratio'), '.3f')})", p))
+    triaxial_axes(fig, runs)
+
+
+@reg.table("Fig. 3.2", header=["target e", "e after preparation", "peak eta", "e at the end"])
+def samples(c):
+    """Samples (thesis: void ratios {ch3_void_ratios})"""
+    rows = []
+    for p in c.need(c.samples, "triaxial_e*.h5 (gen-sample, triaxial)"):
+        e = number("triaxial_e{}.h5", p)
+        h, _ = history(p)
+        with h5py.File(c.path(f"sample_e{e:g}.h5"), "r") as f:
+            e0 = attr(f, "void_ratio")
+        rows.append([f"{e:g}", fmt(e0, ".3f"), fmt(float(np.max(h["eta"])), ".3f"), fmt(last(h, "void_ratio"), ".3f")])
+    c.headline("void ratios after preparation", ", ".join(row[1] for row in rows), "{ch3_void_ratios}")
+    return rows
+
+
+@reg.figure("Fig. 3.6", size=(11, 3.4))
+def fig3_6(c, fig):
+    """force chains against axial strain
+
+    Fraction of chained particles (a), number of force chains (b) and mean chain length (c) for the three samples
+    (Peters et al. 2005 with {chain_thresholds}). Thesis: {chained_fraction} of the particles are chained."""
+    c.need(c.chains, "chains/*.h5 (chains)")
+    keys = [("chained_fraction", "chained fraction"), ("chain_count", "number of chains"), ("mean_chain_length", "mean chain length")]
+    for i, (k, lab) in enumerate(keys):
+        ax = fig.add_subplot(1, 3, i + 1)
+        for e, series in c.chains_by_sample.items():
+            vals = []
+            for _, p in series:
+                with h5py.File(p, "r") as f:
+                    vals.append(attr(f, k))
+            ax.plot([100 * s for s, _ in series], vals, "o-", label=f"e = {e:g}")
+        ax.set_xlabel(r"$|\varepsilon_{zz}|$ (%)"), ax.set_ylabel(lab)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+
+
+@reg.table("Fig. 3.6")
+def chained_fraction(c):
+    """Chained fraction, % (thesis: {chained_fraction})"""
+    c.need(c.chains, "chains/*.h5 (chains)")
+    rows, fr = [], []
+    for e, series in c.chains_by_sample.items():
+        row = [f"{e:g}"]
+        for _, p in series:
+            with h5py.File(p, "r") as f:
+                fr.append(attr(f, "chained_fraction"))
+            row.append(fmt(100 * fr[-1], ".1f"))
+        rows.append(row)
+    c.headline("chained fraction, all states", f"{100 * min(fr):.1f}-{100 * max(fr):.1f} %", "{chained_fraction}")
+    strains = [f"{100 * s:g} %" for s, _ in next(iter(c.chains_by_sample.values()))]
+    return ["sample e"] + strains, rows
+
+
+@reg.figure("Fig. 3.7")
+def fig3_7(c, fig):
+    """probability density by radius, chained and all particles
+
+    Dense sample in the isotropic state: large particles are over-represented among the chained ones."""
+    dchain = c.path("chains", os.path.basename(c.first_strain)) if c.first_strain else None
+    c.need([dchain] if dchain and os.path.exists(dchain) else [], "chains of the dense isotropic state")
+    with h5py.File(dchain, "r") as f:
+        chained = f["particles/chained"][()].astype(bool)
+    with h5py.File(c.first_strain, "r") as f:
+        rad = f["particles/radius"][()]
+    rm = rad.mean()
+    bins = np.linspace(rad.min() / rm, rad.max() / rm, 12)
+    ax = fig.add_subplot(1, 1, 1)
+    ax.hist(rad / rm, bins=bins, density=True, histtype="step", label="all particles")
+    ax.hist(rad[chained] / rm, bins=bins, density=True, histtype="step", label="chained particles")
+    ax.set_xlabel(r"$r / r_{mean}$"), ax.set_ylabel("probability density"), ax.legend()
+
+
+@reg.figure("Fig. 3.10", "Fig. 3.11", size=(10, 3.6))
+def fig3_10(c, fig):
+    """autocorrelation of the chained phase, dense sample
+
+    Normalized two-point autocorrelation (eq. 3.4) along x, y, z at the first strains (left) and the lengths
+    L' = 2 pi^(1/3) L of eq. 3.12 (L the fit of eq. 3.5) against strain (right), in mean radii. Thesis: L' about
+    {autocorr_lengths} r_mean at critical state, the z length growing with the load-induced anisotropy."""
+    c.need(files(c.dir, "autocorr/*_chained.h5"), "autocorr/*_chained.h5 (autocorr)")
+    dense = files(c.dir, f"autocorr/e{c.dense_e:g}_strain*_chained.h5")
+    rm = c.r_mean_dense
+    ax = fig.add_subplot(1, 2, 1)
+    for p in sorted(dense)[:2]:
+        with h5py.File(p, "r") as f:
+            for axis in "xyz":
+                if f"axis_{axis}/h" in f:
+                    ax.plot(f[f"axis_{axis}/h"][()] / rm, f[f"axis_{axis}/c_normalized"][()],
+                            label=f"{os.path.basename(p).split('_')[1]} {axis}")
+    ax.set_xlabel(r"$h / r_{mean}$"), ax.set_ylabel(r"$\tilde C(h)$"), ax.legend(fontsize=7)
+    ax = fig.add_subplot(1, 2, 2)
+    series = sorted((number("_strain{}_", p), p) for p in dense)
+    for axis in "xyz":
+        vals = []
+        for _, p in series:
+            with h5py.File(p, "r") as f:  # L' of eq. 3.12 when autocorr gives it, else L of eq. 3.5
+                vals.append((attr(f, f"Lp_{axis}") or attr(f, f"L_{axis}")) / rm)
+        ax.plot([100 * s for s, _ in series], vals, "o-", label=f"L'_{axis}")
+    ax.set_xlabel(r"$|\varepsilon_{zz}|$ (%)"), ax.set_ylabel(r"$L' / r_{mean}$"), ax.legend()
+    fig.tight_layout()
+
+
+@reg.table("Fig. 3.10", header=["state_phase", "L_x", "L_y", "L_z", "L'_x", "L'_y", "L'_z", "volume fraction"])
+def autocorrelation_lengths(c):
+    """Autocorrelation lengths / r_mean (thesis L' about {autocorr_lengths} at critical state)"""
+    rows, rm = [], c.r_mean_dense
+    for p in sorted(c.need(files(c.dir, "autocorr/*_chained.h5"), "autocorr/*_chained.h5 (autocorr)")):
+        with h5py.File(p, "r") as f:
+            lp = [attr(f, k) for k in ("Lp_x", "Lp_y", "Lp_z")]
+            rows.append([os.path.basename(p)[:-3]] + [fmt(attr(f, f"L_{a}") / rm, ".2f") for a in "xyz"]
+                        + [fmt(v / rm if v is not None else None, ".2f") for v in lp] + [fmt(attr(f, "volume_fraction"), ".3f")])
+    if c.dense_e is not None:
+        last_ac = sorted_by(files(c.dir, f"autocorr/e{c.dense_e:g}_strain*_chained.h5"), "_strain{}_")
+        if last_ac:
+            with h5py.File(last_ac[-1], "r") as f:
+                lp = [(attr(f, f"Lp_{a}") or float("nan")) / rm for a in "xyz"]
+            c.headline(f"L' / r_mean, dense, {os.path.basename(last_ac[-1]).split('_')[1]}, chained",
+                       "(" + ", ".join(fmt(v, ".2f") for v in lp) + ")", "about {autocorr_lengths} at critical state",
+                       ref="Fig. 3.11")
+    return rows
+
+
+@reg.figure("Fig. 3.14")
+def fig3_14(c, fig):
+    """pore and constriction radii, dense isotropic sample
+
+    Probability densities of the inscribed pore radii (tetrahedra) and constriction radii (faces) of the weighted
+    Delaunay triangulation in the central 0.8^3 core, and of the grain and non-chained grain radii. Thesis:
+    constriction mode about {constriction_mode} r_mean."""
+    c.need(files(c.dir, "porenet/*.h5"), "porenet/*.h5 (porenet)")
+    rm = c.r_mean_dense
+    ax = fig.add_subplot(1, 1, 1)
+    with h5py.File(c.path("porenet", os.path.basename(c.first_strain)), "r") as f:
+        pr, cr = f["pores/radius"][()] / rm, f["constrictions/radius"][()] / rm
+        grains = {k: f[f"pdf/{k}"][()] for k in ("grain", "non_chained_grain") if f"pdf/{k}" in f}
+        edges = f["pdf/bin_edges"][()] if "pdf/bin_edges" in f else None
+    b = np.linspace(0, max(pr.max(), cr.max()), 40)
+    ax.hist(pr, bins=b, density=True, histtype="step", ls="--", label="pores")
+    ax.hist(cr, bins=b, density=True, histtype="step", label="constrictions")
+    for (k, v), ls in zip(grains.items(), (":", "-.")):  # porenet --chains (in r_mean)
+        if edges is not None and len(edges) == len(v) + 1:
+            ax.stairs(v, edges, ls=ls, label=k.replace("_", "-") + "s")
+    ax.set_xlabel(r"$r / r_{mean}$"), ax.set_ylabel("probability density"), ax.legend()
+
+
+@reg.table("Fig. 3.14", header=["state", "mode", "median"])
+def constriction_radius(c):
+    """Constriction radius / r_mean (thesis mode {constriction_mode})"""
+    rows = []
+    for p in c.need(files(c.dir, "porenet/*.h5"), "porenet/*.h5 (porenet)"):
+        with h5py.File(p, "r") as f:
+            cr = f["constrictions/radius"][()]
+            pdf = (f["pdf/constriction"][()], f["pdf/bin_edges"][()]) if "pdf/constriction" in f and "pdf/bin_edges" in f else None
+        st = c.path("states", os.path.basename(p))
+        rm = mean_radius(st) if os.path.exists(st) else float("nan")
+        # porenet's own density (bins in r_mean) when present, else 40 bins
+        hist, edges = pdf if pdf is not None and len(pdf[1]) == len(pdf[0]) + 1 else np.histogram(cr / rm, bins=40)
+        k = int(np.argmax(hist))
+        rows.append([os.path.basename(p)[:-3], fmt(0.5 * (edges[k] + edges[k + 1]), ".3f"), fmt(float(np.median(cr / rm)), ".3f")])
+    if c.first_strain is not None:
+        for row in rows:
+            if row[0] == os.path.basename(c.first_strain)[:-3]:
+                c.headline(f"constriction mode / r_mean, {row[0]}", row[1], "{constriction_mode}")
+    return rows
+
+
+@reg.figure("Fig. 3.17")
+def fig3_17(c, fig):
+    """mean travel distance and tortuosity against particle radius
+
+    Transport model of eq. 3.14-3.16 in a linear pressure field along the flow direction, dense sample at each
+    strain: D_true (solid) and tortuosity (dashed). Travel distances fall to zero above the largest constrictions."""
+    c.need(files(c.dir, "transport/e*.h5"), "transport/*.h5 (porenet, transport)")
+    rm = c.r_mean_dense
+    ax = fig.add_subplot(1, 1, 1)
+    ax2 = ax.twinx()
+    for p in sorted(files(c.dir, f"transport/e{c.dense_e:g}_strain*.h5")):
+        with h5py.File(p, "r") as f:
+            rr = f["mean/radius"][()] / rm
+            l, = ax.plot(rr, f["mean/d_true"][()] / rm, "-", label=os.path.basename(p)[:-3])
+            ax2.plot(rr, f["mean/tortuosity"][()], "--", color=l.get_color())
+    ax.set_xlabel(r"$r / r_{mean}$"), ax.set_ylabel(r"$\bar D^{true} / r_{mean}$ (solid)")
+    ax2.set_ylabel(r"$\bar T$ (dashed)"), ax.legend(fontsize=7)
+
+
+@reg.figure("Fig. 3.20")
+def fig3_20(c, fig):
+    """transportable and clogged particles against time
+
+    Particles with Z_c < 3 (solid) and Z_c = 3 (dashed) during the coupled runs. Thesis: after about
+    {clogging_time} most initially transportable particles are blocked (filtration is faster at higher gradient)."""
+    ax = fig.add_subplot(1, 1, 1)
+    for p in c.need(c.coupled, "seep/coupled_I*.h5 (seep)"):
+        with h5py.File(p, "r") as f:
+            t = f["history/time"][()] - f["history/time"][0] if "history/time" in f else None
+            for w, ls in (("transportable", "-"), ("clogged", "--")):
+                k = find(f, w)
+                if k is not None and t is not None and len(f[k]) == len(t):
+                    ax.plot(t, f[k][()], ls, label=f"{w}, I = {number('coupled_I{}.h5', p):g}")
+    ax.set_xlabel("t (s) since the flow started"), ax.set_ylabel("particles"), ax.legend(fontsize=7)
+
+
+@reg.figure("Fig. 3.21", "Fig. 3.22")
+def fig3_22(c, fig):
+    """transport predicted and measured
+
+    Shortest travel distance against radius: the transport model with the linear pressure map (dashed) and with the
+    PFV pressure map (dotted), and the particle displacements measured in the coupled DEM-PFV runs (dots). Thesis:
+    the smallest particles travel up to about {travel_max}."""
+    pfv = sorted_by(files(c.dir, "transport/pfv_I*.h5"), "pfv_I{}.h5")
+    c.need(pfv + c.coupled, "transport/pfv_I*.h5 or seep/coupled_I*.h5 (seep, transport)")
+    rm = c.r_mean_dense
+    ax = fig.add_subplot(1, 1, 1)
+    lin = c.path("transport", os.path.basename(c.first_strain))
+    for p, style, lab in [(lin, "k--", "linear pressure")] + [(p, ":", f"PFV pressure, I = {number('pfv_I{}.h5', p):g}") for p in pfv]:
+        if os.path.exists(p):
+            with h5py.File(p, "r") as f:
+                ax.plot(f["mean/radius"][()] / rm, f["mean/d_short"][()] / rm, style, label=lab)
+    for p in c.coupled:
+        with h5py.File(p, "r") as f:
+            ds, rr = ("tracking/d_short", "tracking/radius") if "tracking/d_short" in f else (find(f, "d_short"), find(f, "radius"))
+            if ds and rr and f[ds].shape == f[rr].shape:
+                ax.plot(f[rr][()] / rm, f[ds][()] / rm, ".", ms=2, label=f"DEM-PFV, I = {number('coupled_I{}.h5', p):g}")
+    ax.set_xlabel(r"$r / r_{mean}$"), ax.set_ylabel(r"$D^{short} / r_{mean}$"), ax.legend(fontsize=7)
+
+
+@reg.figure("Fig. 3.23")
+def fig3_23(c, fig):
+    """pore pressure against the linear profile
+
+    Slice-averaged PFV pore pressure minus the linear p0 (1 - x/l_x), normalized by p0, with standard deviations;
+    dashed lines at 0.2 and 0.8 l_x. Thesis: the profile is close to linear in the core."""
+    ax = fig.add_subplot(1, 1, 1)
+    for p in c.need(sorted_by(files(c.dir, "seep/oneway_I*.h5"), "oneway_I{}.h5"), "seep/oneway_I*.h5 (seep)"):
+        with h5py.File(p, "r") as f:
+            if "flow/profile/mean" in f:  # seep's slab averages along the flow
+                x, m, s = (f[f"flow/profile/{k}"][()] for k in ("position", "mean", "stddev"))
+                lin, p0 = f["flow/profile/linear"][()], attr(f, "upstream_pressure") or float(np.max(f["flow/profile/linear"][()]))
+                ax.errorbar((x - x.min()) / (x.max() - x.min()), (m - lin) / p0, yerr=s / p0, capsize=2,
+                            label=f"I = {number('oneway_I{}.h5', p):g}")
+                continue
+            pp, pc = f["flow/pore_pressure"][()], f["flow/pore_center"][()]
+        axis = {"x": 0, "y": 1, "z": 2}.get(os.environ.get("CH3_FLOW_DIRECTION", "x"), 0)
+        x = pc[:, axis]
+        x0, x1 = x.min(), x.max()
+        p0 = pp.max()
+        lin = p0 * (1 - (x - x0) / (x1 - x0))
+        b = np.linspace(x0, x1, 21)
+        k = np.digitize(x, b) - 1
+        m = [np.mean((pp - lin)[k == i]) / p0 if np.any(k == i) else np.nan for i in range(20)]
+        s = [np.std((pp - lin)[k == i]) / p0 if np.any(k == i) else np.nan for i in range(20)]
+        ax.errorbar((0.5 * (b[:-1] + b[1:]) - x0) / (x1 - x0), m, yerr=s, capsize=2,
+                    label=f"I = {number('oneway_I{}.h5', p):g}")
+    for v in (0.2, 0.8):
+        reference(ax.axvline(v, ls="--", color="k", lw=0.8))
+    ax.set_xlabel(r"$x / \ell_x$"), ax.set_ylabel(r"$(\bar p(x) - p_{macro}) / p_0$"), ax.legend()

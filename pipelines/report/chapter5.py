@@ -1,0 +1,268 @@
+"""Thesis chapter 5 (flow-induced collapse of the loose sample, erosion of the
+widely graded sample, directional analysis of transport) from the files of
+pipelines/chapter5.mk."""
+import os
+from functools import cached_property
+
+import h5py
+import numpy as np
+
+from common import envelope_rows, find, fmt, polar_envelopes, triaxial_axes
+from h5util import attr, dataset, files, history, number, run_attr, sorted_by
+from ledger import Context, Registry
+from thesis import VALUES
+
+FLOW_THETA = {"x": 0.0, "z": 90.0, "-x": 180.0, "-z": 270.0}  # the (e_x, e_z) plane of transport --sweep
+
+
+def sweep_bound(path):
+    """transport --sweep output: theta (deg), mean D_short / r_mean of its
+    first radius per direction, that radius / r_mean."""
+    with h5py.File(path, "r") as f:
+        rm = float(attr(f, "r_mean"))
+        return (np.asarray(f["sweep/theta"][()], float), np.asarray(f["sweep/d_short"][()], float)[:, 0] / rm,
+                float(f["mean/radius_over_rmean"][0]), rm)
+
+
+def effective_short(path):
+    """Mean of seep's tracked D_short (eq. 3.18) over the particles present
+    at the start of a coupled run (None when the file has no /tracking), and
+    the flow's duration (s; None without /run seep_start_time)."""
+    with h5py.File(path, "r") as f:
+        v = dataset(f, "tracking/d_short")
+        t0, t = run_attr(f, "seep_start_time"), attr(f, "time")
+    dur = float(t) - float(t0) if t0 is not None and t is not None else None
+    return (float(np.mean(v)) if v is not None and len(v) else None), dur
+
+
+def ratio(v):
+    lo, hi = float(np.min(v)), float(np.max(v))
+    return hi / lo if lo > 0 else float("nan")
+
+
+class Chapter5(Context):
+    @cached_property
+    def graded(self):
+        return self.path("graded")
+
+    @cached_property
+    def loose(self):
+        return sorted(files(self.dir, "loose/flow_*.h5"))
+
+    @cached_property
+    def envs(self):
+        return [(number("eta{}.h5", p), p) for p in sorted_by(files(self.dir, "envelope/eta*.h5"), "eta{}.h5")]
+
+    @cached_property
+    def transport_sweep(self):
+        """The bounds of both networks at every flow eta with both files, and
+        the coupled runs' effective D_short as points: (etas, {eta: (lower,
+        upper)}, {eta: [(theta, D / r_mean, I, direction)]}, directions
+        without a run, flow durations)."""
+        d, g = self.dir, self.graded
+        etas = sorted({number("eta{}_all.h5", p) for p in files(d, "sweep/eta*_all.h5")} &
+                      {number("eta{}_nonfree.h5", p) for p in files(d, "sweep/eta*_nonfree.h5")})
+        self.need([os.path.join(d, "sweep", f"eta{e:g}_{n}.h5") for e in etas for n in ("all", "nonfree")],
+                  "sweep/eta*_all.h5 and sweep/eta*_nonfree.h5 (porenet, transport --sweep)")
+        data = {e: (sweep_bound(os.path.join(d, "sweep", f"eta{e:g}_all.h5")),
+                    sweep_bound(os.path.join(d, "sweep", f"eta{e:g}_nonfree.h5"))) for e in etas}
+        points, absent, durations = {}, [], set()
+        for e in etas:
+            rm = data[e][0][3]
+            have = set()
+            for p in files(g, f"flow/eta{e:g}_I*_*.h5"):
+                _, gi, dr = os.path.basename(p)[:-3].split("_", 2)
+                v, dur = effective_short(p)
+                if dr in FLOW_THETA and v is not None:
+                    if dur is not None:
+                        durations.add(f"{dur:.3g}")
+                    points.setdefault(e, []).append((FLOW_THETA[dr], v / rm, f"{gi[1:]}", dr))
+                    have.add(dr)
+            absent += [f"eta = {e:g} along {dr}" for dr in ("x", "z") if dr not in have]
+        return etas, data, points, absent, durations
+
+
+reg = Registry(5, Chapter5)
+
+
+@reg.figure("Fig. 5.3", "Fig. 5.8", size=(10, 3.6),
+            notes={"Fig. 5.8": "as the kinetic energy against time; the thesis renders the particles"})
+def fig5_3(c, fig):
+    """flow-induced collapse of the loose sample
+
+    Chapter 4's loose sample at eta = {ch5_flow_eta} without rattlers under a hydraulic gradient I =
+    {ch5_loose_gradient}, vertical (z) and horizontal (x) flow: incremental strains (left) and kinetic energy bursts
+    (right). Thesis: the sample, unstable in the sense of W2, collapses under the flow."""
+    a1, a2 = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
+    for p in c.need(c.loose, "loose/flow_*.h5 (erode, seep)"):
+        h, _ = history(p)
+        t = h["time"] - h["time"][0]
+        lab = f"flow along {os.path.basename(p)[5:-3]}"
+        a1.plot(t, h["strain_zz"] - h["strain_zz"][0], label=lab + r", $d\varepsilon_{zz}$")
+        a1.plot(t, h["strain_v"] - h["strain_v"][0], "--", label=lab + r", $d\varepsilon_v$")
+        a2.semilogy(t, np.maximum(h["kinetic_energy"], 1e-30), label=lab)
+    a1.set_xlabel("t (s)"), a1.set_ylabel("incremental strain"), a1.legend(fontsize=7)
+    a2.set_xlabel("t (s)"), a2.set_ylabel("kinetic energy (J)"), a2.legend(fontsize=7)
+    fig.tight_layout()
+
+
+@reg.figure("Fig. 5.10")
+def fig5_10(c, fig):
+    """pore pressure in the core during the collapse
+
+    Average pore pressure in the core of the sample against time for both flow directions."""
+    ax = fig.add_subplot(1, 1, 1)
+    for p in c.need(c.loose, "loose/flow_*.h5 (seep)"):
+        with h5py.File(p, "r") as f:
+            k = find(f, "history", "pressure")
+            if k is not None:
+                t = f["history/time"][()]
+                ax.plot(t - t[0], f[k][()] / 1e3, label=os.path.basename(p)[:-3])
+    ax.set_xlabel("t (s) since the flow started"), ax.set_ylabel("core pore pressure (kPa)"), ax.legend(fontsize=7)
+
+
+@reg.figure("Fig. 5.12")
+def fig5_12(c, fig):
+    """N_born and N_died during the collapse
+
+    Chained particles born and died against the state before the flow, for both flow directions."""
+    ax = fig.add_subplot(1, 1, 1)
+    for p in c.need(sorted(files(c.dir, "loose/chains_*.h5")), "loose/chains_*.h5 (seep, chains)"):
+        with h5py.File(p, "r") as f:
+            for w, ls in (("born", "-"), ("died", "--")):
+                k = find(f, w)
+                if k is not None:
+                    ax.plot(f[k][()], ls, marker="o", label=f"{os.path.basename(p)[7:-3]} {w}")
+    ax.set_xlabel("state index"), ax.set_ylabel("chained particles"), ax.legend(fontsize=7)
+
+
+@reg.figure("Fig. 5.18", size=(9, 3.6))
+def fig5_18(c, fig):
+    """drained triaxial test of the widely graded sample
+
+    Stress ratio and volumetric strain against axial strain (thesis: {ch5_particles} spheres, r_max/r_min =
+    {ch5_size_ratio}, Cu = {ch5_cu}, e = {ch5_void_ratio}, {ch5_axial_strain} axial strain); diamonds: the
+    stabilized states."""
+    tri = os.path.join(c.graded, "triaxial.h5")
+    c.need([tri] if os.path.exists(tri) else [], "graded/triaxial.h5 (gen-sample, triaxial)")
+    triaxial_axes(fig, [("widely graded", tri)], sorted_by(files(c.graded, "stable/eta*.h5"), "eta{}.h5"))
+    sample = os.path.join(c.graded, "sample.h5")
+    if os.path.exists(sample):
+        with h5py.File(sample, "r") as f:
+            c.headline("void ratio of the graded sample", fmt(attr(f, "void_ratio"), ".3f"), "{ch5_void_ratio}")
+
+
+@reg.figure("Fig. 5.19", size=(6.4, 5))
+def fig5_19(c, fig):
+    """circular second-order work of the graded sample
+
+    Normalized W2 of {probe_magnitude} probes ({ch5_probe_rate} in the thesis, {ch5_probe_steps} steps) for each
+    stress ratio; red dashed: W2 = 0."""
+    c.need([p for _, p in c.envs], "envelope/eta*.h5 (probe, w2env)")
+    polar_envelopes(fig, [(f"eta = {v:g}", p) for v, p in c.envs])
+
+
+@reg.table("Fig. 5.19", header=["eta", "min W2 normalized", "cone (W2 < 0)", "unstable", "E_h", "E_v", "nu"])
+def directional_analyses_before_flow(c):
+    """Directional analyses before flow"""
+    c.need([p for _, p in c.envs], "envelope/eta*.h5 (probe, w2env)")
+    rows, first = envelope_rows(c.envs, lambda v: f"{v:g}")
+    c.headline("first eta with a cone (graded)", fmt(first[0], "g") if first else "none")
+    return rows
+
+
+@reg.figure("Fig. 5.24")
+def fig5_24(c, fig):
+    """eroded mass against time
+
+    Mass of the particles extracted at the downstream wall (prediction/correction rule of 5.2.3) for every (eta, I,
+    direction) of the scale (thesis: eta in {ch5_flow_etas}, I in {ch5_gradients}, flow along z and x)."""
+    flows = c.need(sorted(files(c.graded, "flow/*.h5")), "graded/flow/*.h5 (seep)")
+    ax = fig.add_subplot(1, 1, 1)
+    for p in flows:
+        with h5py.File(p, "r") as f:
+            if "history/eroded_mass" in f:
+                ax.plot(f["history/time"][()] - f["history/time"][0], f["history/eroded_mass"][()] * 1e6,
+                        label=os.path.basename(p)[:-3])
+    ax.set_xlabel("t (s)"), ax.set_ylabel("eroded mass (mg)"), ax.legend(fontsize=7)
+    for p in flows:
+        with h5py.File(p, "r") as f:
+            if "history/eroded_mass" in f and len(f["history/eroded_mass"]):
+                c.headline(f"eroded mass, {os.path.basename(p)[:-3]}", fmt(float(f["history/eroded_mass"][-1]) * 1e6) + " mg")
+
+
+@reg.figure("Fig. 5.25", size=(7.5, 5))
+def fig5_25(c, fig):
+    """directional analysis of the bounds of the shortest mean travel distance
+
+    Lower (dashed: pore network of all particles, Fig. 5.23b) and upper (solid: network of the non-free particles
+    only, porenet --exclude-free, Fig. 5.23c) bounds of the shortest mean travel distance D_short (eq. 3.16, in
+    r_mean) of a particle of radius r = {radius} r_mean (r_min of the scale's sample) against the flow direction
+    theta in the (e_x, e_z) plane, linear pressure map (transport --sweep, theta = 360 k / N), for the stabilized
+    graded samples at {etas}. Points: effective mean shortest travel distance of all particles (eq. 3.18, seep
+    /tracking/d_short) of the coupled DEM/PFV runs at theta = 0 (flow along x) and 90 deg (along z); one marker per
+    eta (round, then diamond), filled for the smallest gradient{shown}{durations}. {absent}Thesis (r =
+    {sweep_radius}, eta in {ch5_flow_etas}, {sweep_directions} directions): the polar plots of both bounds are nearly
+    isotropic, while the coupled runs transport more along z; the simplified model is too rough to capture that
+    anisotropy."""
+    etas, data, points, absent, durations = c.transport_sweep
+    marks = "oDs^v"
+    ax = fig.add_subplot(1, 1, 1, projection="polar")
+    for i, e in enumerate(etas):
+        col = f"C{i}"
+        for (t, v, _, _), ls, lab in ((data[e][0], "--", "lower bound (all particles)"),
+                                       (data[e][1], "-", "upper bound (non-free particles)")):
+            o = np.argsort(t)
+            ax.plot(np.radians(np.append(t[o], t[o][0] + 360)), np.append(v[o], v[o][0]), ls, color=col,
+                    marker=".", label=f"eta = {e:g}, {lab}")
+        pts = sorted(points.get(e, []))
+        for t, v, gi, dr in pts:
+            first = float(gi) == min(float(q[2]) for q in pts)
+            ax.plot([np.radians(t)], [v], marks[i % len(marks)], color=col, ms=7, mfc=col if first else "white",
+                    label=f"eta = {e:g}, DEM/PFV I = {gi} along {dr}")
+    ax.set_rlim(0, None)
+    ax.set_title(r"$\bar D^{short} / r_{mean}$ against $\theta$ ($\theta = 0$: $e_x$, 90: $e_z$)", fontsize=10)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.08, 1.0), fontsize=7)
+    shown = "; ".join(f"eta = {e:g}: " + ", ".join(f"I = {gi} along {dr} {v:.3g}" for t, v, gi, dr in sorted(points[e]))
+                      for e in etas if e in points)
+    radius = sorted({f"{b[2]:g}" for pair in data.values() for b in pair})
+    return {
+        "radius": ", ".join(radius) or "n/a",
+        "etas": ", ".join(f"eta = {e:g}" for e in etas) or "the flow stress ratios",
+        "shown": f" ({shown})" if shown else "",
+        "durations": (f"; flow duration {', '.join(sorted(durations))} s (thesis {VALUES['ch5_flow_duration']}): the "
+                      "bounds are complete paths, so a run too short for the particles to finish their paths puts its "
+                      "points inside the lower bound" if durations else ""),
+        "absent": f"No coupled run at this scale for {', '.join(absent)}: no point there. " if absent else "",
+    }
+
+
+@reg.table("Fig. 5.25", header=["eta", "r / r_mean", "lower bound min-max", "lower max/min", "upper bound min-max",
+                                "upper max/min", "DEM/PFV along x (smallest I)", "DEM/PFV along z (smallest I)"])
+def transport_anisotropy(c):
+    """Directional analysis of transport (Fig. 5.25), D_short in r_mean"""
+    etas, data, points, _, _ = c.transport_sweep
+    rows = []
+    for e in etas:
+        (tl, lo, rr, rm), (tu, up, _, _) = data[e]
+        eff = {dr: v for t, v, gi, dr in sorted(points.get(e, []), key=lambda q: float(q[2]), reverse=True)}
+        rows.append([f"{e:g}", f"{rr:g}", f"{lo.min():.3g}-{lo.max():.3g}", fmt(ratio(lo)), f"{up.min():.3g}-{up.max():.3g}",
+                     fmt(ratio(up)), fmt(eff.get("x")), fmt(eff.get("z"))])
+        c.headline(f"D_short bound anisotropy max/min (lower, upper), eta = {e:g}", f"{fmt(ratio(lo))}, {fmt(ratio(up))}",
+                   "{transport_anisotropy}")
+    return rows
+
+
+@reg.figure("Fig. 5.26", size=(6.4, 5))
+def fig5_26(c, fig):
+    """second-order work before and after the internal flow
+
+    Directional analyses of the graded sample before the flow and after the flow with erosion, re-stabilized dry."""
+    curves = []
+    for p in c.need(sorted(files(c.dir, "envelope/after_*.h5")), "envelope/after_*.h5 (seep, probe, w2env)"):
+        key = os.path.basename(p)[6:-3]
+        before = c.path("envelope", key.split("_")[0] + ".h5")
+        if os.path.exists(before) and ("before " + key.split("_")[0], before) not in curves:
+            curves.append(("before " + key.split("_")[0], before))
+        curves.append(("after " + key, p))
+    polar_envelopes(fig, curves)

@@ -1,0 +1,104 @@
+"""Readers and plots that several chapters' figures share."""
+import math
+
+import h5py
+import numpy as np
+
+from h5util import cones_of, envelope, history, run_attr
+from ledger import reference
+
+
+def fmt(v, spec=".3g"):
+    return "n/a" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, spec)
+
+
+def strain_stress(path):
+    """Root strain and stress (3 x 3) of a state file."""
+    with h5py.File(path, "r") as f:
+        return np.asarray(f.attrs["strain"], float).reshape(3, 3), np.asarray(f.attrs["stress"], float).reshape(3, 3)
+
+
+def eta_of(stress):
+    s = np.diag(stress)
+    p = s.mean()
+    dev = stress - p * np.eye(3)
+    return math.sqrt(1.5 * np.sum(dev * dev)) / p
+
+
+def mean_radius(path):
+    with h5py.File(path, "r") as f:
+        return float(np.mean(f["particles/radius"][()]))
+
+
+def last(h, key):
+    v = h.get(key)
+    return float(v[-1]) if v is not None and len(v) else None
+
+
+def find(f, *words):
+    """First dataset whose path contains all words (for outputs whose
+    optional datasets are named by their tool)."""
+    hits = []
+    f.visititems(lambda n, o: hits.append(n) if isinstance(o, h5py.Dataset) and all(w in n for w in words) else None)
+    return sorted(hits, key=len)[0] if hits else None
+
+
+def triaxial_axes(fig, runs, marks=()):
+    """eta and eps_v against eps_zz (Fig. 3.2, 4.2, 5.18); runs: (label, path)."""
+    a1, a2 = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
+    for label, path in runs:
+        h, _ = history(path)
+        with h5py.File(path, "r") as f:
+            t0 = run_attr(f, "axial_start_time", 0.0)
+        ezz, keep = h["strain_zz"], h["time"] >= t0  # the axial stage only
+        a1.plot(100 * ezz[keep], h["eta"][keep], label=label)
+        a2.plot(100 * ezz[keep], 100 * h["strain_v"][keep], label=label)
+    for path in marks:
+        eps, sig = strain_stress(path)
+        a1.plot(100 * eps[2, 2], eta_of(sig), "kD", ms=5)
+    a1.set_xlabel(r"$\varepsilon_{zz}$ (%)"), a1.set_ylabel(r"$\eta = q/p$")
+    a2.set_xlabel(r"$\varepsilon_{zz}$ (%)"), a2.set_ylabel(r"$\varepsilon_v$ (%), contraction > 0")
+    if len(runs) > 1:
+        a1.legend()
+    fig.tight_layout()
+
+
+def w2_zero(ax):
+    """The W2 = 0 circle of a polar envelope plot (radius W2_normalized)."""
+    ring = np.linspace(0, 2 * np.pi, 200)
+    reference(*ax.plot(ring, np.zeros_like(ring), "r--", lw=1))
+
+
+def polar_envelopes(fig, curves, title=None):
+    """Normalized W2 against theta (Fig. 4.3, 4.7, 4.31, 5.19, 5.26); W2 = 0
+    dashed red. The radial origin is set below the lowest value so that
+    negative values show."""
+    ax = fig.add_subplot(1, 1, 1, projection="polar")
+    lo = 0.0
+    for label, path in curves:
+        e, _ = envelope(path)
+        t, w = np.asarray(e["theta"]), np.asarray(e["w2_normalized"])
+        o = np.argsort(t)
+        t, w = np.append(t[o], t[o][0]), np.append(w[o], w[o][0])
+        ax.plot(np.radians(t), w, marker=".", label=label)
+        lo = min(lo, float(w.min()))
+    w2_zero(ax)
+    ax.set_rorigin(min(-1.0, lo - 0.2))
+    ax.set_title(title or r"$W_2 / (\|d\sigma\| \|d\varepsilon\|)$ against $\theta$", fontsize=10)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.05, 1.0), fontsize=8)
+
+
+def cone_text(ranges):
+    return ", ".join(f"{lo:.4g}-{hi:.4g} deg" for lo, hi in ranges) if ranges else "none"
+
+
+def envelope_rows(paths, label):
+    rows, first = [], None
+    for v, path in paths:
+        e, a = envelope(path)
+        r = cones_of(e, a)
+        if r and first is None:
+            first = (v, r)
+        rows.append([label(v), fmt(float(np.min(e["w2_normalized"]))), cone_text(r),
+                     fmt(a.get("unstable")), fmt(a.get("E_h")), fmt(a.get("E_v")), fmt(a.get("nu"))])
+    return rows, first

@@ -1,0 +1,275 @@
+"""The reproduction ledger: the registry of the report's figure and table
+functions and the runner that walks a chapter's thesis figures
+(thesis.FIGURES) in thesis order, runs each function with its loading and
+drawing guarded together, and records what happened.
+
+A figure function `def fig3_2(c, fig)` draws into a matplotlib figure from
+the chapter's files; its name is the SVG's name, its docstring the title
+(first paragraph) and caption (the rest), with {name} fields filled from
+thesis.VALUES and from the dict the function may return. A table function
+`def samples(c)` returns its rows (header and rows when its header, given
+at registration, depends on the data). Both call c.need(files, what) for their
+inputs and c.headline(...) for the numbers the report puts beside the
+thesis's. Status of a function: drawn, empty (nothing plotted, or no row),
+not computed (an input absent) or failed (an exception); of a thesis figure
+without one: schematic or not reproduced yet; a figure of kind external adds
+that it needs external data."""
+import inspect
+import os
+import sys
+import traceback
+import weakref
+
+import numpy as np
+from matplotlib.collections import LineCollection, PathCollection
+
+import thesis
+
+DRAWN, EMPTY, NOT_COMPUTED, FAILED = "drawn", "empty", "not computed", "failed"
+SCHEMATIC, NOT_REPRODUCED = "schematic", "not reproduced yet"
+
+
+class NotComputed(Exception):
+    """An input of a figure is absent (a tool not in the tree, a part not in the scale)."""
+
+
+_REFERENCES = weakref.WeakSet()
+
+
+def reference(*artists):
+    """Marks guide lines (W2 = 0, a core's limits) that are drawn whatever the
+    data, so that they do not count as something plotted."""
+    for a in artists:
+        _REFERENCES.add(a)
+    return artists[0] if len(artists) == 1 else artists
+
+
+def _finite_points(xy):
+    xy = np.asarray(xy, float).reshape(-1, 2) if np.size(xy) else np.zeros((0, 2))
+    return xy[np.isfinite(xy).all(axis=1)]
+
+
+def plotted(fig):
+    """True when some axes of fig shows data: a line with a finite point, a
+    patch with an extent (a histogram of nothing is flat), a collection with
+    finite points, an image; guide lines (reference()) do not count."""
+    for ax in fig.axes:
+        if ax.images:
+            return True
+        for a in ax.lines:
+            if a not in _REFERENCES and len(_finite_points(a.get_xydata())):
+                return True
+        for a in ax.patches:
+            if a in _REFERENCES:
+                continue
+            v = _finite_points(a.get_path().transformed(a.get_patch_transform()).vertices)
+            if len(v) and np.ptp(v[:, 0]) > 0 and np.ptp(v[:, 1]) > 0:
+                return True
+        for a in ax.collections:
+            if a in _REFERENCES:
+                continue
+            if isinstance(a, LineCollection):
+                pts = [s for s in a.get_segments() if len(s)]
+                pts = np.concatenate(pts) if pts else []
+            elif isinstance(a, PathCollection):
+                pts = a.get_offsets()
+            else:
+                pts = [p.vertices for p in a.get_paths()]
+                pts = np.concatenate(pts) if pts else []
+            if len(_finite_points(pts)):
+                return True
+    return False
+
+
+def fig_label(ids):
+    """'Fig. 3.10-3.11', 'Fig. 4.14 and 4.18', 'Table 4.1' from thesis ids."""
+    kind = ids[0].split()[0]
+    nums = [i.split()[1] for i in ids]
+    if len(nums) == 1:
+        return ids[0]
+    a, b = nums[0].split("."), nums[-1].split(".")
+    consecutive = len(nums) == 2 and a[0] == b[0] and int(b[1]) == int(a[1]) + 1
+    return f"{kind} {nums[0]}{'-' if consecutive else ' and '}{' and '.join(nums[1:])}"
+
+
+def text(template, fields):
+    """A docstring or title template with {name} fields, on one line."""
+    return " ".join(template.format_map(fields).split())
+
+
+class Artifact:
+    """One registered figure or table function."""
+
+    def __init__(self, fn, ids, kind, size=None, header=None, notes=None):
+        self.fn, self.ids, self.kind, self.size, self.header = fn, ids, kind, size, header
+        self.key = fn.__name__
+        self.notes = notes or {}  # thesis id -> how ours differs from that figure
+        doc = inspect.cleandoc(fn.__doc__ or "")
+        self.title, _, self.caption = doc.partition("\n\n")
+        if not self.title:
+            raise ValueError(f"{self.key}: a figure or table function needs a docstring (its caption)")
+
+
+class Registry:
+    """The figure and table functions of one chapter, registered with the
+    thesis figures they reproduce (the first id places them in the report;
+    a table of our own that accompanies a figure names that figure)."""
+
+    def __init__(self, chapter, context):
+        self.chapter, self.context, self.artifacts = chapter, context, []
+        self.items = {i.id: i for i in thesis.FIGURES[chapter]}
+
+    def _add(self, a):
+        for i in a.ids:
+            if i not in self.items:
+                raise ValueError(f"{a.key}: {i} is not a figure or table of thesis chapter {self.chapter}")
+        self.artifacts.append(a)
+        return a.fn
+
+    def figure(self, *ids, size=(6.4, 4.2), notes=None):
+        return lambda fn: self._add(Artifact(fn, ids, "figure", size=size, notes=notes))
+
+    def table(self, *ids, header=None):
+        return lambda fn: self._add(Artifact(fn, ids, "table", header=header))
+
+
+class Context:
+    """What a chapter's functions share: the output directory, cached lookups
+    (subclasses add them), need() and headline()."""
+
+    def __init__(self, directory):
+        self.dir = directory
+        self._inputs, self._heads = [], []
+
+    def path(self, *parts):
+        return os.path.join(self.dir, *parts)
+
+    def need(self, paths, what):
+        """The input files of a figure (paths: those found); none found: the
+        figure is not computed, naming what it needs."""
+        paths = [p for p in paths if p]
+        if not paths:
+            raise NotComputed(what)
+        self._inputs.append(what)
+        return paths
+
+    def headline(self, quantity, ours, thesis_says=None, ref=None):
+        """A headline number of this run; thesis_says a template of
+        thesis.VALUES fields; ref: the thesis figure it belongs to (default
+        the function's first)."""
+        self._heads.append((quantity, ours, text(thesis_says, thesis.VALUES) if thesis_says else "", ref))
+
+
+class Result:
+    def __init__(self, artifact, status, detail="", svg=None, rows=None, header=None, heads=(), caption=""):
+        self.artifact, self.status, self.detail, self.svg = artifact, status, detail, svg
+        self.rows, self.header, self.heads, self.caption = rows, header, list(heads), caption
+
+
+class Ledger:
+    """The outcome of one chapter's report: a Result per function and a row
+    per thesis figure, in thesis order."""
+
+    def __init__(self, registry, directory, figdir):
+        self.reg, self.dir, self.figdir = registry, directory, figdir
+        self.results = {}
+        self.rows = []  # (Item, status, [Result], note)
+
+    def run(self, plt):
+        c = self.reg.context(self.dir)
+        by_id = {}
+        for a in self.reg.artifacts:
+            for i in a.ids:
+                by_id.setdefault(i, []).append(a)
+        for item in thesis.FIGURES[self.reg.chapter]:
+            arts = by_id.get(item.id, [])
+            for a in arts:
+                if a.key not in self.results:
+                    self.results[a.key] = self._run(a, c, plt)
+            # its status is that of the first function of its own kind that
+            # reproduces it; tables of our own beside a figure add to it
+            kind = "table" if item.id.startswith("Table") else "figure"
+            main = next((a for a in arts if a.kind == kind), None)
+            res = [self.results[a.key] for a in arts]
+            if main is None:
+                status = SCHEMATIC if item.kind == thesis.SCHEMATIC else NOT_REPRODUCED
+                note = ""
+            else:
+                status, note = self.results[main.key].status, main.notes.get(item.id, "")
+                bad = [r.artifact.title for r in res if r.status == FAILED and r.artifact is not main]
+                if bad:
+                    note = "; ".join(filter(None, [note, "failed: " + ", ".join(bad)]))
+            if item.kind == thesis.EXTERNAL:
+                note = "; ".join(filter(None, [note, f"needs external data ({item.source})"]))
+            self.rows.append((item, status, res, note))
+
+    def _run(self, a, c, plt):
+        c._inputs, c._heads = [], []
+        fields = dict(thesis.VALUES)
+        fig = plt.figure(figsize=a.size) if a.kind == "figure" else None
+        svg = os.path.join(self.figdir, a.key + ".svg")
+        try:
+            if fig is not None:
+                fields.update(a.fn(c, fig) or {})
+                caption = text(a.caption, fields)
+                if not plotted(fig):
+                    r = Result(a, EMPTY, "nothing plotted from " + "; ".join(c._inputs), caption=caption)
+                else:
+                    fig.savefig(svg + ".tmp", format="svg", bbox_inches="tight", metadata={"Date": None})
+                    os.replace(svg + ".tmp", svg)
+                    r = Result(a, DRAWN, svg=os.path.relpath(svg, self.dir), heads=c._heads, caption=caption)
+            else:
+                rows = a.fn(c)
+                header = a.header
+                if header is None:  # a header that depends on the data comes with the rows
+                    header, rows = rows
+                caption = text(a.caption, fields)
+                r = (Result(a, DRAWN, rows=rows, header=header, heads=c._heads, caption=caption) if rows
+                     else Result(a, EMPTY, "no row from " + "; ".join(c._inputs), caption=caption))
+        except NotComputed as e:
+            r = Result(a, NOT_COMPUTED, "needs " + str(e))
+        except Exception as e:  # shown in the report and counted as a failure
+            r = Result(a, FAILED, f"{type(e).__name__}: {e}")
+            print(f"report: chapter {self.reg.chapter}: {a.key}: {r.detail}", file=sys.stderr)
+            traceback.print_exc(file=sys.stderr)
+        finally:
+            if fig is not None:
+                plt.close(fig)
+        if r.status != DRAWN and os.path.exists(svg):
+            os.remove(svg)  # a figure that did not draw this time leaves no old picture behind
+        return r
+
+    def title(self, a):
+        return f"{fig_label(a.ids)}: {text(a.title, thesis.VALUES)}" if a.kind == "figure" else text(a.title, thesis.VALUES)
+
+    def headlines(self):
+        """(quantity, ours, thesis, thesis id) of the functions that drew, in thesis order."""
+        out = []
+        for r in self.results.values():
+            if r.status == DRAWN:
+                out += [(q, o, t, ref or r.artifact.ids[0]) for q, o, t, ref in r.heads]
+        return out
+
+    def failed(self):
+        return sum(r.status == FAILED for r in self.results.values())
+
+    def counts(self):
+        n = {}
+        for r in self.results.values():
+            n[r.status] = n.get(r.status, 0) + 1
+        return n
+
+    def data_items(self):
+        return [(item, status) for item, status, _, _ in self.rows if item.kind != thesis.SCHEMATIC]
+
+    def json(self):
+        return {
+            "chapter": self.reg.chapter,
+            "items": [{"id": item.id, "title": item.title, "kind": item.kind, "source": item.source,
+                       "status": status, "note": note, "functions": [r.artifact.key for r in res]}
+                      for item, status, res, note in self.rows],
+            "functions": [{"name": r.artifact.key, "kind": r.artifact.kind, "ids": list(r.artifact.ids),
+                           "status": r.status, "detail": r.detail,
+                           "headlines": [[q, o, t] for q, o, t, _ in r.heads] if r.status == DRAWN else []}
+                          for r in self.results.values()],
+        }
