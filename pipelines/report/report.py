@@ -52,7 +52,7 @@ def table_html(header, rows, attrs=""):
 
 
 def status_text(status, note):
-    return status + (f" ({note})" if note else "")
+    return status + (f"; {note}" if note else "")
 
 
 def write(chapter, scale, directory, led):

@@ -93,7 +93,7 @@ FIGURES = {
         ("Fig. 5.4", "particles by coordination before and after the flow (pictures)"),
         ("Fig. 5.5", "pdfs of the fluid force components on the grains"),
         ("Fig. 5.6", "normalized fluid force pdfs against Beguin et al. (2012) velocity pdfs", EXTERNAL,
-         "Beguin et al. (2012) fluid velocity pdfs"),
+         "Beguin et al. 2012, fluid velocity pdfs"),
         ("Fig. 5.7", "overlapping and separate fluid force pdfs", SCHEMATIC),
         ("Fig. 5.8", "the two outbursts of kinetic energy (pictures)"),
         ("Fig. 5.9", "fraction of contacts close to sliding against time"),

@@ -5,8 +5,13 @@
 # instability cone that the synthetic envelopes have (W2 < 0 for theta in
 # 180-270 deg from eta = 0.3 on) at the right eta, and chapter 5 the
 # anisotropy of the synthetic transport bounds (Fig. 5.25) and the flow
-# direction without a coupled run. A report whose inputs are
-# missing lists the figures as not computed instead of failing.
+# direction without a coupled run. The reproduction ledger of each report
+# (tests/pipelines/check_ledger.py): every figure and table function drawn.
+# Broken inputs in a copy of chapter 5: a lookup that finds nothing to plot
+# (no core pressure in the flow files) makes Fig. 5.10 `empty`, an
+# unreadable file makes Fig. 5.12 `failed`; the report still draws the rest
+# and exits 1. A report whose inputs are missing lists the figures as not
+# computed instead of failing.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 out=$(mktemp -d "${TMPDIR:-/tmp}/lab-report.XXXXXX")
@@ -22,10 +27,16 @@ for ch in 3 4 5; do
   d="$out/chapter$ch/synth"
   msg=$($PY pipelines/report/report.py --chapter $ch --scale synth --dir "$d") || fail "chapter $ch report failed: $msg"
   echo "$msg"
-  grep -q ' 0 not computed, 0 failed' <<<"$msg" || fail "chapter $ch: not every figure drawn: $msg"
+  grep -q ' 0 empty, 0 not computed, 0 failed' <<<"$msg" || fail "chapter $ch: not every figure drawn: $msg"
   n=$(grep -c "<img " "$d/report.html")
   [ "$n" = "$(ls "$d/figures" | grep -c '\.svg$')" ] || fail "chapter $ch: figures on disk and in the page differ"
+  $PY tests/pipelines/check_ledger.py "$d" || fail "chapter $ch: ledger"
 done
+grep -q "<tr class='drawn' data-status='drawn'><td>Fig. 3.10</td>" "$out/chapter3/synth/report.html" \
+  || fail "chapter 3: the ledger does not show Fig. 3.10 drawn"
+grep -q "data-status='schematic'><td>Fig. 3.3</td>" "$out/chapter3/synth/report.html" || fail "chapter 3: Fig. 3.3 not schematic"
+grep -q "data-status='not reproduced yet'><td>Fig. 5.6</td><td>[^<]*</td><td>not reproduced yet; needs external data (Beguin" \
+  "$out/chapter5/synth/report.html" || fail "chapter 5: Fig. 5.6 does not name its external data"
 rep4="$out/chapter4/synth/report.html"
 grep -q '<td>first eta with a cone</td><td>0.3</td>' "$rep4" || fail "chapter 4: first eta with a cone is not 0.3"
 grep -q '<td>cone range at that eta</td><td>180-270 deg</td>' "$rep4" || fail "chapter 4: cone range is not 180-270 deg"
@@ -44,8 +55,27 @@ assert cone([0, 90, 180, 270], [-1, 1, 1, -1]) == [(270.0, 0.0)], cone([0, 90, 1
 assert cone([0, 90, 180, 270], [1, -1, 1, -1]) == [(90.0, 90.0), (270.0, 270.0)]
 assert cone([0, 90, 180, 270], [-1, -1, -1, -1]) == [(0.0, 360.0)]
 EOF
+# broken inputs: an empty lookup and an unreadable file, the rest still drawn
+b="$out/broken5"
+cp -r "$out/chapter5/synth" "$b"
+for f in "$b"/loose/flow_*.h5; do $PY -c 'import h5py, sys; del h5py.File(sys.argv[1], "r+")["history/core_pore_pressure"]' "$f"; done
+echo "not an HDF5 file" > "$b/loose/chains_z.h5"
+set +e; msg=$($PY pipelines/report/report.py --chapter 5 --scale synth --dir "$b" 2>"$out/broken.err"); rc=$?; set -e
+echo "$msg"
+[ "$rc" = 1 ] || fail "a report with a failed figure exits $rc, not 1"
+grep -q ' 0 not computed, 1 failed' <<<"$msg" || fail "broken inputs: $msg"
+grep -q 'fig5_12: OSError' "$out/broken.err" || fail "the failure is not reported on stderr: $(cat "$out/broken.err")"
+$PY tests/pipelines/check_ledger.py "$b" --expect fig5_10=empty --expect fig5_12=failed || fail "ledger with broken inputs"
+grep -q "<div class='error'>could not draw: OSError" "$b/report.html" || fail "no error box for Fig. 5.12"
+grep -q "<div class='empty'>empty: nothing plotted from loose/flow_" "$b/report.html" || fail "no empty box for Fig. 5.10"
 # missing inputs: listed, not failed
 mkdir -p "$out/empty"
 msg=$($PY pipelines/report/report.py --chapter 4 --scale x --dir "$out/empty") || fail "report of an empty directory failed"
-grep -q ' 0 figures, .* not computed, 0 failed' <<<"$msg" || fail "empty directory: $msg"
+grep -q ' 0 figures, 0 tables, 0 empty, [1-9][0-9]* not computed, 0 failed' <<<"$msg" || fail "empty directory: $msg"
+$PY - "$out/empty/ledger.json" <<'EOF' || fail "empty directory: every function not computed"
+import json, sys
+led = json.load(open(sys.argv[1]))
+bad = [(f["name"], f["status"]) for f in led["functions"] if f["status"] != "not computed"]
+assert not bad, bad
+EOF
 echo "test_report: all checks passed"

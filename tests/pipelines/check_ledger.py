@@ -1,0 +1,92 @@
+#!/usr/bin/env python3
+"""Checks the reproduction ledger of chapter reports (ledger.json and the
+ledger table of report.html written by pipelines/report/report.py).
+
+  check_ledger.py DIR... [--expect FUNCTION=STATUS ...]
+
+For each DIR (out/<chapter>/<scale>): the ledger lists the chapter's
+figures and tables in thesis order, numbered 1, 2, ... without a gap; every
+figure or table function has the status `drawn` (or the one --expect gives
+it), and every thesis figure with a function takes the status of the
+function that reproduces it; the page's ledger table has one row per item
+with that status, a drawn figure's link leads to its picture on disk, and a
+figure that did not draw has no picture on disk. Prints one line per
+chapter: how many data figures are drawn, how many are schematic."""
+import html
+import json
+import os
+import re
+import sys
+
+
+def fail(msg):
+    print(f"FAIL: {msg}", file=sys.stderr)
+    sys.exit(1)
+
+
+def check(d, expect):
+    with open(os.path.join(d, "ledger.json")) as fh:
+        led = json.load(fh)
+    ch = led["chapter"]
+    items = led["items"]
+    for kind in ("Fig.", "Table"):
+        nums = [i["id"].split()[1] for i in items if i["id"].startswith(kind)]
+        want = [f"{ch}.{k}" for k in range(1, len(nums) + 1)]
+        if nums != want:
+            fail(f"{d}: {kind} ids are not {ch}.1, {ch}.2, ... in order: {nums}")
+    funcs = {f["name"]: f for f in led["functions"]}
+    for name, f in funcs.items():
+        want = expect.get(name, "drawn")
+        if f["status"] != want:
+            fail(f"{d}: {name} ({', '.join(f['ids'])}) is {f['status']!r}, expected {want!r}: {f['detail']}")
+    for name in expect:
+        if name not in funcs:
+            fail(f"{d}: no function {name}")
+    page = open(os.path.join(d, "report.html")).read()
+    rows = re.findall(r"<tr class='[^']*' data-status='([^']*)'><td>([^<]*)</td><td>[^<]*</td><td>[^<]*</td><td>(.*?)</td>",
+                      page)
+    if [html.unescape(r[1]) for r in rows] != [i["id"] for i in items]:
+        fail(f"{d}: the page's ledger rows are not the items of ledger.json")
+    for item, (status, _, links) in zip(items, rows):
+        if html.unescape(status) != item["status"]:
+            fail(f"{d}: {item['id']} is {status!r} on the page, {item['status']!r} in ledger.json")
+        # a thesis figure reproduced by a function has the status of the first one of its kind
+        own = [funcs[n] for n in item["functions"] if funcs[n]["kind"] == ("table" if item["id"].startswith("Table") else "figure")]
+        if own and item["status"] != own[0]["status"]:
+            fail(f"{d}: {item['id']} is {item['status']!r} but its function {own[0]['name']} is {own[0]['status']!r}")
+        if not item["functions"] and item["status"] not in ("schematic", "not reproduced yet"):
+            fail(f"{d}: {item['id']} has no function but status {item['status']!r}")
+        if item["kind"] == "schematic" and item["functions"]:
+            fail(f"{d}: schematic {item['id']} has a function")
+    for name, f in funcs.items():
+        if f["kind"] != "figure":
+            continue
+        svg = os.path.join(d, "figures", name + ".svg")
+        shown = f"<figure id='{name}'>\n<img src='figures/{name}.svg'" in page
+        if f["status"] == "drawn" and not (shown and os.path.getsize(svg) > 0):
+            fail(f"{d}: {name} drawn but not shown, or no picture")
+        if f["status"] != "drawn" and (shown or os.path.exists(svg)):
+            fail(f"{d}: {name} is {f['status']!r} but a picture is shown or on disk")
+    data = [i for i in items if i["kind"] != "schematic"]
+    counts = ", ".join(f"{sum(f['status'] == s for f in funcs.values())} {s}" for s in sorted({f["status"] for f in funcs.values()}))
+    print(f"chapter {ch} ledger: {sum(i['status'] == 'drawn' for i in data)} of {len(data)} data figures and tables "
+          f"drawn, {len(items) - len(data)} schematic; functions: {counts}")
+
+
+def main(argv):
+    dirs, expect = [], {}
+    it = iter(argv)
+    for a in it:
+        if a == "--expect":
+            name, status = next(it).split("=", 1)
+            expect[name] = status
+        else:
+            dirs.append(a)
+    if not dirs:
+        fail("usage: check_ledger.py DIR... [--expect FUNCTION=STATUS ...]")
+    for d in dirs:
+        check(d, expect)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
