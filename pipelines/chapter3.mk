@@ -11,7 +11,7 @@
 #   seep/oneway_I<I>.h5            PFV pressure field of the dense sample (3.4, Fig. 3.23)
 #   transport/pfv_I<I>.h5          transport in the PFV pressure field (Fig. 3.22)
 #   seep/coupled_I<I>.h5           DEM-PFV run: measured transport (Fig. 3.19-3.21)
-#   report.html
+#   report.html, ledger.json    the report and its reproduction ledger
 #
 # Parts whose tool is not in this tree are skipped with a message.
 

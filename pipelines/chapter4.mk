@@ -14,7 +14,7 @@
 #   micro/probe.h5, chains.h5    one unstable probe, states saved in micro/states/ (4.2.3-4.3)
 #   norattlers/eta<v>.h5         erode --remove-rattlers (4.6.1), then probes/envelope
 #   addrattlers/eta<v>.h5        erode --add-rattlers r_th (4.6.2), then probes/envelope
-#   report.html                  figures and headline numbers
+#   report.html, ledger.json     figures, headline numbers, reproduction ledger
 #
 # Parts whose tool is not in this tree are skipped with a message.
 

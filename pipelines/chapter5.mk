@@ -20,7 +20,7 @@
 #   sweep/eta<v>_all.h5          transport --sweep CH5_SWEEP_DIRECTIONS at r = CH5_SWEEP_RADIUS r_mean,
 #                                linear pressure: lower bound of the mean D_short per direction (Fig. 5.25)
 #   sweep/eta<v>_nonfree.h5      the same on the non-free network: upper bound (Fig. 5.25)
-#   report.html
+#   report.html, ledger.json    the report and its reproduction ledger
 
 include $(dir $(lastword $(MAKEFILE_LIST)))common.mk
 

@@ -108,6 +108,7 @@ class Artifact:
         self.title, _, self.caption = doc.partition("\n\n")
         if not self.title:
             raise ValueError(f"{self.key}: a figure or table function needs a docstring (its caption)")
+        text(self.title, thesis.VALUES)  # a title names thesis values only: a wrong name fails at import
 
 
 class Registry:
@@ -196,7 +197,7 @@ class Ledger:
                 note = ""
             else:
                 status, note = self.results[main.key].status, main.notes.get(item.id, "")
-                bad = [r.artifact.title for r in res if r.status == FAILED and r.artifact is not main]
+                bad = [self.title(r.artifact) for r in res if r.status == FAILED and r.artifact is not main]
                 if bad:
                     note = "; ".join(filter(None, [note, "failed: " + ", ".join(bad)]))
             if item.kind == thesis.EXTERNAL:
@@ -240,7 +241,9 @@ class Ledger:
         return r
 
     def title(self, a):
-        return f"{fig_label(a.ids)}: {text(a.title, thesis.VALUES)}" if a.kind == "figure" else text(a.title, thesis.VALUES)
+        """'Fig. 3.2: ...' for a figure or a thesis table, the title alone for a table of ours."""
+        own = a.kind == "figure" or a.ids[0].startswith("Table")
+        return f"{fig_label(a.ids)}: {text(a.title, thesis.VALUES)}" if own else text(a.title, thesis.VALUES)
 
     def headlines(self):
         """(quantity, ours, thesis, thesis id) of the functions that drew, in thesis order."""

@@ -74,8 +74,7 @@ def write(chapter, scale, directory, led):
         # what the page shows: a figure always (its picture or why not), a table when made or failed
         links = ", ".join(f"<a href='#{e(r.artifact.key)}'>{e(r.artifact.key)}</a>" for r in res
                           if r.artifact.kind == "figure" or r.status in (lg.DRAWN, lg.FAILED) or item.id.startswith("Table"))
-        heads = [f"{e(q)}: {e(str(o))} ({e(t)})" for r in res if r.status == lg.DRAWN
-                 for q, o, t, ref in r.heads if t and (ref or r.artifact.ids[0]) == item.id]
+        heads = [f"{e(q)}: {e(str(o))} ({e(t)})" for q, o, t, ref in led.headlines() if t and ref == item.id]
         h.append(f"<tr class='{e(status.replace(' ', '-'))}' data-status='{e(status)}'><td>{e(item.id)}</td>"
                  f"<td>{e(item.title)}</td><td>{e(status_text(status, note))}</td><td>{links}</td>"
                  f"<td>{'<br>'.join(heads)}</td></tr>")

@@ -11,7 +11,10 @@
 # 360 k / N at r = CH5_SWEEP_RADIUS r_mean, and the bounds are positive and
 # ordered (all-particle network <= non-free network in every direction); the
 # report draws the figure; changing CH5_SWEEP_DIRECTIONS reruns the two
-# sweeps per eta and the report only. Prints the wall time of the chapters.
+# sweeps per eta and the report only. The reproduction ledger of each report
+# (tests/pipelines/check_ledger.py): every figure and table function is
+# drawn (none empty, not computed or failed), each thesis figure with one
+# has its status. Prints the wall time of the chapters.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 out=$(mktemp -d "${TMPDIR:-/tmp}/lab-chapters.XXXXXX")
@@ -23,6 +26,7 @@ make --no-print-directory all-chapters SCALE=ci OUT_ROOT="$out" THREADS=1 -j"${J
   || { tail -40 "$out/log"; fail "make all-chapters SCALE=ci failed"; }
 echo "all-chapters SCALE=ci: $(( $(date +%s) - start )) s wall (-j${JOBS:-2}, THREADS=1)"
 grep -E 'skipped|report.html:' "$out/log" || true
+${PYTHON:-/usr/bin/python3} tests/pipelines/check_ledger.py "$out"/chapter{3,4,5}/ci || fail "ledger: not every figure function drawn at SCALE=ci"
 
 c5="$out/chapter5/ci"
 sweep=$([ -f tools/porenet.cpp ] && [ -f tools/transport.cpp ] && echo 1 || true)
