@@ -33,7 +33,6 @@ import chapter3  # noqa: E402
 import chapter4  # noqa: E402
 import chapter5  # noqa: E402
 import ledger as lg  # noqa: E402
-import thesis  # noqa: E402
 
 REGISTRIES = {3: chapter3.reg, 4: chapter4.reg, 5: chapter5.reg}
 STYLE = ("body{font-family:sans-serif;max-width:60em;margin:2em auto;padding:0 1em}"
