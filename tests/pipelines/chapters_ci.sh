@@ -25,15 +25,13 @@ start=$(date +%s)
 make --no-print-directory all-chapters SCALE=ci OUT_ROOT="$out" THREADS=1 -j"${JOBS:-2}" > "$out/log" 2>&1 \
   || { tail -40 "$out/log"; fail "make all-chapters SCALE=ci failed"; }
 echo "all-chapters SCALE=ci: $(( $(date +%s) - start )) s wall (-j${JOBS:-2}, THREADS=1)"
-grep -E 'skipped|report.html:' "$out/log" || true
+grep -E 'report.html:' "$out/log" || true
 ${PYTHON:-/usr/bin/python3} tests/pipelines/check_ledger.py "$out"/chapter{3,4,5}/ci || fail "ledger: not every figure function drawn at SCALE=ci"
 
 c5="$out/chapter5/ci"
-sweep=$([ -f tools/porenet.cpp ] && [ -f tools/transport.cpp ] && echo 1 || true)
 # CH5_FLOW_ETAS of the ci scale (no command uses it alone, so it has no stamp)
 flow_etas=$(make --no-print-directory -s SCALE=ci OUT_ROOT="$out" --eval 'print-%: ; @echo $($*)' print-CH5_FLOW_ETAS)
-if [ -n "$sweep" ]; then
-  ${PYTHON:-/usr/bin/python3} - "$c5" $flow_etas <<'PY' || fail "chapter 5: transport sweep files (Fig. 5.25)"
+${PYTHON:-/usr/bin/python3} - "$c5" $flow_etas <<'PY' || fail "chapter 5: transport sweep files (Fig. 5.25)"
 import os, sys
 import h5py
 import numpy as np
@@ -68,9 +66,8 @@ for e in etas:
     print(f"chapter 5: sweep eta = {e}, r = {radius:g} r_mean, {n} directions: mean D_short lower bound "
           f"{lo.min():.3f}-{lo.max():.3f}, upper {up.min():.3f}-{up.max():.3f} r_mean")
 PY
-  grep -A1 "<figure id='fig5_25'>" "$c5/report.html" | grep -q "<img src='figures/fig5_25.svg'" \
-    && [ -s "$c5/figures/fig5_25.svg" ] || fail "chapter 5: Fig. 5.25 not drawn"
-fi
+grep -A1 "<figure id='fig5_25'>" "$c5/report.html" | grep -q "<img src='figures/fig5_25.svg'" \
+  && [ -s "$c5/figures/fig5_25.svg" ] || fail "chapter 5: Fig. 5.25 not drawn"
 
 if ! command -v chromium >/dev/null; then
   echo "installing Debian package chromium"
@@ -92,17 +89,15 @@ for ch in 3 4 5; do
   [ "$failed" = 0 ] && [ "$loaded" = "$nimg" ] || fail "chapter $ch: ${line#*>}"
   echo "chapter $ch: ${line#*>}"
 done
-if [ -n "$sweep" ]; then
-  # a changed sweep parameter reruns the sweeps and the report, nothing else
-  snap() { (cd "$c5" && find . \( -name '*.h5' -o -name report.html \) -printf '%p %T@\n' | sort); }
-  s1=$(snap); sleep 1.1
-  start=$(date +%s)
-  make --no-print-directory chapter5 SCALE=ci OUT_ROOT="$out" THREADS=1 CH5_SWEEP_DIRECTIONS=4 > "$out/log-sweep" 2>&1 \
-    || { cat "$out/log-sweep"; fail "make chapter5 CH5_SWEEP_DIRECTIONS=4 failed"; }
-  c=$({ diff <(echo "$s1") <(snap) || true; } | sed -n 's/^> \.\/\([^ ]*\) .*/\1/p' | sort | tr '\n' ' ')
-  want=$({ for e in $flow_etas; do echo "sweep/eta${e}_all.h5"; echo "sweep/eta${e}_nonfree.h5"; done
-           echo report.html; } | sort | tr '\n' ' ')
-  [ "$c" = "$want" ] || fail "CH5_SWEEP_DIRECTIONS=4 changed '$c', expected '$want'"
-  echo "chapter 5: CH5_SWEEP_DIRECTIONS=4 reran only $c($(( $(date +%s) - start )) s)"
-fi
+# a changed sweep parameter reruns the sweeps and the report, nothing else
+snap() { (cd "$c5" && find . \( -name '*.h5' -o -name report.html \) -printf '%p %T@\n' | sort); }
+s1=$(snap); sleep 1.1
+start=$(date +%s)
+make --no-print-directory chapter5 SCALE=ci OUT_ROOT="$out" THREADS=1 CH5_SWEEP_DIRECTIONS=4 > "$out/log-sweep" 2>&1 \
+  || { cat "$out/log-sweep"; fail "make chapter5 CH5_SWEEP_DIRECTIONS=4 failed"; }
+c=$({ diff <(echo "$s1") <(snap) || true; } | sed -n 's/^> \.\/\([^ ]*\) .*/\1/p' | sort | tr '\n' ' ')
+want=$({ for e in $flow_etas; do echo "sweep/eta${e}_all.h5"; echo "sweep/eta${e}_nonfree.h5"; done
+         echo report.html; } | sort | tr '\n' ' ')
+[ "$c" = "$want" ] || fail "CH5_SWEEP_DIRECTIONS=4 changed '$c', expected '$want'"
+echo "chapter 5: CH5_SWEEP_DIRECTIONS=4 reran only $c($(( $(date +%s) - start )) s)"
 echo "test-chapters: passed"
