@@ -60,9 +60,9 @@ $(CH5_G)/stable/eta%.h5: $(CH5_G)/states/triaxial_eta%.h5 $(call params,$(CH5_DI
 CH5_RESULTS := $(CH5_G)/triaxial.h5 $(CH5_STABLE)
 
 CH5_LOOSE_IN := $(CH4_DIR)/norattlers/eta$(CH5_LOOSE_ETA).h5
-# states saved during the flow in loose/states/flow_<d>-t<s>.h5
+# states saved during the flow in loose/states/flow_<d>_t<s>.h5
 $(CH5_DIR)/loose/flow_%.h5: $(CH5_LOOSE_IN) $(call params,$(CH5_DIR),CH5_LOOSE_ETA CH5_LOOSE_GRADIENT CH5_LOOSE_DURATION CH5_LOOSE_SAVE_TIMES) $(call uses,seep)
-	@mkdir -p $(@D)/states; rm -f $(@D)/states/flow_$*-t*.h5 $(@D)/states/flow_$*-t*.xmf
+	@mkdir -p $(@D)/states; rm -f $(@D)/states/flow_$*_t*.h5 $(@D)/states/flow_$*_t*.xmf
 	$(call tool,seep) $< --gradient $(CH5_LOOSE_GRADIENT) --direction $* --mode coupled --duration $(CH5_LOOSE_DURATION) \
 	  $(if $(CH5_LOOSE_SAVE_TIMES),--save-times $(call csv,$(CH5_LOOSE_SAVE_TIMES)) --save-prefix $(@D)/states/flow_$*) $(DYN_FLAGS) -o $@
 CH5_RESULTS += $(foreach d,$(CH5_LOOSE_DIRECTIONS),$(CH5_DIR)/loose/flow_$(d).h5)

@@ -96,7 +96,7 @@ int main(int argc, char** argv) {
     if (spec.coupled && s.run_values.count("run_steps")) carry = read_seep_carry(cli::checkpoint_path(c.out));
     save_prefix = cli::save_prefix(save_prefix, c.out);
     auto save = [&](const std::string& label, const State& st) {
-      write_state(save_prefix + "-" + label + ".h5", st, prov);
+      write_state(save_prefix + "_" + label + ".h5", st, prov);
     };
     const RunOptions options = cli::run_options(c, "seep", fp, [&](const std::string& p, const State& st) {
       write_state(p, st, prov, [&](H5Writer& w) { write_seep_carry(w, carry); });
