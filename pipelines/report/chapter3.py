@@ -6,7 +6,7 @@ from functools import cached_property
 import h5py
 import numpy as np
 
-from common import fmt, find, last, mean_radius, triaxial_axes
+from common import fmt, find, last, mean_radius, triaxial_axes, psd_axes
 from h5util import attr, files, history, number, sorted_by
 from ledger import Context, Registry, reference
 
@@ -52,6 +52,17 @@ class Chapter3(Context):
 
 
 reg = Registry(3, Chapter3)
+
+
+@reg.figure("Fig. 3.1")
+def fig3_1(c, fig):
+    """mass-passing particle size distribution of the samples
+
+    Fraction of the solid mass in spheres of radius up to r against r / r_mean, for the samples densified to the
+    void ratios {ch3_void_ratios} (one radius distribution, uniform by number). The thesis adds a picture of one
+    sample: open sample_e<e>.xmf in ParaView."""
+    samples = c.need(sorted_by(files(c.dir, "sample_e*.h5"), "sample_e{}.h5"), "sample_e*.h5 (gen-sample)")
+    psd_axes(fig, [(f"e = {number('sample_e{}.h5', p):g}", p) for p in samples])
 
 
 @reg.figure("Fig. 3.2", size=(9, 3.6))

@@ -7,7 +7,8 @@ from functools import cached_property
 import h5py
 import numpy as np
 
-from common import cone_text, envelope_rows, eta_of, find, fmt, last, polar_envelopes, strain_stress, triaxial_axes
+from common import (cone_text, envelope_rows, eta_of, find, fmt, last, polar_envelopes, psd_axes, strain_stress,
+                    triaxial_axes)
 from h5util import attr, cones_of, dataset, envelope, files, history, number, run_attr, sorted_by
 from ledger import Context, Registry, reference
 from thesis import VALUES
@@ -38,6 +39,17 @@ class Chapter4(Context):
 
 
 reg = Registry(4, Chapter4)
+
+
+@reg.figure("Fig. 4.1")
+def fig4_1(c, fig):
+    """mass-passing particle size distribution of the loose sample
+
+    Fraction of the solid mass in spheres of radius up to r against r / r_mean (radii uniform by number,
+    r_max = {ch4_size_ratio} r_min in the thesis)."""
+    sample = c.path("sample.h5")
+    c.need([sample] if os.path.exists(sample) else [], "sample.h5 (gen-sample)")
+    psd_axes(fig, [("loose sample", sample)])
 
 
 @reg.figure("Fig. 4.2", size=(9, 3.6))

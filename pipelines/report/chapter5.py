@@ -7,7 +7,7 @@ from functools import cached_property
 import h5py
 import numpy as np
 
-from common import envelope_rows, find, fmt, polar_envelopes, triaxial_axes
+from common import envelope_rows, find, fmt, passing_size, polar_envelopes, psd_axes, triaxial_axes
 from h5util import attr, dataset, files, history, number, run_attr, sorted_by
 from ledger import Context, Registry
 from thesis import VALUES
@@ -134,6 +134,23 @@ def fig5_12(c, fig):
                 if k is not None:
                     ax.plot(f[k][()], ls, marker="o", label=f"{os.path.basename(p)[7:-3]} {w}")
     ax.set_xlabel("state index"), ax.set_ylabel("chained particles"), ax.legend(fontsize=7)
+
+
+@reg.figure("Fig. 5.17")
+def fig5_17(c, fig):
+    """mass-passing particle size distribution of the widely graded sample
+
+    Fraction of the solid mass in spheres of radius up to r against r / r_mean (thesis: r_max / r_min =
+    {ch5_size_ratio}, Cu = d_60 / d_20 = {ch5_cu} by mass, r_mean = 0.2 mm). The thesis adds a picture of the
+    sample: open graded/sample.xmf in ParaView."""
+    sample = os.path.join(c.graded, "sample.h5")
+    c.need([sample] if os.path.exists(sample) else [], "graded/sample.h5 (gen-sample)")
+    psd_axes(fig, [("graded sample", sample)])
+    with h5py.File(sample, "r") as f:
+        r = np.asarray(f["particles/radius"][()], float)
+    c.headline("graded sample: r_max / r_min", fmt(float(r.max() / r.min()), ".3g"), "{ch5_size_ratio}")
+    c.headline("graded sample: Cu = d_60 / d_20 by mass", fmt(passing_size(sample, 0.6) / passing_size(sample, 0.2), ".3g"),
+               "{ch5_cu}")
 
 
 @reg.figure("Fig. 5.18", size=(9, 3.6))

@@ -30,6 +30,36 @@ def mean_radius(path):
         return float(np.mean(f["particles/radius"][()]))
 
 
+def mass_passing(path):
+    """Mass-passing PSD of a state file: radii / r_mean (ascending) and the
+    fraction of the solid mass (sum of r^3) in spheres up to each radius."""
+    with h5py.File(path, "r") as f:
+        r = np.sort(np.asarray(f["particles/radius"][()], float))
+    m = np.cumsum(r ** 3)
+    return r / r.mean(), m / m[-1]
+
+
+def passing_size(path, fraction):
+    """The radius / r_mean below which `fraction` of the mass lies (d_20,
+    d_60 as radii: their ratio is Cu = d_60 / d_20 of Fig. 5.17)."""
+    x, p = mass_passing(path)
+    return float(np.interp(fraction, p, x))
+
+
+def psd_axes(fig, samples):
+    """Mass-passing PSD curves against r / r_mean (Fig. 3.1, 4.1, 5.17);
+    samples: (label, state file)."""
+    ax = fig.add_subplot(1, 1, 1)
+    for label, path in samples:
+        x, p = mass_passing(path)
+        ax.step(x, p, where="post", label=label)
+    ax.set_xlabel("r / r_mean")
+    ax.set_ylabel("mass passing fraction")
+    ax.set_ylim(0, 1.02)
+    ax.grid(alpha=0.3)
+    ax.legend()
+
+
 def last(h, key):
     v = h.get(key)
     return float(v[-1]) if v is not None and len(v) else None
