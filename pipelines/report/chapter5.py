@@ -106,6 +106,34 @@ def fig5_3(c, fig):
     fig.tight_layout()
 
 
+@reg.figure("Fig. 5.5", size=(9, 3.6))
+def fig5_5(c, fig):
+    """probability densities of the fluid force components on the grains
+
+    F_x, F_y and F_z on the particles at the first solve of each loose-sample flow (vertical and horizontal, I =
+    {ch5_loose_gradient}), against the component over the mean force along the flow. Thesis: two functions
+    describe the six pdfs, one along the flow and one across it, whose spread is not small against the mode."""
+    axes = [fig.add_subplot(1, 2, k + 1) for k in range(2)]
+    for p in c.need(c.loose, "loose/flow_*.h5 (seep)"):
+        d = os.path.basename(p)[5:-3]
+        axis = "xyz".index(d[-1])
+        with h5py.File(p, "r") as f:
+            edges, dens = dataset(f, "flow/force_statistics/edges"), dataset(f, "flow/force_statistics/density")
+            mean = dataset(f, "flow/force_statistics/mean")
+        if edges is None or dens is None or mean is None or not mean[axis]:
+            continue
+        scale = abs(float(mean[axis]))
+        mid = 0.5 * (edges[1:] + edges[:-1]) / scale
+        for k in range(3):
+            along = k == axis
+            axes[0 if along else 1].plot(mid, dens[:, k] * scale, label=f"flow along {d}: F_{'xyz'[k]}")
+    axes[0].set_title("along the flow", fontsize=9)
+    axes[1].set_title("across the flow", fontsize=9)
+    for a in axes:
+        a.set_xlabel("F / <F> along the flow"), a.set_ylabel("pdf"), a.legend(fontsize=7)
+    fig.tight_layout()
+
+
 @reg.figure("Fig. 5.10")
 def fig5_10(c, fig):
     """pore pressure in the core during the collapse

@@ -160,6 +160,14 @@ def main():
         p = cp(os.path.join(src, "triaxial.h5"), os.path.join(d5, "loose", f"flow_{dr}.h5"))
         with h5py.File(p, "r+") as f:
             f["history/core_pore_pressure"] = np.linspace(500, 250, len(f["history/time"]))
+            # seep's histogram of the fluid force components: Gaussians, the
+            # mean along the flow axis (Fig. 5.5)
+            edges = np.linspace(-2e-3, 4e-3, 41)
+            mid = 0.5 * (edges[1:] + edges[:-1])
+            mean = np.array([1e-3 if dr == "x" else 0.0, 0.0, 1e-3 if dr == "z" else 0.0])
+            dens = np.exp(-0.5 * ((mid[:, None] - mean[None, :]) / 5e-4) ** 2) / (5e-4 * np.sqrt(2 * np.pi))
+            f["flow/force_statistics/edges"], f["flow/force_statistics/density"] = edges, dens
+            f["flow/force_statistics/mean"], f["flow/force_statistics/stddev"] = mean, np.full(3, 5e-4)
         chains(st["0.3"], os.path.join(d5, "loose", f"chains_{dr}.h5"), series=3)
     g = os.path.join(d5, "graded")
     cp(os.path.join(src, "sample.h5"), os.path.join(g, "sample.h5"))
