@@ -135,6 +135,38 @@ def sliding_fraction(path):
     return float(np.mean(ip > 0.9)) if ip is not None and len(ip) else float("nan")
 
 
+@reg.figure("Fig. 4.8", size=(9, 3.6))
+def fig4_8(c, fig):
+    """sliding index before and after a stable and an unstable probe
+
+    Probability density of the sliding index I_p (eq. 4.6) of the contacts at eta = {micro_eta} before the probes
+    and after the probes nearest to theta = 30.5 deg (stable) and 210.5 deg (unstable: thesis {micro_theta}),
+    linear (left) and logarithmic (right) density. Thesis: the unstable probe leaves fewer contacts near sliding."""
+    eta = c.sweep_eta
+    before = c.path("stable", f"eta{eta}.h5")
+    probes = {number("theta{}.h5", p): p for p in files(c.dir, f"probe/eta{eta}/theta*.h5")}
+    c.need([before] if os.path.exists(before) and probes else [], f"stable/eta{eta}.h5 and its probes (probe)")
+    curves = [("before", before)]
+    for target in (30.5, 210.5):
+        t = min(probes, key=lambda v: abs(((v - target + 180) % 360) - 180))
+        curves.append((f"after theta = {t:g} deg", probes[t]))
+    a1, a2 = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
+    bins = np.linspace(0, 1, 41)
+    for label, p in curves:
+        with h5py.File(p, "r") as f:
+            ip = dataset(f, "contacts/sliding_index")
+        if ip is None or not len(ip):
+            continue
+        dens, _ = np.histogram(np.clip(ip, 0, 1), bins=bins, density=True)
+        mid = 0.5 * (bins[1:] + bins[:-1])
+        a1.plot(mid, dens, label=label)
+        a2.semilogy(mid, np.maximum(dens, 1e-3), label=label)
+        c.headline(f"contacts with I_p > 0.9, {label}", fmt(100 * float(np.mean(ip > 0.9)), ".1f") + " %")
+    for ax in (a1, a2):
+        ax.set_xlabel("$I_p$"), ax.set_ylabel("pdf"), ax.legend(fontsize=7)
+    fig.tight_layout()
+
+
 @reg.figure("Fig. 4.9")
 def fig4_9(c, fig):
     """contacts close to sliding after a probe
