@@ -11,6 +11,7 @@
 #   seep/oneway_I<I>.h5            PFV pressure field of the dense sample (3.4, Fig. 3.23)
 #   transport/pfv_I<I>.h5          transport in the PFV pressure field (Fig. 3.22)
 #   seep/coupled_I<I>.h5           DEM-PFV run: measured transport (Fig. 3.19-3.21)
+#   sensitivity/<flag>_<v>.h5      chains with one threshold changed (Fig. 3.4)
 #   report.html, ledger.json    the report and its reproduction ledger
 #
 
@@ -43,6 +44,18 @@ $(CH3_DIR)/chains/%.h5: $(CH3_DIR)/states/%.h5 $(call uses,chains)
 	@mkdir -p $(@D)
 	$(call tool,chains) $< -o $@
 CH3_RESULTS += $(foreach k,$(CH3_KEYS),$(CH3_DIR)/chains/$(k).h5)
+
+# Fig. 3.4: one chains run per threshold value (sensitivity/<flag>_<value>.h5);
+# the value is in the name, so a changed list adds or drops targets only.
+define ch3_sensitivity
+$(CH3_DIR)/sensitivity/$(1)_%.h5: $(CH3_FLOW_STATE) $(call uses,chains)
+	@mkdir -p $$(@D)
+	$(call tool,chains) $$< --$(1) $$* -o $$@
+endef
+$(foreach f,stress-ratio theta-max min-length,$(eval $(call ch3_sensitivity,$(f))))
+CH3_RESULTS += $(foreach v,$(CH3_SENS_STRESS_RATIOS),$(CH3_DIR)/sensitivity/stress-ratio_$(v).h5) \
+  $(foreach v,$(CH3_SENS_THETA_MAX),$(CH3_DIR)/sensitivity/theta-max_$(v).h5) \
+  $(foreach v,$(CH3_SENS_MIN_LENGTH),$(CH3_DIR)/sensitivity/min-length_$(v).h5)
 define ch3_autocorr
 $(CH3_DIR)/autocorr/%_$(1).h5: $(CH3_DIR)/chains/%.h5 $(call params,$(CH3_DIR),CH3_AUTOCORR_WIDTH) $(call uses,autocorr)
 	@mkdir -p $$(@D)

@@ -93,6 +93,34 @@ def samples(c):
     return rows
 
 
+SENSITIVITY = (("stress-ratio", r"$\sigma_1^{min} / \langle\sigma_1\rangle$", 1.0),
+               ("theta-max", r"$\theta^{max}$ (deg)", 45.0), ("min-length", r"$L^{min}$", 3.0))
+
+
+@reg.figure("Fig. 3.4", size=(11, 3.4))
+def fig3_4(c, fig):
+    """sensitivity of the number of chained particles to the thresholds of the chain definition
+
+    Chained particles of the densest sample at eps_zz = 0 (isotropic, sigma_0 = {confinement}) with one of the
+    three thresholds changed, the others at their defaults (dashed: {chain_thresholds}). Thesis: a drop around
+    sigma_1^min = <sigma_1> (two grain populations), an increase with theta^max, a decrease with L^min."""
+    runs = {flag: sorted((number(flag + "_{}.h5", p), p) for p in files(c.dir, f"sensitivity/{flag}_*.h5"))
+            for flag, _, _ in SENSITIVITY}
+    c.need([p for v in runs.values() for _, p in v], "sensitivity/*.h5 (chains)")
+    for k, (flag, label, default) in enumerate(SENSITIVITY):
+        ax = fig.add_subplot(1, 3, k + 1)
+        xs, ns = [], []
+        for v, p in runs[flag]:
+            with h5py.File(p, "r") as f:
+                xs.append(v)
+                ns.append(float(attr(f, "chained_fraction")) * int(attr(f, "particle_count")))
+        if xs:
+            ax.plot(xs, ns, "o-")
+            ax.axvline(default, ls="--", color="0.5")
+        ax.set_xlabel(label), ax.set_ylabel("chained particles")
+    fig.tight_layout()
+
+
 @reg.figure("Fig. 3.6", size=(11, 3.4))
 def fig3_6(c, fig):
     """force chains against axial strain

@@ -27,6 +27,11 @@ CH3_AXIAL_STRAIN := 0.2
 CH3_TRIAX_FUNB := 1e-3
 CH3_STRAINS := 0 0.05 0.1 0.2
 CH3_PHASES := chained free all
+# Fig. 3.4: the chain definition's thresholds, each varied with the others at
+# their defaults (1, 45 deg, 3), on the densest sample at eps_zz = 0
+CH3_SENS_STRESS_RATIOS := 0.25 0.5 0.75 1 1.25 1.5 2
+CH3_SENS_THETA_MAX := 15 30 45 60 75
+CH3_SENS_MIN_LENGTH := 2 3 4 5 6
 # autocorr: width of the 95 % confidence interval of each C(h) (eq. 3.9-3.10)
 CH3_AUTOCORR_WIDTH := 0.02
 # transport: particle radii in units of r_mean; empty = the tool's default

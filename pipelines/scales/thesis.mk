@@ -41,6 +41,11 @@ CH3_AXIAL_STRAIN := 0.2
 CH3_TRIAX_FUNB := 1e-5
 CH3_STRAINS := 0 0.05 0.1 0.2
 CH3_PHASES := chained free all
+# Fig. 3.4: the chain definition's thresholds, each varied with the others at
+# their defaults (1, 45 deg, 3), on the densest sample at eps_zz = 0
+CH3_SENS_STRESS_RATIOS := 0.25 0.5 0.75 0.9 1 1.1 1.25 1.5 2 3
+CH3_SENS_THETA_MAX := 10 20 30 40 45 50 60 70 80
+CH3_SENS_MIN_LENGTH := 2 3 4 5 6 7 8
 CH3_AUTOCORR_WIDTH := 0.01
 CH3_TRANSPORT_RADII :=
 CH3_FLOW_GRADIENTS := 1 2 3

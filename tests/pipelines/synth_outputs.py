@@ -57,16 +57,16 @@ def probe(state, path, theta, mag):
         f.attrs["strain"] = np.asarray(f.attrs["strain"]) + 1e-4 * np.diag([np.cos(np.radians(theta)), np.cos(np.radians(theta)), np.sin(np.radians(theta))])
 
 
-def chains(state, path, series=1):
+def chains(state, path, series=1, fraction=0.27):
     with h5py.File(state, "r") as s:
         n = len(s["particles/radius"])
     os.makedirs(os.path.dirname(path), exist_ok=True)
     with h5py.File(path, "w") as f:
-        f["particles/chained"] = (rng.uniform(size=n) < 0.27).astype(np.uint8)
+        f["particles/chained"] = (rng.uniform(size=n) < fraction).astype(np.uint8)
         f["particles/stress"] = np.zeros((n, 3, 3))
         f["chains/length"] = rng.integers(3, 9, size=12).astype(float)
-        for k, v in dict(chained_fraction=0.27, chain_count=12, mean_chain_length=4.5, rattler_fraction=0.3,
-                         sliding_fraction_0_9=0.05).items():
+        for k, v in dict(chained_fraction=fraction, chain_count=12, mean_chain_length=4.5, rattler_fraction=0.3,
+                         sliding_fraction_0_9=0.05, particle_count=n).items():
             f.attrs[k] = v
         if series > 1:
             f["series/n_born"] = np.arange(series) * 3.0
@@ -97,6 +97,11 @@ def main():
 
     # ---- chapter 3: two "samples" from the tiny states
     d3 = os.path.join(root, "chapter3", "synth")
+    # Fig. 3.4: the thresholds' sensitivity, with the thesis's trends
+    for flag, values in (("stress-ratio", (0.5, 1, 2)), ("theta-max", (30, 45, 60)), ("min-length", (2, 3, 4))):
+        for k, v in enumerate(values):
+            trend = {"stress-ratio": 0.3 - 0.05 * k, "theta-max": 0.2 + 0.05 * k, "min-length": 0.35 - 0.05 * k}[flag]
+            chains(st["0.2"], os.path.join(d3, "sensitivity", f"{flag}_{v:g}.h5"), fraction=trend)
     for e in ("0.8", "0.7"):
         cp(os.path.join(src, "sample.h5"), os.path.join(d3, f"sample_e{e}.h5"))
         cp(os.path.join(src, "triaxial.h5"), os.path.join(d3, f"triaxial_e{e}.h5"))
