@@ -8,6 +8,7 @@
 #include "edit/pores.hpp"
 #include "io/h5.hpp"
 #include "io/state_io.hpp"
+#include "state/progress.hpp"
 
 int main(int argc, char** argv) {
   using namespace lab;
@@ -37,6 +38,7 @@ int main(int argc, char** argv) {
     if (!rattlers && ids_file.empty() && rth < 0)
       throw UsageError("give one of --remove-rattlers, --remove-ids FILE, --add-rattlers RTH");
     State s = read_state(input);
+    ErodeProgress progress(s);
     size_t removed = 0, added = 0;
     std::vector<std::string> inputs{input};
     if (rattlers) {
@@ -47,11 +49,11 @@ int main(int argc, char** argv) {
     } else {
       const AddResult r = add_pore_particles(s, inscribed_pores(s), rth);
       added = r.added;
-      s.run_values["pores_shrunk"] = static_cast<double>(r.shrunk);
+      progress.pores_shrunk = static_cast<int64_t>(r.shrunk);
     }
     if (removed && s.particles.size() == 0) throw InputError(input + ": every particle would be removed");
-    s.run_values["removed"] = static_cast<double>(removed);
-    s.run_values["added"] = static_cast<double>(added);
+    progress.removed = static_cast<int64_t>(removed);
+    progress.added = static_cast<int64_t>(added);
     Provenance prov{"erode", cli::command_line(argc, argv), inputs, cli::thread_count(), std::nullopt};
     write_state(c.out, s, prov, [&](H5Writer& w) {
       w.attr("/", "removed", static_cast<int64_t>(removed));

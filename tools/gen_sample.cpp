@@ -6,6 +6,7 @@
 #include "dem/measures.hpp"
 #include "dem/sample_prep.hpp"
 #include "io/state_io.hpp"
+#include "state/progress.hpp"
 
 int main(int argc, char** argv) {
   using namespace lab;
@@ -52,11 +53,12 @@ int main(int argc, char** argv) {
     const RunOptions options = cli::run_options(c, "gen-sample", fp, write);
     const bool ok = prepare_sample(s, spec, options);
     cli::finish_dynamic(c, options, s, ok, write);
-    if (spec.void_ratio > 0 && s.run_values.count("void_ratio_reached") && s.run_values["void_ratio_reached"] == 0.0)
+    const SampleProgress progress(s);
+    if (spec.void_ratio > 0 && !progress.void_ratio_reached.get_or(true))
       std::fprintf(stderr, "warning: void ratio %g not reached: %.4f with friction down to %.2f deg\n",
-                   spec.void_ratio, s.run_values["void_ratio_at_target"], s.run_values["friction_at_target"]);
+                   spec.void_ratio, progress.void_ratio_at_target.get(), progress.friction_at_target.get());
     std::printf("%s: %zu spheres, void ratio %.4f, mean stress %.4g Pa, F_unb %.3g, target %s\n", c.out.c_str(),
-                s.particles.size(), void_ratio(s), invariants(wall_stress(s.walls)).p, s.run_values["funb"],
+                s.particles.size(), void_ratio(s), invariants(wall_stress(s.walls)).p, progress.funb.get(),
                 ok ? "reached" : "not reached (step budget)");
     return 0;
   });

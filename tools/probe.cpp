@@ -9,6 +9,7 @@
 #include "directional/stress_probe.hpp"
 #include "io/h5.hpp"
 #include "io/state_io.hpp"
+#include "state/progress.hpp"
 
 int main(int argc, char** argv) {
   using namespace lab;
@@ -55,7 +56,7 @@ int main(int argc, char** argv) {
     Provenance prov{"probe", cli::command_line(argc, argv), {input}, cli::thread_count(), std::nullopt};
     auto write = [&](const std::string& path, const State& s) { write_state(path, s, prov); };
     State s = cli::start_state(c, fp, input);
-    if (!s.run_values.count("run_steps")) {
+    if (!RunProgress(s).resumed()) {
       const auto sigma = wall_stress(s.walls);
       if (!(sigma[0] > 0 && sigma[4] > 0 && sigma[8] > 0))
         throw InputError(input + ": /walls/force: the input is not under compression");

@@ -7,6 +7,7 @@
 #include "dem/loading.hpp"
 #include "dem/measures.hpp"
 #include "io/state_io.hpp"
+#include "state/progress.hpp"
 
 int main(int argc, char** argv) {
   using namespace lab;
@@ -42,17 +43,18 @@ int main(int argc, char** argv) {
     }
     // The targets are recorded; a resumed run keeps those of the first run
     // (the held stress of the input has moved since).
-    for (int ax = 0; ax < 3; ++ax) {
-      const std::string key = std::string("target_stress_") + "xyz"[ax];
-      if (s.run_values.count(key)) spec.stress[ax] = s.run_values[key];
-      s.run_values[key] = spec.stress[ax];
+    StabilizeProgress progress(s);
+    if (progress.target_stress.has()) {
+      const Vec3 kept = progress.target_stress.get();
+      spec.stress = {kept.x, kept.y, kept.z};
     }
+    progress.target_stress = Vec3{spec.stress[0], spec.stress[1], spec.stress[2]};
     const RunOptions options = cli::run_options(c, "stabilize", fp, write);
     const bool ok = run_stabilize(s, spec, options);
     cli::finish_dynamic(c, options, s, ok, write);
     std::printf("%s: delayed strain (%.3e, %.3e, %.3e), volumetric %.3e, F_unb %.3g, target %s\n", c.out.c_str(),
-                s.run_values["delayed_strain_xx"], s.run_values["delayed_strain_yy"],
-                s.run_values["delayed_strain_zz"], s.run_values["delayed_strain_v"], s.run_values["funb"],
+                progress.delayed_strain_xx.get(), progress.delayed_strain_yy.get(),
+                progress.delayed_strain_zz.get(), progress.delayed_strain_v.get(), progress.funb.get(),
                 ok ? "reached" : "not reached (step budget)");
     return 0;
   });

@@ -7,6 +7,7 @@
 #include "dem/loading.hpp"
 #include "dem/measures.hpp"
 #include "io/state_io.hpp"
+#include "state/progress.hpp"
 
 int main(int argc, char** argv) {
   using namespace lab;
@@ -51,10 +52,11 @@ int main(int argc, char** argv) {
       write(prefix + "_" + label + ".h5", saved);
     });
     cli::finish_dynamic(c, options, s, ok, write);
+    const TriaxialProgress progress(s);
     std::printf("%s: eps_zz %.4f, eta %.4f (peak %.4f), void ratio %.4f, %d states saved, target %s\n",
                 c.out.c_str(), wall_strain(s.walls, s.reference_length)[8], invariants(wall_stress(s.walls)).eta,
-                s.run_values["peak_eta"], void_ratio(s),
-                static_cast<int>(s.run_values["saved_eta_count"] + s.run_values["saved_strain_count"]),
+                progress.peak_eta.get_or(0.0), void_ratio(s),
+                static_cast<int>(progress.saved_eta_count.get() + progress.saved_strain_count.get()),
                 ok ? "reached" : "not reached (step budget)");
     return 0;
   });

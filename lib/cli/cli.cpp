@@ -18,6 +18,7 @@
 #include "io/sha256.hpp"
 #include "io/state_io.hpp"
 #include "io/xdmf.hpp"
+#include "state/progress.hpp"
 
 namespace lab::cli {
 
@@ -241,7 +242,7 @@ RunOptions run_options(const Common& c, const std::string& tool, const std::stri
   const std::string ckpt = checkpoint_path(c.out);
   o.checkpoint = [ckpt, fp, write](const State& s) {
     State copy = s;
-    copy.run_text["checkpoint_of"] = fp;
+    RunProgress(copy).checkpoint_of = fp;
     write(ckpt, copy);
   };
   if (!c.quiet) {
@@ -282,10 +283,12 @@ bool load_checkpoint(const Common& c, const std::string& fp, State& state) {
   } catch (const InputError& e) {
     return start_anew(std::string("unreadable (") + e.what() + ")");
   }
-  auto it = s.run_text.find("checkpoint_of");
-  if (it == s.run_text.end() || it->second != fp)
-    return start_anew("written by another command or from input files that have changed since");
-  s.run_text.erase("checkpoint_of");
+  {
+    RunProgress progress(s);
+    if (!progress.checkpoint_of.has() || progress.checkpoint_of.get() != fp)
+      return start_anew("written by another command or from input files that have changed since");
+    progress.checkpoint_of.erase();
+  }
   state = std::move(s);
   return true;
 }

@@ -40,8 +40,8 @@ struct StabilizeSpec {
   double max_strain_rate = 0.1;    // 1/s, servo speed cap (as a strain rate)
 };
 
-// Holds the target stresses until F_unb < tolerance; records in run_values the
-// delayed strain accumulated (delayed_strain_xx/yy/zz/v).
+// Holds the target stresses until F_unb < tolerance; records the delayed
+// strain accumulated in StabilizeProgress (state/progress.hpp).
 bool run_stabilize(State& state, const StabilizeSpec& spec, const RunOptions& options);
 
 }  // namespace lab

@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "state/progress.hpp"
+
 namespace lab {
 
 namespace {
@@ -30,8 +32,7 @@ void check_finite(const State& s) {
 Runner::Runner(State& state, Engine& engine, const RunOptions& options)
     : s_(state), e_(engine), options_(options) {
   if (options_.check_every < 1) options_.check_every = 1;
-  auto it = s_.run_values.find("run_steps");
-  run_steps_ = it == s_.run_values.end() ? 0 : static_cast<int64_t>(it->second);
+  run_steps_ = RunProgress(s_).run_steps.get_or(0);
 }
 
 bool Runner::step() {
@@ -57,6 +58,6 @@ void Runner::report(double funb, double fraction) const {
   options_.progress(s_, funb, fraction);
 }
 
-void Runner::sync() { s_.run_values["run_steps"] = static_cast<double>(run_steps_); }
+void Runner::sync() { RunProgress(s_).run_steps = run_steps_; }
 
 }  // namespace lab

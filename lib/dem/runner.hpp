@@ -1,9 +1,9 @@
 // The step loop shared by the dynamic tools: step budget (--max-steps),
 // periodic checkpoints (--checkpoint-every) and progress reports. The number
-// of steps of the tool run is kept in state.run_values["run_steps"], so a
-// resumed run counts from where it stopped. At every check step the particles
-// are tested for non-finite values, so that a diverging run stops with an
-// error instead of writing NaN.
+// of steps of the tool run is kept in RunProgress::run_steps
+// (state/progress.hpp), so a resumed run counts from where it stopped. At
+// every check step the particles are tested for non-finite values, so that a
+// diverging run stops with an error instead of writing NaN.
 #pragma once
 #include <cstdint>
 #include <functional>

@@ -13,14 +13,13 @@
 #include "core/error.hpp"
 #include "dem/engine.hpp"
 #include "dem/measures.hpp"
+#include "state/progress.hpp"
 
 namespace lab {
 
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-enum Phase { kExpansion = 1, kDensification = 2, kFinalEquilibrium = 3, kDone = 4 };
 
 // Radii uniform by number on [r_min, ratio r_min].
 std::vector<double> uniform_radii(const SampleSpec& spec, std::mt19937_64& rng) {
@@ -191,7 +190,7 @@ State make_cloud(const SampleSpec& spec) {
     s.walls.mode[w] = WallMode::Fixed;
   }
   s.reference_length = {edge, edge, edge};
-  s.run_values["phase"] = kExpansion;
+  SampleProgress(s).phase = SampleProgress::kExpansion;
   return s;
 }
 
@@ -223,22 +222,21 @@ void rescale_lengths(State& s, double f) {
 bool prepare_sample(State& s, const SampleSpec& spec, const RunOptions& options) {
   Engine engine(s);
   Runner runner(s, engine, options);
-  auto value = [&](const char* k, double dflt) {
-    auto it = s.run_values.find(k);
-    return it == s.run_values.end() ? dflt : it->second;
-  };
-  int phase = static_cast<int>(value("phase", kExpansion));
-  const double friction0 = value("friction_initial", s.material.friction_deg);
-  s.run_values["friction_initial"] = friction0;
-  double dt_radius = value("timestep_radius", *std::min_element(s.particles.radius.begin(), s.particles.radius.end()));
-  s.run_values["timestep_radius"] = dt_radius;
-  double coordination = value("coordination", 0.0);  // updated at each check, for the growth rate
+  using P = SampleProgress;
+  P progress(s);
+  int phase = progress.phase.get_or(P::kExpansion);
+  const double friction0 = progress.friction_initial.get_or(s.material.friction_deg);
+  progress.friction_initial = friction0;
+  double dt_radius =
+      progress.timestep_radius.get_or(*std::min_element(s.particles.radius.begin(), s.particles.radius.end()));
+  progress.timestep_radius = dt_radius;
+  double coordination = progress.coordination.get_or(0.0);  // updated at each check, for the growth rate
 
   auto equilibrated = [&](double funb) {
     return std::abs(mean_wall_stress(s) / spec.stress - 1.0) < spec.stress_tolerance && funb < spec.funb;
   };
 
-  while (phase != kDone) {
+  while (phase != P::kDone) {
     if (runner.budget_exhausted()) break;
     // Radii follow the stress target in every phase (friction reduction
     // densifies the packing at constant stress, sec. 3.1.1).
@@ -246,7 +244,7 @@ bool prepare_sample(State& s, const SampleSpec& spec, const RunOptions& options)
     const double rmin = *std::min_element(s.particles.radius.begin(), s.particles.radius.end());
     if (rmin > 1.1 * dt_radius) {  // keep dt at its critical fraction as the spheres grow
       dt_radius = rmin;
-      s.run_values["timestep_radius"] = rmin;
+      progress.timestep_radius = rmin;
       engine.set_timestep(stable_timestep(s.material, s.particles.radius));
     }
     runner.step();
@@ -256,43 +254,43 @@ bool prepare_sample(State& s, const SampleSpec& spec, const RunOptions& options)
     }
 
     coordination = 2.0 * engine.contact_count() / double(s.particles.size());
-    s.run_values["coordination"] = coordination;
+    progress.coordination = coordination;
     const double funb = engine.unbalanced_force();
     record_history(s, engine);
     runner.report(funb, -1.0);
-    if (phase == kExpansion && equilibrated(funb)) {
-      phase = spec.void_ratio > 0 && void_ratio(s) > spec.void_ratio ? kDensification : kDone;
-      s.run_values["level_start"] = static_cast<double>(runner.run_steps());
-    } else if (phase == kDensification) {
+    if (phase == P::kExpansion && equilibrated(funb)) {
+      phase = spec.void_ratio > 0 && void_ratio(s) > spec.void_ratio ? P::kDensification : P::kDone;
+      progress.level_start = runner.run_steps();
+    } else if (phase == P::kDensification) {
       // One friction level lasts until the packing has settled (F_unb < 1e-3)
       // for at least 1,000 steps, or 20,000 steps.
-      const double level_steps = runner.run_steps() - value("level_start", 0.0);
+      const int64_t level_steps = runner.run_steps() - progress.level_start.get_or(0);
       if ((level_steps >= 1000 && funb < 1e-3) || level_steps >= 20000) {
         const bool reached = void_ratio(s) <= spec.void_ratio;
         if (reached || s.material.friction_deg < 0.5) {
-          s.run_values["void_ratio_reached"] = reached ? 1.0 : 0.0;
-          s.run_values["void_ratio_at_target"] = void_ratio(s);
-          s.run_values["friction_at_target"] = s.material.friction_deg;
+          progress.void_ratio_reached = reached;
+          progress.void_ratio_at_target = void_ratio(s);
+          progress.friction_at_target = s.material.friction_deg;
           s.material.friction_deg = friction0;
-          phase = kFinalEquilibrium;
+          phase = P::kFinalEquilibrium;
         } else {
           s.material.friction_deg *= 0.9;
         }
-        s.run_values["level_start"] = static_cast<double>(runner.run_steps());
+        progress.level_start = runner.run_steps();
       }
-    } else if (phase == kFinalEquilibrium && equilibrated(funb)) {
-      phase = kDone;
+    } else if (phase == P::kFinalEquilibrium && equilibrated(funb)) {
+      phase = P::kDone;
     }
-    s.run_values["phase"] = phase;
+    progress.phase = phase;
     runner.end_of_step();
   }
 
-  s.run_values["phase"] = phase;
+  progress.phase = phase;
   runner.sync();
   engine.export_contacts();
-  const bool done = phase == kDone;
-  s.run_values["target_reached"] = done ? 1.0 : 0.0;
-  s.run_values["funb"] = engine.unbalanced_force();
+  const bool done = phase == P::kDone;
+  progress.target_reached = done;
+  progress.funb = engine.unbalanced_force();
   if (done && spec.mean_radius > 0) {
     const double mean = std::accumulate(s.particles.radius.begin(), s.particles.radius.end(), 0.0) / s.particles.size();
     rescale_lengths(s, spec.mean_radius / mean);

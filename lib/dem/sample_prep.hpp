@@ -33,7 +33,7 @@ struct SampleSpec {
 // order so that neighbours are close in memory.
 State make_cloud(const SampleSpec& spec);
 
-// Runs (or resumes, from state.run_values["phase"]) the expansion,
+// Runs (or resumes, from SampleProgress::phase) the expansion,
 // densification and final equilibrium; then rescales to the mean radius.
 // Returns true when the targets were met (false when the step budget ran out).
 bool prepare_sample(State& state, const SampleSpec& spec, const RunOptions& options);

@@ -49,7 +49,7 @@ void write_probe_attributes(H5Writer& w, const ProbeRecord& p) {
 
 ProbeRecord read_probe_record(const std::string& path) {
   H5Reader r(path);
-  validate_against_schema(r, kStateSchemaName);
+  validate_state(r);
   validate_against_schema(r, kProbeSchemaName);
   ProbeRecord p;
   ProbeResult& q = p.result;

@@ -6,13 +6,14 @@
 
 #include "dem/engine.hpp"
 #include "dem/measures.hpp"
+#include "state/progress.hpp"
 
 namespace lab {
 
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-enum Phase { kStiffness = 0, kRamp = 1, kHold = 2, kDone = 3 };
+using P = ProbeProgress;
 
 const struct {
   const char *name, *unit, *description;
@@ -37,21 +38,18 @@ const struct {
     {"coordination", "1", "2 x particle-particle contacts / particles"},
 };
 
-double value(const State& s, const std::string& key) { return s.run_values.at(key); }
-
 struct ProbeFrame {
   Tensor3 initial{}, increment{};
   Vec3 length{};
   double start_time = 0;
 };
 
-ProbeFrame frame(const State& s, const ProbeSpec& spec) {
+ProbeFrame frame(const ProbeProgress& progress, const ProbeSpec& spec) {
   ProbeFrame f;
-  for (int ax = 0; ax < 3; ++ax) {
-    f.initial[4 * ax] = value(s, std::string("probe_initial_stress_") + "xyz"[ax]);
-    f.length[ax] = value(s, std::string("probe_initial_length_") + "xyz"[ax]);
-  }
-  f.start_time = value(s, "probe_start_time");
+  const Vec3 stress = progress.probe_initial_stress.get();
+  for (int ax = 0; ax < 3; ++ax) f.initial[4 * ax] = stress[ax];
+  f.length = progress.probe_initial_length.get();
+  f.start_time = progress.probe_start_time.get();
   f.increment = probe_increment(spec.theta_deg * kPi / 180.0, spec.magnitude);
   return f;
 }
@@ -82,18 +80,19 @@ bool on_target(const State& s, const Tensor3& target, double tol) {
 }  // namespace
 
 bool run_probe(State& s, const ProbeSpec& spec, const RunOptions& options, const SaveState& save, ProbeRecord& record) {
-  const bool fresh = !s.run_values.count("run_steps");
+  ProbeProgress progress(s);
+  const bool fresh = !progress.resumed();
   if (fresh) {
-    s.run_values["original_friction_angle"] = s.material.friction_deg;
-    s.run_values["original_young_modulus"] = s.material.young;
-    s.run_values["original_timestep"] = s.timestep;
+    progress.original_friction_angle = s.material.friction_deg;
+    progress.original_young_modulus = s.material.young;
+    progress.original_timestep = s.timestep;
     if (spec.friction_deg >= 0) s.material.friction_deg = spec.friction_deg;
-    s.run_values["probe_phase"] = spec.stiffness_scale != 1.0 ? kStiffness : kRamp;
-    s.run_values["stiffness_stage"] = 0;
+    progress.probe_phase = spec.stiffness_scale != 1.0 ? P::kStiffness : P::kRamp;
+    progress.stiffness_stage = 0;
   }
   Engine engine(s);
   Runner runner(s, engine, options);
-  const double young0 = value(s, "original_young_modulus"), dt0 = value(s, "original_timestep");
+  const double young0 = progress.original_young_modulus.get(), dt0 = progress.original_timestep.get();
   const int stages = static_cast<int>(std::ceil(std::abs(spec.stiffness_scale - 1.0) / spec.stiffness_step - 1e-12));
   const double tol_stress = spec.stress_tolerance * spec.magnitude;
   if (s.history.columns.empty())
@@ -106,22 +105,20 @@ bool run_probe(State& s, const ProbeSpec& spec, const RunOptions& options, const
     s.material.young = young0 * scale;
     // Same safety on the critical step (eq. 2.26): dt scales as k^-1/2.
     engine.set_timestep(dt0 / std::sqrt(std::max(1.0, scale)));
-    s.run_values["stiffness_stage"] = stage;
+    progress.stiffness_stage = stage;
   };
   auto begin_ramp = [&]() {
     const auto sigma = wall_stress(s.walls);
-    for (int ax = 0; ax < 3; ++ax) {
-      s.run_values[std::string("probe_initial_stress_") + "xyz"[ax]] = sigma[4 * ax];
-      s.run_values[std::string("probe_initial_length_") + "xyz"[ax]] = s.walls.length(ax);
-    }
-    s.run_values["probe_start_time"] = s.time;
-    s.run_values["probe_phase"] = kRamp;
+    progress.probe_initial_stress = Vec3{sigma[0], sigma[4], sigma[8]};
+    progress.probe_initial_length = Vec3{s.walls.length(0), s.walls.length(1), s.walls.length(2)};
+    progress.probe_start_time = s.time;
+    progress.probe_phase = P::kRamp;
   };
   if (fresh) {
     const auto sigma = wall_stress(s.walls);
     servo_walls(s, {sigma[0], sigma[4], sigma[8]}, spec.max_strain_rate);
-    for (int ax = 0; ax < 3; ++ax) s.run_values[std::string("hold_stress_") + "xyz"[ax]] = sigma[4 * ax];
-    if (value(s, "probe_phase") == kStiffness) begin_stage(1);
+    progress.hold_stress = Vec3{sigma[0], sigma[4], sigma[8]};
+    if (progress.probe_phase.get() == P::kStiffness) begin_stage(1);
     else begin_ramp();
   }
 
@@ -136,25 +133,26 @@ bool run_probe(State& s, const ProbeSpec& spec, const RunOptions& options, const
     for (size_t k = 0; k < std::size(kColumns); ++k) s.history.find(kColumns[k].name)->push_back(row[k]);
   };
 
-  int phase = static_cast<int>(value(s, "probe_phase"));
+  int phase = progress.probe_phase.get();
   ProbeFrame f;
-  if (phase != kStiffness) f = frame(s, spec);
+  if (phase != P::kStiffness) f = frame(progress, spec);
   const double ramp_time = spec.magnitude / spec.rate;
-  while (phase != kDone && runner.step()) {
+  while (phase != P::kDone && runner.step()) {
     const bool check = runner.check_due();
-    if (phase == kStiffness) {
+    if (phase == P::kStiffness) {
       if (check) {
         const double funb = engine.unbalanced_force();
         add_row(nullptr, Tensor3{});
         runner.report(funb, -1.0);
-        const Tensor3 hold{value(s, "hold_stress_x"), 0, 0, 0, value(s, "hold_stress_y"), 0, 0, 0, value(s, "hold_stress_z")};
+        const Vec3 held = progress.hold_stress.get();
+        const Tensor3 hold{held.x, 0, 0, 0, held.y, 0, 0, 0, held.z};
         if (funb < spec.funb && on_target(s, hold, tol_stress)) {
-          const int stage = static_cast<int>(value(s, "stiffness_stage"));
+          const int stage = static_cast<int>(progress.stiffness_stage.get());
           if (stage < stages) begin_stage(stage + 1);
           else {
             begin_ramp();
-            f = frame(s, spec);
-            phase = kRamp;
+            f = frame(progress, spec);
+            phase = P::kRamp;
           }
         }
       }
@@ -163,35 +161,35 @@ bool run_probe(State& s, const ProbeSpec& spec, const RunOptions& options, const
       Tensor3 imposed{}, target{};
       for (int k = 0; k < 9; ++k) imposed[k] = frac * f.increment[k], target[k] = f.initial[k] + imposed[k];
       set_targets(s, target);
-      if (phase == kRamp && frac >= 1.0) phase = kHold;
+      if (phase == P::kRamp && frac >= 1.0) phase = P::kHold;
       if (runner.run_steps() % spec.history_every == 0) add_row(&f, imposed);
       if (check) {
         const double funb = engine.unbalanced_force();
         runner.report(funb, std::min(1.0, frac));
-        if (phase == kHold && funb < spec.funb && on_target(s, target, tol_stress)) {
+        if (phase == P::kHold && funb < spec.funb && on_target(s, target, tol_stress)) {
           if (runner.run_steps() % spec.history_every != 0) add_row(&f, imposed);
-          phase = kDone;
+          phase = P::kDone;
         }
       }
     }
     if (spec.save_every > 0 && runner.run_steps() % spec.save_every == 0 && save) {
-      s.run_values["probe_phase"] = phase;
+      progress.probe_phase = phase;
       engine.export_contacts();
       runner.sync();
       char label[32];
       std::snprintf(label, sizeof label, "step%09lld", static_cast<long long>(runner.run_steps()));
       save(label, s);
     }
-    s.run_values["probe_phase"] = phase;
+    progress.probe_phase = phase;
     runner.end_of_step();
   }
   runner.sync();
   engine.export_contacts();
-  s.run_values["probe_phase"] = phase;
-  if (phase == kStiffness) {  // budget ended before the ramp: the frame is the current state
+  progress.probe_phase = phase;
+  if (phase == P::kStiffness) {  // budget ended before the ramp: the frame is the current state
     begin_ramp();
-    s.run_values["probe_phase"] = kStiffness;
-    f = frame(s, spec);
+    progress.probe_phase = P::kStiffness;
+    f = frame(progress, spec);
   }
   ProbeResult& r = record.result;
   r.theta_deg = spec.theta_deg;
@@ -200,13 +198,13 @@ bool run_probe(State& s, const ProbeSpec& spec, const RunOptions& options, const
   r.initial_stress = f.initial;
   r.dsigma = stress_since(s, f.initial);
   r.dstrain = strain_since(s, f.length);
-  r.converged = phase == kDone;
+  r.converged = phase == P::kDone;
   record.rate = spec.rate;
   record.stiffness_scale = s.material.young / young0;
   record.funb_tolerance = spec.funb;
   record.funb = engine.unbalanced_force();
-  s.run_values["funb"] = record.funb;
-  s.run_values["target_reached"] = r.converged ? 1.0 : 0.0;
+  progress.funb = record.funb;
+  progress.target_reached = r.converged;
   return r.converged;
 }
 

@@ -53,8 +53,8 @@ std::vector<std::string> split(const std::string& s, char sep) {
 
 // Checks a constraint's argument; returns an error text or "".
 std::string check_constraint(const SchemaEntry& e, const SchemaEntry::Constraint& c) {
-  static const std::set<std::string> no_arg = {"finite", "positive", "nonnegative", "unique", "ordered_pairs",
-                                               "children"};
+  static const std::set<std::string> no_arg = {"finite", "integral", "positive", "nonnegative", "unique",
+                                               "ordered_pairs", "children"};
   const bool attr = e.kind == SchemaEntry::Kind::Attribute;
   if (no_arg.count(c.name)) return c.arg.empty() ? "" : "constraint " + c.name + " takes no argument";
   if (c.name == "range") {

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <map>
 #include <set>
 #include <stdexcept>
 
@@ -17,7 +18,7 @@
 #include "io/schema_writer.hpp"
 #include "io/sha256.hpp"
 #include "io/xdmf.hpp"
-
+#include "state/progress.hpp"
 
 namespace lab {
 
@@ -121,6 +122,36 @@ void check_physical(const H5Reader& r, const State& s) {
 }
 
 }  // namespace
+
+const Schema& state_schema(const std::string& tool) {
+  static const std::map<std::string, Schema> by_tool = [] {
+    std::map<std::string, Schema> m;
+    for (const ToolProgress& t : tool_progress()) {
+      std::string text;
+      for (const ProgressField& f : t.fields) {
+        const std::string c = f.schema_constraints();
+        for (const std::string& a : f.attributes())
+          text += "/run@" + a + " attribute " + f.schema_type() + " scalar - optional" + (c.empty() ? "" : "," + c) +
+                  " " + f.description + "\n";
+      }
+      Schema s = schema(kStateSchemaName);
+      for (SchemaEntry& e : parse_schema(std::string(kStateSchemaName) + "+" + t.tool, text).entries)
+        s.entries.push_back(std::move(e));
+      m.emplace(t.tool, std::move(s));
+    }
+    return m;
+  }();
+  auto it = by_tool.find(tool);
+  return it == by_tool.end() ? schema(kStateSchemaName) : it->second;
+}
+
+void validate_state(const H5Reader& r) {
+  std::string tool;
+  if (r.kind("/provenance") == H5Reader::Kind::Group && r.has_attr("/provenance", "tool") &&
+      r.attr_type("/provenance", "tool").cls == H5TypeInfo::String)
+    tool = r.attr_string("/provenance", "tool");
+  validate_against_schema(r, state_schema(tool));
+}
 
 std::string utc_now() {
   std::time_t t = std::time(nullptr);
@@ -236,7 +267,7 @@ void write_state(const std::string& path, const State& s, const Provenance& prov
 
 State read_state(const std::string& path) {
   H5Reader r(path);
-  validate_against_schema(r, kStateSchemaName);
+  validate_state(r);
 
   State s;
   s.time = r.attr_double("/", "time");

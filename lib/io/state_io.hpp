@@ -23,14 +23,23 @@ struct Provenance {
   std::optional<int64_t> seed;
 };
 
+class H5Reader;
 class H5Writer;
+struct Schema;
+
+// The state schema for a file written by `tool`: state-v1 plus, for a tool
+// with a progress record (state/progress.hpp), its /run attributes, each
+// optional, with its declared type and constraints.
+const Schema& state_schema(const std::string& tool);
+// Validates an open state file against state_schema(its /provenance@tool).
+void validate_state(const H5Reader& file);
 
 // Writes /provenance (the group documented in data-schema/state-v1.schema,
 // the same in every output file): tool, version, command line, creation time,
 // threads, seed and the SHA-256 of every input. Every tool's output uses it.
 void write_provenance(H5Writer& w, const Provenance& provenance);
 
-// Validates `path` against the state schema and loads it. Throws
+// Validates `path` (validate_state) and loads it. Throws
 // lab::InputError "<file>: <object>: <what is wrong>", also for a state the
 // mechanics cannot start from: walls out of order, a stress-controlled wall
 // with a negative (tensile) target, a particle whose centre lies outside the

@@ -190,6 +190,10 @@ class Validator {
         for (size_t k = 0; k < v.size(); ++k)
           if (!std::isfinite(static_cast<double>(v[k])))
             fail(t.where, "value " + num(v[k]) + " " + location(k, shape) + " is not finite");
+      } else if (n == "integral") {
+        for (size_t k = 0; k < v.size(); ++k)
+          if (!(std::floor(static_cast<double>(v[k])) == static_cast<double>(v[k])))
+            fail(t.where, "value " + num(v[k]) + " " + location(k, shape) + " is not an integer");
       } else if (n == "positive") {
         for (size_t k = 0; k < v.size(); ++k)
           if (!(v[k] > 0)) fail(t.where, "value " + num(v[k]) + " " + location(k, shape) + " is not positive");
