@@ -108,7 +108,9 @@ struct State {
   // Box edge lengths of the strain reference state: eps_ii = (L0_i - L_i) / L0_i
   // (compression positive).
   Vec3 reference_length{};
-  // Tool results and resumable phase information, written as attributes of /run.
+  // Tool results and resumable phase information, written as attributes of
+  // /run; the tools read and write them through their progress records
+  // (state/progress.hpp), where each field is declared.
   std::map<std::string, double> run_values;
   std::map<std::string, std::string> run_text;
   History history;
