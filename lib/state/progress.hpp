@@ -90,7 +90,7 @@ struct RunProgress : ProgressRecord {
                              "1 when the tool's goal was met, 0 when `--max-steps` stopped it"};
   Field<double> funb{this, "funb", "1", "F_unb (eq. 4.1) at the end"};
   Field<std::string> checkpoint_of{this, "checkpoint_of", "-",
-                                   "checkpoints only: the command and input files it continues (below)"};
+                                   "checkpoints only: the command and input hashes `--resume` must match"};
 
   // A state that has taken steps in this tool (a checkpoint) continues its
   // run: wall settings and the start-of-run records are kept.
