@@ -13,6 +13,7 @@
 #include <random>
 #include <sstream>
 
+#include "core/constants.hpp"
 #include "io/h5.hpp"
 #include "io/state_io.hpp"
 #include "micro/autocorrelation.hpp"
@@ -40,7 +41,7 @@ struct Boolean {
 const Boolean& boolean_model() {
   static const Boolean b = [] {
     Boolean m;
-    const double lambda = -std::log(kVoid) / (4.0 / 3.0 * M_PI * kR * kR * kR);
+    const double lambda = -std::log(kVoid) / (4.0 / 3.0 * kPi * kR * kR * kR);
     const double L = kEdge + 2 * kR;
     std::mt19937_64 gen(12345);
     std::poisson_distribution<int64_t> count(lambda * L * L * L);
@@ -116,9 +117,9 @@ TEST(AutocorrBoolean, MatchesClosedFormAndInitialSlope) {
     EXPECT_NEAR(r.axis[a].c_normalized.back(), 0.0, 0.05);
     EXPECT_GT(r.axis[a].L, 0.2 * kR);
     EXPECT_LT(r.axis[a].L, 1.5 * kR);
-    EXPECT_DOUBLE_EQ(r.axis[a].L_prime, 2 * std::cbrt(M_PI) * r.axis[a].L);
+    EXPECT_DOUBLE_EQ(r.axis[a].L_prime, 2 * std::cbrt(kPi) * r.axis[a].L);
   }
-  EXPECT_DOUBLE_EQ(r.integral_range, 8 * M_PI * r.axis[0].L * r.axis[1].L * r.axis[2].L);
+  EXPECT_DOUBLE_EQ(r.integral_range, 8 * kPi * r.axis[0].L * r.axis[1].L * r.axis[2].L);
 }
 
 // eq. 3.10: sampling stops at the first N whose 95 % interval is narrower
@@ -165,7 +166,7 @@ TEST(AutocorrProfile, PorosityOfOneSphere) {
   ASSERT_EQ(pos.size(), 40u);
   for (size_t b = 0; b < pos.size(); ++b) {
     const double t = pos[b];
-    const double want = std::abs(t) < 1 ? 1 - M_PI * (1 - t * t) / 16 : 1.0;
+    const double want = std::abs(t) < 1 ? 1 - kPi * (1 - t * t) / 16 : 1.0;
     EXPECT_NEAR(phi[b], want, 1e-12) << t;
   }
 }

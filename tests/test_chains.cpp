@@ -12,6 +12,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/constants.hpp"
 #include "dem/sample_prep.hpp"
 #include "io/h5.hpp"
 #include "io/state_io.hpp"
@@ -58,7 +59,7 @@ std::vector<Vec3> path(Vec3 start, const std::vector<Vec3>& steps) {
   return x;
 }
 
-Vec3 tilted(double deg) { return {std::sin(deg * M_PI / 180), 0, std::cos(deg * M_PI / 180)}; }
+Vec3 tilted(double deg) { return {std::sin(deg * kPi / 180), 0, std::cos(deg * kPi / 180)}; }
 
 Snapshot analyze(const State& s, double theta = 45, int64_t lmin = 3, double ratio = 1) {
   SnapshotOptions o;
@@ -90,7 +91,7 @@ TEST(ChainsStress, HandBuiltContactsGiveTheAnalyticTensor) {
   touch(s, 0, 2, 0.3);
   touch(s, 0, 3, 0.5, {1e-2, 2e-2, 0});  // shear on 0 from 3
   const ParticleStress ps = particle_stress(s);
-  const double V = 4.0 / 3.0 * M_PI * kR * kR * kR;
+  const double V = 4.0 / 3.0 * kPi * kR * kR * kR;
   const double arm = kR - kGap / 2;  // centre to contact point
   double want[9] = {};
   auto add = [&](const Vec3& f, const Vec3& l) {
@@ -124,7 +125,7 @@ TEST(ChainsStress, HandBuiltContactsGiveTheAnalyticTensor) {
 // sigma_zz = E r delta (r - delta/2) / V, and nothing without --no-walls.
 TEST(ChainsStress, WallContactsUseTheEngineWallLaw) {
   State s = labtest::spheres({{0, 0, -0.01 + kR - kGap}}, {kR}, 0.01);
-  const double V = 4.0 / 3.0 * M_PI * kR * kR * kR;
+  const double V = 4.0 / 3.0 * kPi * kR * kR * kR;
   const ParticleStress ps = particle_stress(s, true);
   EXPECT_NEAR(ps.tensor[8], s.material.young * kR * kGap * (kR - kGap / 2) / V, 1e-9 * ps.tensor[8]);
   EXPECT_EQ(particle_stress(s, false).tensor[8], 0.0);
@@ -195,7 +196,7 @@ TEST(ChainsPeters, BranchedClusterHasMoreChainedParticlesThanItsLongestChain) {
   x.push_back(x[4] + l * u2);
   x.push_back(x[1] + Vec3{l, 0, 0});  // 7: side particle
   State s = build(x, 25);
-  const double g = kForce / (2 * std::cos(M_PI / 6));  // vertical balance at 2
+  const double g = kForce / (2 * std::cos(kPi / 6));  // vertical balance at 2
   touch(s, 0, 1, kForce);
   touch(s, 1, 2, kForce);
   touch(s, 2, 3, g);
@@ -452,10 +453,10 @@ TEST(ChainsSeries, SyntheticSequenceReportsCausesAndTimes) {
   EXPECT_NEAR(se.lifespan_pdf[9], 1.0 / 0.1, 1e-12);
   // Bending: C's top group turns by 75 deg between states 2 and 3; the mean
   // over the 7 groups of state 2 is (75 deg / 7) / 0.2 s.
-  EXPECT_NEAR(se.mean_bending_rate[3], 75 * M_PI / 180 / 7 / 0.2, 1e-9);
+  EXPECT_NEAR(se.mean_bending_rate[3], 75 * kPi / 180 / 7 / 0.2, 1e-9);
   EXPECT_NEAR(se.mean_bending_rate[1], 0.0, 1e-12);
   // Kinetic energy per particle: one particle of mass rho 4/3 pi r^3 at 0.1 m/s among 35.
-  const double m = 3000 * 4.0 / 3.0 * M_PI * kR * kR * kR;
+  const double m = 3000 * 4.0 / 3.0 * kPi * kR * kR * kR;
   EXPECT_NEAR(q.snaps[2].all.mean_kinetic_energy, 0.5 * m * 0.01 / 35, 1e-18);
 }
 

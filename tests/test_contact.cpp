@@ -4,13 +4,13 @@
 #include <cmath>
 #include <random>
 
+#include "core/constants.hpp"
 #include "dem/engine.hpp"
 #include "test_helpers.hpp"
 
 using namespace lab;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 double sphere_mass(double rho, double r) { return rho * 4.0 / 3.0 * kPi * r * r * r; }
 }  // namespace
 

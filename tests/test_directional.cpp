@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "core/constants.hpp"
 #include "directional/analysis.hpp"
 #include "directional/elastoplastic.hpp"
 #include "directional/probe_file.hpp"
@@ -17,7 +18,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 double rad(double deg) { return deg * kPi / 180.0; }
 double deg(double r) { return r * 180.0 / kPi; }
 

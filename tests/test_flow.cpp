@@ -13,6 +13,7 @@
 #include <numeric>
 #include <random>
 
+#include "core/constants.hpp"
 #include "core/error.hpp"
 #include "dem/sample_prep.hpp"
 #include "flow/cholmod_solver.hpp"
@@ -52,11 +53,11 @@ const double kOmegaTet = std::acos(23.0 / 27.0);  // solid angle at a corner of 
 // Solid angles: an octant is pi/2 (cube corner), a regular tetrahedron
 // corner arccos(23/27); the formula is independent of edge lengths.
 TEST(PfvGeometry, SolidAngles) {
-  EXPECT_NEAR(solid_angle({1, 0, 0}, {0, 2, 0}, {0, 0, 3}), M_PI / 2, 1e-14);
+  EXPECT_NEAR(solid_angle({1, 0, 0}, {0, 2, 0}, {0, 0, 3}), kPi / 2, 1e-14);
   const auto t = regular_tet(1.0);
   EXPECT_NEAR(solid_angle(t[1] - t[0], t[2] - t[0], 5.0 * (t[3] - t[0])), kOmegaTet, 1e-14);
   // The four corner solid angles of a tetrahedron lie in (0, 2 pi).
-  EXPECT_NEAR(angle({1, 0, 0}, {1, 1, 0}), M_PI / 4, 1e-15);
+  EXPECT_NEAR(angle({1, 0, 0}, {1, 1, 0}), kPi / 4, 1e-15);
 }
 
 // Regular tetrahedron of edge a with four spheres of radius r: volume
@@ -96,8 +97,8 @@ TEST(PfvGeometry, FacetAreaAndHydraulicRadius) {
   const FacetGeometry g = facet_geometry(f, {0, 1, 2}, pi, pj, x[3], false);
   const double area = std::sqrt(3.0) / 4 * a * a;
   EXPECT_NEAR(g.area, area, 1e-14);
-  EXPECT_NEAR(g.fluid_area, area - M_PI * r * r / 2, 1e-14);
-  for (int k = 0; k < 3; ++k) EXPECT_NEAR(g.section[k], M_PI * r * r / 6, 1e-14);
+  EXPECT_NEAR(g.fluid_area, area - kPi * r * r / 2, 1e-14);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(g.section[k], kPi * r * r / 6, 1e-14);
   const double inr = a / std::sqrt(24.0);
   EXPECT_NEAR(g.distance, 2 * inr, 1e-14);
   const double vol = 2 * area * inr / 3;
@@ -121,7 +122,7 @@ TEST(PfvGeometry, WallCells) {
   const int32_t W0 = 3;  // wall vertices: 3 + w
   const CellGeometry box = cell_geometry(f, {0, W0 + 0, W0 + 2, W0 + 4});
   EXPECT_NEAR(box.volume, 0.3 * 0.4 * 0.2, 1e-14);
-  EXPECT_NEAR(box.solid, M_PI / 2 * r[0] * r[0] * r[0] / 3, 1e-14);
+  EXPECT_NEAR(box.solid, kPi / 2 * r[0] * r[0] * r[0] / 3, 1e-14);
   EXPECT_NEAR(norm(box.centre - Vec3{-1, -1, -1}), 0.0, 1e-14);
   const CellGeometry prism = cell_geometry(f, {0, 1, 2, W0 + 4});  // zmin wall
   const double aproj = 0.5 * std::abs(cross(x[1] - x[0], x[2] - x[0]).z);
@@ -489,7 +490,7 @@ TEST(Seep, ExtractionOfAParticleBouncingOnTheDownstreamWall) {
   EXPECT_TRUE(r.target_reached);
   ASSERT_EQ(s.particles.size(), n0 - 1);
   for (int64_t id : s.particles.id) EXPECT_NE(id, 100000);
-  EXPECT_NEAR(r.eroded_mass, s.material.density * 4.0 / 3.0 * M_PI * rnew * rnew * rnew, 1e-15);
+  EXPECT_NEAR(r.eroded_mass, s.material.density * 4.0 / 3.0 * kPi * rnew * rnew * rnew, 1e-15);
   EXPECT_EQ(r.extracted[p], 1);
   EXPECT_EQ(std::accumulate(r.extracted.begin(), r.extracted.end(), 0), 1);
   EXPECT_GT(r.d_true[p], 0.0);
@@ -654,8 +655,8 @@ TEST(PfvGeometry, SectionClippedByOppositeEdge) {
   const FacetGeometry g = facet_geometry(f, {0, 1, 2}, {0.3, 0.3, 0.5}, {0.3, 0.3, -0.5}, x[3], false);
   const double h = 1 / std::sqrt(2.0), theta = 2 * std::acos(h / 0.8);
   const double segment = 0.5 * 0.64 * (theta - std::sin(theta));
-  EXPECT_NEAR(g.section[0], M_PI / 4 * 0.64 - segment, 1e-14);
-  EXPECT_NEAR(g.fluid_area, 0.5 - (M_PI / 4 * 0.64 - segment) - 2 * (M_PI / 4) * 0.01 / 2, 1e-14);
+  EXPECT_NEAR(g.section[0], kPi / 4 * 0.64 - segment, 1e-14);
+  EXPECT_NEAR(g.fluid_area, 0.5 - (kPi / 4 * 0.64 - segment) - 2 * (kPi / 4) * 0.01 / 2, 1e-14);
 }
 
 namespace {

@@ -15,6 +15,7 @@
 #include <limits>
 #include <sstream>
 
+#include "core/constants.hpp"
 #include "core/error.hpp"
 #include "io/h5.hpp"
 #include "io/schema.hpp"
@@ -69,7 +70,7 @@ lab::State sample_state(size_t contacts = 3) {
     s.particles.velocity[i] = {1e-300 * t, -0.0, 5e-324};  // tiny, negative zero, subnormal
     s.particles.angular_velocity[i] = {t, -t, 1.0 / 7.0};
     s.particles.force[i] = {std::nextafter(1.0, 2.0), 1e300, -t / 11.0};
-    s.particles.torque[i] = {std::acos(-1.0) * t, 0.0, -1e-12};
+    s.particles.torque[i] = {lab::kPi * t, 0.0, -1e-12};
   }
   const int64_t pairs[][2] = {{0, 1}, {1, 4}, {2, 3}};
   for (size_t c = 0; c < contacts; ++c) {

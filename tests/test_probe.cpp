@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "core/constants.hpp"
 #include "directional/probe_file.hpp"
 #include "directional/stress_probe.hpp"
 #include "io/h5.hpp"
@@ -15,7 +16,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // 300 spheres at sigma_xx = sigma_yy = 100 kPa, eta = q/p = 0.3, F_unb < 1e-4.
 class Probe : public testing::Test {

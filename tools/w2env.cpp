@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "cli/cli.hpp"
+#include "core/constants.hpp"
 #include "core/error.hpp"
 #include "directional/analysis_file.hpp"
 #include "directional/probe_file.hpp"
@@ -73,8 +74,8 @@ int main(int argc, char** argv) {
     for (const auto& k : e.cones) std::printf(" [%.1f, %.1f]", k.start_deg, k.end_deg);
     if (a.model)
       std::printf("; E_h %.4g Pa, E_v %.4g Pa, nu %.3f, phi %.1f deg, dphi %.1f deg, eps_p %.3g", a.model->elastic.E_h,
-                  a.model->elastic.E_v, a.model->elastic.nu, a.model->plastic.phi * 180 / M_PI,
-                  a.model->plastic.dphi * 180 / M_PI, a.model->plastic.eps_p);
+                  a.model->elastic.E_v, a.model->elastic.nu, a.model->plastic.phi * 180 / kPi,
+                  a.model->plastic.dphi * 180 / kPi, a.model->plastic.eps_p);
     std::printf("\n");
     if (!plot.empty()) {
       const std::filesystem::path p(plot);

@@ -5,6 +5,7 @@
 
 #include <omp.h>
 
+#include "core/constants.hpp"
 #include "core/error.hpp"
 #include "dem/reduce.hpp"
 
@@ -12,7 +13,6 @@ namespace lab {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 // Near-level skin over the candidate skin (see Engine::refilter). Small:
 // the evaluated list then holds few pairs that do not touch (2.9 per
 // particle for 2.5 touching on the benchmark packing, 3.5 with 0.25), and a

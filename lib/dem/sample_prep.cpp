@@ -10,6 +10,7 @@
 #include <random>
 #include <sstream>
 
+#include "core/constants.hpp"
 #include "core/error.hpp"
 #include "dem/engine.hpp"
 #include "dem/measures.hpp"
@@ -18,7 +19,6 @@ namespace lab {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 enum Phase { kExpansion = 1, kDensification = 2, kFinalEquilibrium = 3, kDone = 4 };
 

@@ -2,13 +2,12 @@
 
 #include <cmath>
 
+#include "core/constants.hpp"
 #include "core/error.hpp"
 
 namespace lab {
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 void check_same_state(const ProbeResult& ref, const ProbeResult& p) {
   const double scale = frobenius(ref.initial_stress);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/constants.hpp"
 #include "io/h5.hpp"
 #include "io/schema.hpp"
 
@@ -9,7 +10,7 @@ namespace lab {
 
 namespace {
 
-constexpr double kDeg = 180.0 / 3.14159265358979323846;
+constexpr double kDeg = 180.0 / kPi;
 
 std::vector<double> flat2(const std::vector<Rendulic>& v) {
   std::vector<double> out;

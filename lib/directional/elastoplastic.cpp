@@ -5,11 +5,12 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/constants.hpp"
+
 namespace lab {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 const double kSqrt2 = std::sqrt(2.0);
 
 // Compliances of eq. 4.10: a = (1 - nu)/E_h, b = sqrt(2) nu / E_h, c = 1/E_v (eq. 4.12).

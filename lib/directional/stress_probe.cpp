@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/constants.hpp"
 #include "dem/engine.hpp"
 #include "dem/measures.hpp"
 
@@ -11,7 +12,6 @@ namespace lab {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 enum Phase { kStiffness = 0, kRamp = 1, kHold = 2, kDone = 3 };
 
 const struct {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/constants.hpp"
+
 namespace lab::pfv {
 
 double solid_angle(const Vec3& u, const Vec3& v, const Vec3& w) {
@@ -10,7 +12,7 @@ double solid_angle(const Vec3& u, const Vec3& v, const Vec3& w) {
   const double num = std::abs(dot(u, cross(v, w)));
   const double den = lu * lv * lw + dot(u, v) * lw + dot(u, w) * lv + dot(v, w) * lu;
   double a = 2.0 * std::atan2(num, den);
-  return a < 0 ? a + 4.0 * M_PI : a;
+  return a < 0 ? a + 4.0 * kPi : a;
 }
 
 double angle(const Vec3& u, const Vec3& v) { return std::atan2(norm(cross(u, v)), dot(u, v)); }

@@ -6,6 +6,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "core/constants.hpp"
 #include "core/error.hpp"
 #include "core/flatten.hpp"
 #include "dem/engine.hpp"
@@ -486,7 +487,7 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
       for (size_t p : idx) {
         res.extracted[row[p]] = 1;
         const double r = s.particles.radius[p];
-        res.eroded_mass += s.material.density * 4.0 / 3.0 * M_PI * r * r * r;
+        res.eroded_mass += s.material.density * 4.0 / 3.0 * kPi * r * r * r;
       }
       engine.export_contacts();
       std::vector<size_t> keep_row;

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/constants.hpp"
+
 namespace lab::micro {
 
 uint64_t SplitMix::next() {
@@ -188,7 +190,7 @@ void porosity_profile(const std::vector<Vec3>& x, const std::vector<double>& r, 
     const int b1 = std::min(bins - 1, static_cast<int>(std::ceil((c + rr - box.lo[axis]) / w - 0.5)));
     for (int b = b0; b <= b1; ++b) {
       const double d = position[b] - c;
-      if (d * d < rr * rr) solid[b] += M_PI * (rr * rr - d * d);
+      if (d * d < rr * rr) solid[b] += kPi * (rr * rr - d * d);
     }
   }
   porosity.resize(bins);
@@ -279,7 +281,7 @@ AutocorrResult autocorrelation(const std::vector<Vec3>& px, const std::vector<do
     ax.c_normalized.resize(ax.c.size());
     for (size_t j = 0; j < ax.c.size(); ++j) ax.c_normalized[j] = var0 > 0 ? (ax.c[j] - c0 * c0) / var0 : 0.0;  // eq. 3.4
     ax.L = fit_length(ax.h, ax.c_normalized);                      // eq. 3.5
-    ax.L_prime = 2 * std::cbrt(M_PI) * ax.L;                       // eq. 3.12
+    ax.L_prime = 2 * std::cbrt(kPi) * ax.L;                        // eq. 3.12
     ax.c_fit.resize(ax.h.size());
     for (size_t j = 0; j < ax.h.size(); ++j) ax.c_fit[j] = ax.L > 0 ? std::exp(-ax.h[j] / ax.L) : 0.0;
     ax.initial_slope = slope[a][0];
@@ -290,7 +292,7 @@ AutocorrResult autocorrelation(const std::vector<Vec3>& px, const std::vector<do
   }
   if (n_axes) res.specific_surface = -4 * slope_sum / n_axes;  // eq. 3.6
   if (n_axes == 3) {
-    res.integral_range = 8 * M_PI * prod;  // eq. 3.11
+    res.integral_range = 8 * kPi * prod;  // eq. 3.11
     if (res.integral_range > 0 && o.variance > 0) {
       res.rev_volume = c0 * (1 - c0) * res.integral_range / o.variance;  // eq. 3.7 with Delta Z = 1
       const double scale = std::cbrt(res.rev_volume / res.integral_range);
@@ -301,7 +303,7 @@ AutocorrResult autocorrelation(const std::vector<Vec3>& px, const std::vector<do
   for (size_t k = 0; k < px.size(); ++k) {
     bool in = true;
     for (int a = 0; a < 3; ++a) in &= px[k][a] >= res.core.lo[a] && px[k][a] <= res.core.hi[a];
-    if (in) surf += 4 * M_PI * pr[k] * pr[k];
+    if (in) surf += 4 * kPi * pr[k] * pr[k];
   }
   res.sphere_surface_density = surf / res.core.volume();
   for (int a = 0; a < 3; ++a)

@@ -6,6 +6,8 @@
 #include <map>
 #include <unordered_map>
 
+#include "core/constants.hpp"
+
 namespace lab::micro {
 
 namespace {
@@ -52,7 +54,7 @@ int32_t group_causes(const Frame& f, const Key& ids, double theta_max_deg) {
   if (kab < 0 || kcb < 0) mask |= kContactLoss;
   const auto& cand = f.snap->chains.candidate;
   if (!cand[a] || !cand[b] || !cand[c]) mask |= kUnloading;
-  const double cos_max = std::cos(theta_max_deg * M_PI / 180.0) - 1e-12;
+  const double cos_max = std::cos(theta_max_deg * kPi / 180.0) - 1e-12;
   const auto& X = f.s->particles.position;
   const auto& ps = f.snap->stress;
   int side_a = -1, side_c = -1;

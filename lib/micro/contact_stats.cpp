@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/constants.hpp"
+
 namespace lab::micro {
 
 std::vector<int64_t> coordination(const State& s) {
@@ -20,7 +22,7 @@ std::vector<double> kinetic_energy(const State& s) {
   std::vector<double> e(P.size());
   for (size_t p = 0; p < P.size(); ++p) {
     const double r = P.radius[p];
-    const double m = s.material.density * 4.0 / 3.0 * M_PI * r * r * r;
+    const double m = s.material.density * 4.0 / 3.0 * kPi * r * r * r;
     e[p] = 0.5 * m * norm2(P.velocity[p]) + 0.5 * 0.4 * m * r * r * norm2(P.angular_velocity[p]);
   }
   return e;

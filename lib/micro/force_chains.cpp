@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "core/constants.hpp"
+
 namespace lab::micro {
 
 Adjacency adjacency(const State& s) {
@@ -50,7 +52,7 @@ size_t ChainResult::chained_count() const { return static_cast<size_t>(std::coun
 ChainLinks chain_links(const State& s, const Adjacency& adj, const ParticleStress& ps,
                        const std::vector<uint8_t>& cand, double theta_max_deg) {
   // A hair of slack so that theta_max = 45 deg accepts an exact 45 deg contact.
-  const double cos_max = std::cos(theta_max_deg * M_PI / 180.0) - 1e-12;
+  const double cos_max = std::cos(theta_max_deg * kPi / 180.0) - 1e-12;
   const auto& X = s.particles.position;
   ChainLinks L;
   L.side_here.assign(adj.neighbour.size(), -1);

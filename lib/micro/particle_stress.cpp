@@ -7,6 +7,8 @@
 
 #include <cmath>
 
+#include "core/constants.hpp"
+
 namespace lab::micro {
 
 Vec3 contact_point(const Vec3& xi, double ri, const Vec3& xj, double rj) {
@@ -46,7 +48,7 @@ ParticleStress particle_stress(const State& s, bool with_walls) {
   out.principal.assign(3 * n, 0.0);
   out.direction.assign(9 * n, 0.0);
   out.volume.resize(n);
-  for (size_t p = 0; p < n; ++p) out.volume[p] = 4.0 / 3.0 * M_PI * P.radius[p] * P.radius[p] * P.radius[p];
+  for (size_t p = 0; p < n; ++p) out.volume[p] = 4.0 / 3.0 * kPi * P.radius[p] * P.radius[p] * P.radius[p];
 
   auto add = [&](size_t p, const Vec3& f, const Vec3& l) {
     double* t = &out.tensor[9 * p];

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "core/constants.hpp"
 #include "core/vec3.hpp"
 
 namespace lab {
@@ -144,7 +145,7 @@ namespace lab {
 // 1 on the Coulomb cap. 0 when tan(phi) or F_n is 0 (no friction can be
 // mobilized).
 inline double sliding_index(const Vec3& normal_force, const Vec3& shear_force, double friction_deg) {
-  const double cap = norm(normal_force) * std::tan(friction_deg * 3.14159265358979323846 / 180.0);
+  const double cap = norm(normal_force) * std::tan(friction_deg * kPi / 180.0);
   return cap > 0 ? norm(shear_force) / cap : 0.0;
 }
 
@@ -152,7 +153,7 @@ inline double sliding_index(const Vec3& normal_force, const Vec3& shear_force, d
 inline double solid_volume(const State& s) {
   double v = 0.0;
   for (double r : s.particles.radius) v += r * r * r;
-  return 4.0 / 3.0 * 3.14159265358979323846 * v;
+  return 4.0 / 3.0 * kPi * v;
 }
 
 // Void ratio e = (V_box - V_solid) / V_solid.
