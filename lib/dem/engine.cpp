@@ -7,6 +7,7 @@
 
 #include "core/constants.hpp"
 #include "core/error.hpp"
+#include "dem/contact_law.hpp"
 #include "dem/reduce.hpp"
 
 namespace lab {
@@ -34,38 +35,6 @@ inline double damped_kick(double v, double f, double inv_m, double lambda, doubl
   double a = f * inv_m;
   a *= 1.0 - lambda * sign(f * (v + 0.5 * dt * a));
   return v + a * dt;
-}
-
-// Sphere-wall stiffness: YADE's FrictPhys with equal moduli gives
-// k = 2 E R E R / (E R + E R) = E R for a sphere against a plane.
-inline double wall_stiffness(double young, double r) { return young * r; }
-
-// Normal geometry of a touching pair (eq. 2.15-2.17). evaluate_pairs() does
-// the same operations in the same order, so contact forces recomputed from a
-// saved shear history (pair_result) have the same bits as the force loop's.
-struct PairGeometry {
-  Vec3 n;          // unit normal from i to j
-  double dist, inv_dist, kn, fn;
-};
-inline PairGeometry pair_geometry(const Vec3& d, double dist2, double ri, double rj, double young) {
-  PairGeometry g;
-  const double rsum = ri + rj;
-  g.dist = std::sqrt(dist2);
-  const double inv = 1.0 / (g.dist * rsum);  // one division for 1/dist and 1/rsum
-  g.inv_dist = rsum * inv;
-  g.n = d * g.inv_dist;                       // eq. 2.17
-  g.kn = young * 2.0 * ri * rj * (g.dist * inv);  // eq. 2.16
-  g.fn = g.kn * (rsum - g.dist);              // eq. 2.15
-  return g;
-}
-
-// sqrt(q) for q = 1 + e: the norm restoration of a rotated shear
-// displacement, where e ~ 1e-14 per step in quasi-static runs. For |e| < 1e-5
-// the series 1 + e/2 - e^2/8 is off by at most e^3/16 < 1e-16, below the
-// rounding of the result, and costs no square root.
-inline double sqrt_near_one(double q) {
-  const double e = q - 1.0;
-  return std::abs(e) < 1e-5 ? 1.0 + e * (0.5 - 0.125 * e) : std::sqrt(q);
 }
 
 }  // namespace
@@ -129,8 +98,9 @@ void Engine::reset() {
     const auto it = std::lower_bound(begin, end, j);
     if (it == end || *it != j) continue;  // not touching any more: history is void
     const size_t c = it - pairs_.j.begin();
-    const double rsum = s_.particles.radius[i] + s_.particles.radius[j];
-    if (norm2(s_.particles.position[j] - s_.particles.position[i]) >= rsum * rsum) continue;
+    if (!pair_touches(norm2(s_.particles.position[j] - s_.particles.position[i]), s_.particles.radius[i],
+                      s_.particles.radius[j]))
+      continue;
     shear_.set(c, cs.shear_displacement[k]);
     touching_[c] = 1;
     ++touch_count_[i];
@@ -300,105 +270,47 @@ struct ContactLaw {
 
 };
 
-// The contact law (sec. 2.3.1) on the pairs [c0, c1): updates each pair's
-// shear history and writes the total force on i and n x F. Branch-free (a
-// select replaces each test) so that the loop runs in SIMD lanes; pairs that
-// do not touch get zero history and zero results. The geometry follows
-// pair_geometry() operation for operation, so pair_result() gives the same
-// bits.
+// The pair results: the total force on i and n x F, component arrays.
 struct PairResults {
   double *fx, *fy, *fz;  // force on i
   double *ax, *ay, *az;  // n x F
 };
-void evaluate_pairs(const ContactLaw& L, const int32_t* pi, const int32_t* pj, int64_t c0, int64_t c1,
-                    const PairResults& out) {
+
+// One pair c = (i, j) of evaluate_pairs(): updates its shear history and
+// writes its results, zero history and zero results if it does not touch.
+// A function of its own so that its Vec3 locals are not locals of the simd
+// loop: GCC keeps those whose address is taken (by the operators) in per-lane
+// arrays and then does not vectorise the loop.
+LAB_FORCE_INLINE void evaluate_pair(const ContactLaw& L, const PairResults& out, int64_t c, int32_t i, int32_t j) {
   const double* x = flat(L.x);
   const double* v = flat(L.v);
   const double* w = flat(L.w);
-  const double* r = L.r;
-  double* __restrict shx = L.shx;
-  double* __restrict shy = L.shy;
-  double* __restrict shz = L.shz;
-  double* __restrict fox = out.fx;
-  double* __restrict foy = out.fy;
-  double* __restrict foz = out.fz;
-  double* __restrict aox = out.ax;
-  double* __restrict aoy = out.ay;
-  double* __restrict aoz = out.az;
-  int32_t* touch = L.touching;
-  const double young = L.young, kt_ratio = L.kt_ratio, tan_phi = L.tan_phi, dt = L.dt;
+  // 32-bit indices: GCC then loads with hardware gathers (dword indices)
+  // instead of element by element.
+  const int32_t i3 = 3 * i, j3 = 3 * j;
+  auto at = [](const double* a, int32_t k) { return Vec3{a[k], a[k + 1], a[k + 2]}; };
+  const PairStep p = pair_step(at(x, j3) - at(x, i3), at(v, i3), at(v, j3), at(w, i3), at(w, j3), L.r[i], L.r[j],
+                               Vec3{L.shx[c], L.shy[c], L.shz[c]}, L.young, L.kt_ratio, L.tan_phi, L.dt);
+  L.shx[c] = p.touches ? p.u.x : 0.0;
+  L.shy[c] = p.touches ? p.u.y : 0.0;
+  L.shz[c] = p.touches ? p.u.z : 0.0;
+  L.touching[c] = p.touches ? 1 : 0;
+  // -0 for pairs that do not touch: x + (-0) = x exactly for every x, so
+  // the sums can add every listed pair without a test (and F - (-0) = F for
+  // the reaction on j).
+  out.fx[c] = p.touches ? p.f.force.x : -0.0;
+  out.fy[c] = p.touches ? p.f.force.y : -0.0;
+  out.fz[c] = p.touches ? p.f.force.z : -0.0;
+  out.ax[c] = p.touches ? p.f.arm.x : -0.0;
+  out.ay[c] = p.touches ? p.f.arm.y : -0.0;
+  out.az[c] = p.touches ? p.f.arm.z : -0.0;
+}
+
+// The contact law on the pairs [c0, c1), in SIMD lanes.
+void evaluate_pairs(const ContactLaw& L, const int32_t* pi, const int32_t* pj, int64_t c0, int64_t c1,
+                    const PairResults& out) {
 #pragma omp simd
-  for (int64_t c = c0; c < c1; ++c) {
-    // 32-bit indices: GCC then loads with hardware gathers (dword indices)
-    // instead of element by element.
-    const int32_t i = pi[c], j = pj[c], i3 = 3 * i, j3 = 3 * j;
-    const double dx = x[j3] - x[i3], dy = x[j3 + 1] - x[i3 + 1], dz = x[j3 + 2] - x[i3 + 2];
-    const double dist2 = dx * dx + dy * dy + dz * dz, ri = r[i], rj = r[j], rsum = ri + rj;
-    const bool touches = dist2 < rsum * rsum;
-    // pair_geometry (eq. 2.15-2.17)
-    const double dist = std::sqrt(dist2);
-    const double inv = 1.0 / (dist * rsum);
-    const double inv_dist = rsum * inv;
-    const double nx = dx * inv_dist, ny = dy * inv_dist, nz = dz * inv_dist;
-    const double kn = young * 2.0 * ri * rj * (dist * inv);
-    const double fn = kn * (rsum - dist);
-    const double kt = kt_ratio * kn;
-    double ux = shx[c], uy = shy[c], uz = shz[c];
-    // Delta u^r: rotation with the contact plane at constant |u|.
-    const double before = ux * ux + uy * uy + uz * uz;
-    const double un = ux * nx + uy * ny + uz * nz;
-    ux -= nx * un;
-    uy -= ny * un;
-    uz -= nz * un;
-    const double wx = w[i3] + w[j3], wy = w[i3 + 1] + w[j3 + 1], wz = w[i3 + 2] + w[j3 + 2];
-    const double twist = 0.5 * dt * (wx * nx + wy * ny + wz * nz);
-    const double cx = ny * uz - nz * uy, cy = nz * ux - nx * uz, cz = nx * uy - ny * ux;
-    ux += cx * twist;
-    uy += cy * twist;
-    uz += cz * twist;
-    const double after = ux * ux + uy * uy + uz * uz;
-    const double keep = after > 0.0 ? sqrt_near_one(before / after) : 1.0;
-    ux *= keep;
-    uy *= keep;
-    uz *= keep;
-    {  // unconditional so that the loop has no masked loads; dt = 0 adds +-0
-      // Delta u^s, ratcheting-free relative velocity (eq. 2.24-2.25).
-      const double alpha = rsum * inv_dist;
-      const double sx = w[i3] * ri + w[j3] * rj, sy = w[i3 + 1] * ri + w[j3 + 1] * rj,
-                   sz = w[i3 + 2] * ri + w[j3 + 2] * rj;
-      double vx = (v[j3] - v[i3]) * alpha - (sy * nz - sz * ny);
-      double vy = (v[j3 + 1] - v[i3 + 1]) * alpha - (sz * nx - sx * nz);
-      double vz = (v[j3 + 2] - v[i3 + 2]) * alpha - (sx * ny - sy * nx);
-      const double vn = vx * nx + vy * ny + vz * nz;
-      vx -= nx * vn;
-      vy -= ny * vn;
-      vz -= nz * vn;
-      ux += vx * dt;
-      uy += vy * dt;
-      uz += vz * dt;
-    }
-    // Coulomb (eq. 2.23) with u kept consistent with the capped force.
-    const double ft2 = kt * kt * (ux * ux + uy * uy + uz * uz), ft_max = tan_phi * fn;
-    const double cap = ft2 > ft_max * ft_max ? ft_max / std::sqrt(ft2) : 1.0;
-    ux *= cap;
-    uy *= cap;
-    uz *= cap;
-    const double fx = ux * kt, fy = uy * kt, fz = uz * kt;
-    shx[c] = touches ? ux : 0.0;
-    shy[c] = touches ? uy : 0.0;
-    shz[c] = touches ? uz : 0.0;
-    touch[c] = touches ? 1 : 0;
-    // -0 for pairs that do not touch: x + (-0) = x exactly for every x, so
-    // the sums can add every listed pair without a test.
-    const double Fx = fx - nx * fn, Fy = fy - ny * fn, Fz = fz - nz * fn;
-    // (F - (-0) = F + 0 = F as well, for the reaction on j.)
-    fox[c] = touches ? Fx : -0.0;
-    foy[c] = touches ? Fy : -0.0;
-    foz[c] = touches ? Fz : -0.0;
-    aox[c] = touches ? ny * fz - nz * fy : -0.0;
-    aoy[c] = touches ? nz * fx - nx * fz : -0.0;
-    aoz[c] = touches ? nx * fy - ny * fx : -0.0;
-  }
+  for (int64_t c = c0; c < c1; ++c) evaluate_pair(L, out, c, pi[c], pj[c]);
 }
 
 }  // namespace
@@ -523,14 +435,14 @@ void Engine::compute_forces(double shear_dt) {
 }
 
 // Force on i and n x F of a touching pair, recomputed from the geometry and
-// the stored shear displacement (same formula and bits as the force loop).
+// the stored shear displacement (the force loop's law, hence its bits).
 Engine::PairOut Engine::pair_result(size_t c) const {
   const Particles& P = s_.particles;
   const int32_t i = pairs_.i[c], j = pairs_.j[c];
   const Vec3 d = P.position[j] - P.position[i];
-  const PairGeometry g = pair_geometry(d, norm2(d), P.radius[i], P.radius[j], s_.material.young);
-  const Vec3 ft = shear_.get(c) * (s_.material.stiffness_ratio * g.kn);
-  return {ft - g.n * g.fn, cross(g.n, ft)};
+  const PairNormal g = pair_normal(d, norm2(d), P.radius[i], P.radius[j], s_.material.young);
+  const PairForce f = pair_force(g, shear_.get(c), tangential_stiffness(s_.material.stiffness_ratio, g.kn));
+  return {f.force, f.arm};
 }
 
 // Frictionless walls: normal springs only. wall_springs() evaluates the
@@ -554,10 +466,10 @@ void Engine::wall_springs(int32_t lo, int32_t hi, Vec3* force) {
     double* kw = wall_spring_stiffness_[wi].data();
     for (size_t c = c0; c < c1; ++c) {
       const int32_t p = cand[c];
-      const double delta = r[p] - inward * (x[p][ax] - wall);
+      const double delta = wall_overlap(r[p], x[p][ax], wall, inward);
       const bool touches = delta > 0;
       const double k = touches ? wall_stiffness(young, r[p]) : 0.0;
-      const double f = k * delta;
+      const double f = normal_force(k, delta);
       fw[c] = f;
       kw[c] = k;
       if (force && touches) force[p][ax] += inward * f;
@@ -613,7 +525,7 @@ void Engine::export_contacts() {
   for (size_t c = 0; c < pairs_.size(); ++c) {
     if (!touching_[c]) continue;
     const int32_t i = pairs_.i[c], j = pairs_.j[c];
-    const double kt = kt_ratio * young * 2.0 * r[i] * r[j] / (r[i] + r[j]);
+    const double kt = pair_stiffness(kt_ratio * young, r[i], r[j]);  // k_t = alpha k_n: eq. 2.16 with alpha E
     const Vec3 ft = shear_.get(c) * kt;
     cs.pair.push_back({i, j});
     cs.shear_displacement.push_back(shear_.get(c));
@@ -651,18 +563,17 @@ double Engine::elastic_energy() const {
   const double young = s_.material.young, kt_ratio = s_.material.stiffness_ratio;
   double e = deterministic_sum(pairs_.size(), [&](size_t c) {
     const int32_t i = pairs_.i[c], j = pairs_.j[c];
-    const double rsum = P.radius[i] + P.radius[j];
-    const double delta = rsum - norm(P.position[j] - P.position[i]);
+    const double delta = P.radius[i] + P.radius[j] - norm(P.position[j] - P.position[i]);
     if (delta <= 0) return 0.0;
-    const double kn = young * 2.0 * P.radius[i] * P.radius[j] / rsum;
-    return 0.5 * kn * delta * delta + 0.5 * kt_ratio * kn * norm2(shear_.get(c));
+    const double kn = pair_stiffness(young, P.radius[i], P.radius[j]);
+    return spring_energy(kn, delta) + 0.5 * kt_ratio * kn * norm2(shear_.get(c));
   });
   for (int w = 0; w < 6; ++w) {
     const int ax = Walls::axis(w);
     const double inward = Walls::is_max(w) ? -1.0 : 1.0;
     for (int32_t p : wall_candidates_[w]) {
-      const double delta = P.radius[p] - inward * (P.position[p][ax] - s_.walls.position[w]);
-      if (delta > 0) e += 0.5 * wall_stiffness(young, P.radius[p]) * delta * delta;
+      const double delta = wall_overlap(P.radius[p], P.position[p][ax], s_.walls.position[w], inward);
+      if (delta > 0) e += spring_energy(wall_stiffness(young, P.radius[p]), delta);
     }
   }
   return e;
@@ -688,7 +599,7 @@ std::vector<int32_t> Engine::contacts_per_particle() const {
     const int ax = Walls::axis(w);
     const double inward = Walls::is_max(w) ? -1.0 : 1.0;
     for (int32_t p : wall_candidates_[w])
-      if (P.radius[p] - inward * (P.position[p][ax] - s_.walls.position[w]) > 0) ++z[p];
+      if (wall_overlap(P.radius[p], P.position[p][ax], s_.walls.position[w], inward) > 0) ++z[p];
   }
   return z;
 }
