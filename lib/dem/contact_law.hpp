@@ -18,8 +18,9 @@
 
 namespace lab {
 
-// k_n = E 2 R R' / (R + R') (eq. 2.16), for uses outside the kernel (which
-// shares one division between the normal and k_n: pair_normal()).
+// k_n = E 2 R R' / (R + R') (eq. 2.16) as the saved contact shear forces and
+// the elastic energy compute it. The kernel's pair_normal() multiplies by the
+// 1/(R + R') it shares with the normal instead, which can differ in the last bit.
 LAB_FORCE_INLINE double pair_stiffness(double young, double ri, double rj) {
   return young * 2.0 * ri * rj / (ri + rj);
 }
@@ -105,27 +106,6 @@ struct PairForce {
 LAB_FORCE_INLINE PairForce pair_force(const PairNormal& g, const Vec3& u, double kt) {
   const Vec3 ft = u * kt;
   return {ft - g.n * g.fn, cross(g.n, ft)};
-}
-
-// One step of the law on a pair, the kernel's whole work: from the branch
-// vector d = x_j - x_i, the velocities and spins, and the shear displacement
-// u at the previous step, the new u and the forces. Computed whether or not
-// the pair touches (no masked loads in the kernel); dt = 0 adds +-0 to u.
-struct PairStep {
-  bool touches;
-  Vec3 u;
-  PairForce f;
-};
-LAB_FORCE_INLINE PairStep pair_step(const Vec3& d, const Vec3& vi, const Vec3& vj, const Vec3& wi, const Vec3& wj,
-                                    double ri, double rj, Vec3 u, double young, double kt_ratio, double tan_phi,
-                                    double dt) {
-  const double dist2 = norm2(d);
-  const PairNormal g = pair_normal(d, dist2, ri, rj, young);
-  const double kt = tangential_stiffness(kt_ratio, g.kn);
-  rotate_shear(u, g.n, wi + wj, dt);
-  u += shear_velocity(g, vi, vj, wi, wj, ri, rj) * dt;  // eq. 2.20-2.21
-  coulomb_cap(u, kt, g.fn, tan_phi);
-  return {pair_touches(dist2, ri, rj), u, pair_force(g, u, kt)};
 }
 
 // Overlap of a sphere of radius r with a wall plane at `wall` along the

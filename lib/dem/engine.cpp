@@ -276,11 +276,12 @@ struct PairResults {
   double *ax, *ay, *az;  // n x F
 };
 
-// One pair c = (i, j) of evaluate_pairs(): updates its shear history and
-// writes its results, zero history and zero results if it does not touch.
-// A function of its own so that its Vec3 locals are not locals of the simd
-// loop: GCC keeps those whose address is taken (by the operators) in per-lane
-// arrays and then does not vectorise the loop.
+// One pair c = (i, j) of evaluate_pairs(): one step of the contact law
+// (dem/contact_law.hpp) updates its shear history and writes its results,
+// zero history and zero results if it does not touch. A function of its own
+// so that its Vec3 locals are not locals of the simd loop: GCC keeps those
+// whose address is taken (by the operators) in per-lane arrays, and then
+// does not vectorise the loop.
 LAB_FORCE_INLINE void evaluate_pair(const ContactLaw& L, const PairResults& out, int64_t c, int32_t i, int32_t j) {
   const double* x = flat(L.x);
   const double* v = flat(L.v);
@@ -289,28 +290,42 @@ LAB_FORCE_INLINE void evaluate_pair(const ContactLaw& L, const PairResults& out,
   // instead of element by element.
   const int32_t i3 = 3 * i, j3 = 3 * j;
   auto at = [](const double* a, int32_t k) { return Vec3{a[k], a[k + 1], a[k + 2]}; };
-  const PairStep p = pair_step(at(x, j3) - at(x, i3), at(v, i3), at(v, j3), at(w, i3), at(w, j3), L.r[i], L.r[j],
-                               Vec3{L.shx[c], L.shy[c], L.shz[c]}, L.young, L.kt_ratio, L.tan_phi, L.dt);
-  L.shx[c] = p.touches ? p.u.x : 0.0;
-  L.shy[c] = p.touches ? p.u.y : 0.0;
-  L.shz[c] = p.touches ? p.u.z : 0.0;
-  L.touching[c] = p.touches ? 1 : 0;
+  const Vec3 d = at(x, j3) - at(x, i3);
+  const double dist2 = norm2(d), ri = L.r[i], rj = L.r[j];
+  const bool touches = pair_touches(dist2, ri, rj);
+  const PairNormal g = pair_normal(d, dist2, ri, rj, L.young);
+  const double kt = tangential_stiffness(L.kt_ratio, g.kn);
+  Vec3 u{L.shx[c], L.shy[c], L.shz[c]};
+  const Vec3 wi = at(w, i3), wj = at(w, j3);
+  rotate_shear(u, g.n, wi + wj, L.dt);
+  // Unconditional so that the loop has no masked loads; dt = 0 adds +-0.
+  u += shear_velocity(g, at(v, i3), at(v, j3), wi, wj, ri, rj) * L.dt;  // eq. 2.20-2.21
+  coulomb_cap(u, kt, g.fn, L.tan_phi);
+  const PairForce f = pair_force(g, u, kt);
+  L.shx[c] = touches ? u.x : 0.0;
+  L.shy[c] = touches ? u.y : 0.0;
+  L.shz[c] = touches ? u.z : 0.0;
+  L.touching[c] = touches ? 1 : 0;
   // -0 for pairs that do not touch: x + (-0) = x exactly for every x, so
   // the sums can add every listed pair without a test (and F - (-0) = F for
   // the reaction on j).
-  out.fx[c] = p.touches ? p.f.force.x : -0.0;
-  out.fy[c] = p.touches ? p.f.force.y : -0.0;
-  out.fz[c] = p.touches ? p.f.force.z : -0.0;
-  out.ax[c] = p.touches ? p.f.arm.x : -0.0;
-  out.ay[c] = p.touches ? p.f.arm.y : -0.0;
-  out.az[c] = p.touches ? p.f.arm.z : -0.0;
+  out.fx[c] = touches ? f.force.x : -0.0;
+  out.fy[c] = touches ? f.force.y : -0.0;
+  out.fz[c] = touches ? f.force.z : -0.0;
+  out.ax[c] = touches ? f.arm.x : -0.0;
+  out.ay[c] = touches ? f.arm.y : -0.0;
+  out.az[c] = touches ? f.arm.z : -0.0;
 }
 
 // The contact law on the pairs [c0, c1), in SIMD lanes.
 void evaluate_pairs(const ContactLaw& L, const int32_t* pi, const int32_t* pj, int64_t c0, int64_t c1,
                     const PairResults& out) {
+  // Local copies: the stores through their pointers cannot reach them, so
+  // the parameters and pointers are loaded once, not after every store.
+  const ContactLaw law = L;
+  const PairResults res = out;
 #pragma omp simd
-  for (int64_t c = c0; c < c1; ++c) evaluate_pair(L, out, c, pi[c], pj[c]);
+  for (int64_t c = c0; c < c1; ++c) evaluate_pair(law, res, c, pi[c], pj[c]);
 }
 
 }  // namespace
