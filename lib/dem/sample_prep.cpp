@@ -10,6 +10,7 @@
 #include <random>
 #include <sstream>
 
+#include "core/constants.hpp"
 #include "core/error.hpp"
 #include "dem/engine.hpp"
 #include "dem/measures.hpp"
@@ -19,7 +20,6 @@ namespace lab {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // Radii uniform by number on [r_min, ratio r_min].
 std::vector<double> uniform_radii(const SampleSpec& spec, std::mt19937_64& rng) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/constants.hpp"
 #include "dem/engine.hpp"
 #include "dem/measures.hpp"
 #include "state/progress.hpp"
@@ -12,7 +13,6 @@ namespace lab {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 using P = ProbeProgress;
 
 const struct {

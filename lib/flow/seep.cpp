@@ -5,6 +5,7 @@
 #include <cmath>
 #include <unordered_map>
 
+#include "core/constants.hpp"
 #include "core/error.hpp"
 #include "core/flatten.hpp"
 #include "dem/engine.hpp"
@@ -392,7 +393,7 @@ bool CoupledRun::extract(int64_t k) {
   for (size_t p : idx) {
     c_.extracted[c_.row[p]] = 1;
     const double r = s.particles.radius[p];
-    c_.eroded_mass += s.material.density * 4.0 / 3.0 * M_PI * r * r * r;
+    c_.eroded_mass += s.material.density * 4.0 / 3.0 * kPi * r * r * r;
   }
   engine_.export_contacts();
   std::vector<int64_t> keep_row;
