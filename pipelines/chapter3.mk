@@ -74,12 +74,12 @@ endif
 ifneq ($(call have,seep),)
 # Flow along CH3_FLOW_DIRECTION through the densest sample at eps_zz = 0
 # (the isotropic state at sigma_0): pressure field alone, and coupled run.
-$(CH3_DIR)/seep/oneway_I%.h5: $(CH3_FLOW_STATE) $(call params,$(CH3_DIR),CH3_FLOW_DIRECTION) $(call uses,seep)
+$(CH3_DIR)/seep/oneway_I%.h5: $(CH3_FLOW_STATE) $(call params,$(CH3_DIR),CH3_FLOW_DIRECTION FLOW_WALLS) $(call uses,seep)
 	@mkdir -p $(@D)
-	$(call tool,seep) $< --gradient $* --direction $(CH3_FLOW_DIRECTION) --mode one-way -o $@
-$(CH3_DIR)/seep/coupled_I%.h5: $(CH3_FLOW_STATE) $(call params,$(CH3_DIR),CH3_FLOW_DIRECTION CH3_FLOW_DURATION) $(call uses,seep)
+	$(call tool,seep) $< --gradient $* --direction $(CH3_FLOW_DIRECTION) $(FLOW_WALLS) --mode one-way -o $@
+$(CH3_DIR)/seep/coupled_I%.h5: $(CH3_FLOW_STATE) $(call params,$(CH3_DIR),CH3_FLOW_DIRECTION CH3_FLOW_DURATION FLOW_WALLS) $(call uses,seep)
 	@mkdir -p $(@D)
-	$(call tool,seep) $< --gradient $* --direction $(CH3_FLOW_DIRECTION) --mode coupled --duration $(CH3_FLOW_DURATION) $(DYN_FLAGS) -o $@
+	$(call tool,seep) $< --gradient $* --direction $(CH3_FLOW_DIRECTION) $(FLOW_WALLS) --mode coupled --duration $(CH3_FLOW_DURATION) $(DYN_FLAGS) -o $@
 CH3_RESULTS += $(foreach i,$(CH3_FLOW_GRADIENTS),$(CH3_DIR)/seep/oneway_I$(i).h5 $(CH3_DIR)/seep/coupled_I$(i).h5)
 ifneq ($(and $(call have,porenet),$(call have,transport)),)
 $(CH3_DIR)/transport/pfv_I%.h5: $(CH3_DIR)/porenet/e$(CH3_DENSE)_strain$(firstword $(CH3_STRAINS)).h5 $(CH3_DIR)/seep/oneway_I%.h5 $(call params,$(CH3_DIR),CH3_TRANSPORT_RADII) $(call uses,transport)

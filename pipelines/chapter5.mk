@@ -63,9 +63,9 @@ ifneq ($(call have,seep),)
 ifneq ($(call have,erode),)
 CH5_LOOSE_IN := $(CH4_DIR)/norattlers/eta$(CH5_LOOSE_ETA).h5
 # states saved during the flow in loose/states/flow_<d>-t<s>.h5
-$(CH5_DIR)/loose/flow_%.h5: $(CH5_LOOSE_IN) $(call params,$(CH5_DIR),CH5_LOOSE_ETA CH5_LOOSE_GRADIENT CH5_LOOSE_DURATION CH5_LOOSE_SAVE_TIMES) $(call uses,seep)
+$(CH5_DIR)/loose/flow_%.h5: $(CH5_LOOSE_IN) $(call params,$(CH5_DIR),CH5_LOOSE_ETA CH5_LOOSE_GRADIENT CH5_LOOSE_DURATION CH5_LOOSE_SAVE_TIMES FLOW_WALLS) $(call uses,seep)
 	@mkdir -p $(@D)/states; rm -f $(@D)/states/flow_$*-t*.h5 $(@D)/states/flow_$*-t*.xmf
-	$(call tool,seep) $< --gradient $(CH5_LOOSE_GRADIENT) --direction $* --mode coupled --duration $(CH5_LOOSE_DURATION) \
+	$(call tool,seep) $< --gradient $(CH5_LOOSE_GRADIENT) --direction $* $(FLOW_WALLS) --mode coupled --duration $(CH5_LOOSE_DURATION) \
 	  $(if $(CH5_LOOSE_SAVE_TIMES),--save-times $(call csv,$(CH5_LOOSE_SAVE_TIMES)) --save-prefix $(@D)/states/flow_$*) $(DYN_FLAGS) -o $@
 CH5_RESULTS += $(foreach d,$(CH5_LOOSE_DIRECTIONS),$(CH5_DIR)/loose/flow_$(d).h5)
 ifneq ($(call have,chains),)
@@ -77,9 +77,9 @@ endif
 
 # Flow with extraction of the particles reaching the downstream wall (5.2.3).
 define ch5_flow
-$(CH5_G)/flow/$(1).h5: $(CH5_G)/stable/$(call ch5_word,1,$(1)).h5 $(call params,$(CH5_DIR),CH5_FLOW_DURATION) $(call uses,seep)
+$(CH5_G)/flow/$(1).h5: $(CH5_G)/stable/$(call ch5_word,1,$(1)).h5 $(call params,$(CH5_DIR),CH5_FLOW_DURATION FLOW_WALLS) $(call uses,seep)
 	@mkdir -p $$(@D)
-	$(call tool,seep) $$< --gradient $(patsubst I%,%,$(call ch5_word,2,$(1))) --direction $(call ch5_word,3,$(1)) \
+	$(call tool,seep) $$< --gradient $(patsubst I%,%,$(call ch5_word,2,$(1))) --direction $(call ch5_word,3,$(1)) $(FLOW_WALLS) \
 	  --mode coupled --duration $(CH5_FLOW_DURATION) --extract $(DYN_FLAGS) -o $$@
 $(CH5_G)/after/$(1).h5: $(CH5_G)/flow/$(1).h5 $(call params,$(CH5_DIR),CH5_STABILIZE_FUNB) $(call uses,stabilize)
 	@mkdir -p $$(@D)

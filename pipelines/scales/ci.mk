@@ -12,6 +12,11 @@
 # ratio 4 instead of 10 (r_min sets the time step), void ratios that a
 # 400-sphere box can reach (walls limit densification), short flow durations.
 
+# Wall condition of every seep run (chapters 3 and 5): --slip-walls is YADE
+# FlowEngine's default (slipBoundary), which the thesis's YADE runs most
+# likely kept; empty for no-slip walls (pipelines/README.md, "Flow walls").
+FLOW_WALLS := --slip-walls
+
 # ---- Chapter 3: three samples, triaxial to 20 %, micro-analyses, flow ----
 CH3_COUNT := 400
 CH3_RADIUS_RATIO := 4

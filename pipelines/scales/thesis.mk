@@ -27,6 +27,10 @@ DYN_FLAGS := --checkpoint-every 200000 --resume
 #   CH5_PROBE_RATE := 1558e3.
 # - Probe magnitudes and rates of chapter 4 are the thesis values.
 
+# Wall condition of every seep run: YADE FlowEngine's default, slip
+# (pipelines/README.md, "Flow walls").
+FLOW_WALLS := --slip-walls
+
 # ---- Chapter 3 (3.1-3.4) ----
 CH3_COUNT := 10000
 CH3_RADIUS_RATIO := 10
