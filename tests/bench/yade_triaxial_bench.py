@@ -18,7 +18,7 @@
 # eps_ii = (L0 - L) / L0 from the wall gaps at the start (contraction
 # positive), sigma_ii = mean force of the two walls / current face area,
 # eta = q / p. YADE's own TriaxialStressController::strain is log(L/L0) (printed
-# as yade_log_strain_zz for reference).
+# as yade_log_strain for reference).
 #
 # TriaxialStressController::action (pkg/dem/TriaxialStressController.cpp)
 # drives a strain-controlled wall with
@@ -49,6 +49,8 @@ ap.add_argument("--strain-damping", type=float, default=None, help="TriaxialStre
 ap.add_argument("--stress-damping", type=float, default=None, help="TriaxialStressController.stressDamping "
                 "(default: YADE's)")
 ap.add_argument("--max-vel", type=float, default=None, help="TriaxialStressController.max_vel (default: YADE's)")
+ap.add_argument("--axis", choices=("x", "y", "z"), default="z",
+                help="strain-controlled axis (ours is z; another axis is another test on an anisotropic packing)")
 ap.add_argument("--every", type=int, default=10, help="sampling interval, steps")
 ap.add_argument("--out", default="", help="also write the table to this file")
 ap.add_argument("--curve", default="", help="write every sample (strain, stresses, eta) to this file")
@@ -77,7 +79,12 @@ for w in range(6):
 triax = TriaxialStressController(
     wall_left_id=wall_ids[0], wall_right_id=wall_ids[1], wall_bottom_id=wall_ids[2], wall_top_id=wall_ids[3],
     wall_back_id=wall_ids[4], wall_front_id=wall_ids[5], thickness=0.0, internalCompaction=False,
-    stressMask=3, goal1=-args.confining, goal2=-args.confining, goal3=-args.strain_rate, label="triax")
+    label="triax")
+AX = "xyz".index(args.axis)
+# stressMask bit a: axis a stress-controlled; goal a: its stress, or strain rate (negative: compression)
+triax.stressMask = 7 & ~(1 << AX)
+for a, name in enumerate(("goal1", "goal2", "goal3")):
+    setattr(triax, name, -args.strain_rate if a == AX else -args.confining)
 if args.strain_damping is not None:
     triax.strainDamping = args.strain_damping
 if args.stress_damping is not None:
@@ -128,7 +135,7 @@ for (i, j), fs in zip(pk["contact_pair"], pk["contact_shear_force"]):
 # about as fast as ours: run until the last sample passes the final strain.
 steps_needed = int(args.axial_strain / args.strain_rate / dt)
 chunk = max(args.every, steps_needed // 20)
-while not samples or samples[-1][3] < args.axial_strain:
+while not samples or samples[-1][1 + AX] < args.axial_strain:
     O.run(chunk, True)
     if O.iter > 3 * steps_needed + 10000:
         break
@@ -143,8 +150,8 @@ def invariants(s):
 def at_strain(e):
     for k in range(1, len(samples)):
         a, b = samples[k - 1], samples[k]
-        if a[3] <= e <= b[3] and b[3] > a[3]:
-            t = (e - a[3]) / (b[3] - a[3])
+        if a[1 + AX] <= e <= b[1 + AX] and b[1 + AX] > a[1 + AX]:
+            t = (e - a[1 + AX]) / (b[1 + AX] - a[1 + AX])
             return [a[c] + t * (b[c] - a[c]) for c in range(1, 7)]
     return None
 
@@ -154,7 +161,7 @@ lines = ["# yade-triaxial: YADE %s; %s: N = %d, dt = %.6g s, strain rate %g /s, 
          % (yade.config.version if hasattr(yade, "config") else "?", args.state, n, dt, args.strain_rate,
             args.confining, triax.strainDamping, triax.stressDamping, triax.max_vel, args.every, O.iter),
          "# shear history imported for %d of %d contacts" % (imported, len(pk["contact_pair"])),
-         "# eps_zz  eta  eps_v  sigma_xx  sigma_yy  sigma_zz  yade_log_strain_zz"]
+         "# eps_%s%s  eta  eps_v  sigma_xx  sigma_yy  sigma_zz  yade_log_strain" % (args.axis, args.axis)]
 for e in (float(x) for x in args.at.split(",") if x):
     r = at_strain(e)
     if r is None:
@@ -162,7 +169,7 @@ for e in (float(x) for x in args.at.split(",") if x):
         continue
     exx, eyy, ezz, sxx, syy, szz = r
     lines.append("%.4g  %.5f  %.6f  %.1f  %.1f  %.1f  %.6f"
-                 % (e, invariants((sxx, syy, szz))[2], exx + eyy + ezz, sxx, syy, szz, -math.log(1.0 - ezz)))
+                 % (e, invariants((sxx, syy, szz))[2], exx + eyy + ezz, sxx, syy, szz, -math.log(1.0 - e)))
 text = "\n".join(lines) + "\n"
 sys.stdout.write(text)
 sys.stdout.flush()

@@ -1,0 +1,89 @@
+# Fidelity benchmark: our tools and YADE on the same state files, side by
+# side (tests/bench/FIDELITY.md has the measured tables and their causes).
+#
+#   make bench-fidelity     a 1,000-sphere sample (gen-sample, stabilize at
+#                           100 kPa to F_unb 1e-5), then on that state:
+#                           - triaxial to FID_STRAIN at each of FID_RATES, ours
+#                             (`triaxial`) and YADE's TriaxialStressController
+#                             (tests/bench/yade_triaxial_bench.py), eta and eps_v
+#                             at each strain of FID_AT;
+#                           - permeability along x and z, no-slip and slip walls,
+#                             ours (`seep --mode one-way`) and YADE's FlowEngine
+#                             (tests/bench/yade_flow_bench.py);
+#                           -> $(FID_DIR)/fidelity.md. About 15 min on 2 cores,
+#                           most of it YADE's slow-rate triaxial.
+#   make bench-fidelity FID_COUNT=10000 FID_SEED=1 FID_FUNB=1e-3 FID_RATES='0.02 0.5'
+#                           the 10,000-sphere case (hours: YADE runs about 1 ms
+#                           per 1,000 particle-steps on one core, and a 0.02 /s
+#                           rate to 3 % is some 550,000 steps at this size).
+#
+# YADE (Debian package `yade`) is installed when missing, as `make deps`
+# installs the build's packages; pass YADE=/path/to/yade to use another.
+# Variables: FID_COUNT, FID_SEED, FID_RATIO (r_max / r_min), FID_FUNB
+# (stabilization tolerance), FID_RATES (1/s), FID_STRAIN (final eps_zz),
+# FID_AT (strains of the table), FID_THREADS (our tools' threads, default 1:
+# the YADE runs are -j1; results do not depend on it).
+
+FID_COUNT ?= 1000
+FID_SEED ?= 7
+FID_RATIO ?= 3.5
+FID_FUNB ?= 1e-5
+FID_RATES ?= 0.05 0.5
+FID_STRAIN ?= 0.03
+FID_AT ?= 0.0005 0.001 0.002 0.005 0.01 0.02 0.03
+FID_THREADS ?= 1
+# YADE ramps a strain-controlled wall's speed (strainDamping 0.99, about 100
+# steps); ours starts at the full rate. At these rates YADE is also run
+# with strainDamping = 0, the same start as ours.
+FID_INSTANT_RATES ?= 0.5
+FID_DIR := $(or $(BENCH_DIR),out/bench)/fidelity/n$(FID_COUNT)-seed$(FID_SEED)
+FID_TOOL = $(BINDIR)/$(1) --quiet --threads $(FID_THREADS)
+
+.PHONY: bench-fidelity fidelity-yade
+
+# Installs YADE only when the command is missing (needs root or sudo).
+fidelity-yade:
+	@command -v $(YADE) >/dev/null 2>&1 || { echo "installing Debian package: yade"; \
+	  SUDO=$$([ "$$(id -u)" = 0 ] || echo sudo); \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq yade; }
+
+$(FID_DIR)/sample.h5: | $(BINDIR)/gen-sample
+	@mkdir -p $(@D)
+	$(call FID_TOOL,gen-sample) --count $(FID_COUNT) --radius-ratio $(FID_RATIO) --seed $(FID_SEED) -o $@
+$(FID_DIR)/stable.h5: $(FID_DIR)/sample.h5 | $(BINDIR)/stabilize
+	$(call FID_TOOL,stabilize) $< --eta 0 --confining 100e3 --funb $(FID_FUNB) -o $@
+
+# The isotropic stage of `triaxial` ends at once on the stabilized state
+# (F_unb 1e-2 is already met); YADE starts the axial stage at once too.
+$(FID_DIR)/ours-triaxial-%.h5: $(FID_DIR)/stable.h5 | $(BINDIR)/triaxial
+	$(call FID_TOOL,triaxial) $< --funb 1e-2 --strain-rate $* --axial-strain $(FID_STRAIN) -o $@
+$(FID_DIR)/yade-triaxial-%.txt: $(FID_DIR)/stable.h5 | fidelity-yade deps
+	$(YADE) -j1 -n -x tests/bench/yade_triaxial_bench.py $< --strain-rate $* --axial-strain $(FID_STRAIN) \
+	  --at $(call csv,$(FID_AT)) --out $@ > $@.log 2>&1 || { cat $@.log; exit 1; }
+
+$(FID_DIR)/yade-triaxial-%-instant.txt: $(FID_DIR)/stable.h5 | fidelity-yade deps
+	$(YADE) -j1 -n -x tests/bench/yade_triaxial_bench.py $< --strain-rate $* --axial-strain $(FID_STRAIN) \
+	  --strain-damping 0 --at $(call csv,$(FID_AT)) --out $@ > $@.log 2>&1 || { cat $@.log; exit 1; }
+
+$(FID_DIR)/ours-seep-%-noslip.h5: $(FID_DIR)/stable.h5 | $(BINDIR)/seep
+	$(call FID_TOOL,seep) $< --mode one-way --gradient 1 --direction $* -o $@
+$(FID_DIR)/ours-seep-%-slip.h5: $(FID_DIR)/stable.h5 | $(BINDIR)/seep
+	$(call FID_TOOL,seep) $< --mode one-way --gradient 1 --direction $* --slip-walls -o $@
+# Prints YADE's slip (its default) and no-slip permeabilities; --steps 5 only
+# shortens the timing part.
+$(FID_DIR)/yade-flow-%.txt: $(FID_DIR)/stable.h5 | fidelity-yade deps
+	$(YADE) -j1 -n -x tests/bench/yade_flow_bench.py $< --steps 5 --direction $* --out $@ > $@.log 2>&1 \
+	  || { cat $@.log; exit 1; }
+
+FID_TRIAX = $(foreach r,$(FID_RATES),$(FID_DIR)/ours-triaxial-$(r).h5 $(FID_DIR)/yade-triaxial-$(r).txt) \
+  $(foreach r,$(FID_INSTANT_RATES),$(FID_DIR)/ours-triaxial-$(r).h5 $(FID_DIR)/yade-triaxial-$(r)-instant.txt)
+FID_FLOW = $(foreach d,x z,$(FID_DIR)/ours-seep-$(d)-noslip.h5 $(FID_DIR)/ours-seep-$(d)-slip.h5 $(FID_DIR)/yade-flow-$(d).txt)
+
+bench-fidelity: $(FID_TRIAX) $(FID_FLOW) tests/bench/fidelity_table.py | deps
+	$(BENCH_PYTHON) tests/bench/fidelity_table.py \
+	  $(foreach r,$(FID_RATES),--triaxial "$(FID_COUNT) spheres, $(r) /s" $(FID_DIR)/ours-triaxial-$(r).h5 $(FID_DIR)/yade-triaxial-$(r).txt) \
+	  $(foreach r,$(FID_INSTANT_RATES),--triaxial "$(FID_COUNT) spheres, $(r) /s, YADE strainDamping 0" \
+	    $(FID_DIR)/ours-triaxial-$(r).h5 $(FID_DIR)/yade-triaxial-$(r)-instant.txt) \
+	  $(foreach d,x z,--flow "$(FID_COUNT) spheres, $(d), no-slip" $(FID_DIR)/ours-seep-$(d)-noslip.h5 $(FID_DIR)/yade-flow-$(d).txt yade_permeability_noslip \
+	    --flow "$(FID_COUNT) spheres, $(d), slip" $(FID_DIR)/ours-seep-$(d)-slip.h5 $(FID_DIR)/yade-flow-$(d).txt yade_permeability) \
+	  --out $(FID_DIR)/fidelity.md

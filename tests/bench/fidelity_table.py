@@ -1,0 +1,75 @@
+"""Ours against YADE on the same state (pipelines/bench_fidelity.mk, `make bench-fidelity`).
+
+    python3 tests/bench/fidelity_table.py
+        [--triaxial LABEL OURS.h5 YADE.txt]...   triaxial output and yade_triaxial_bench.py table
+        [--flow LABEL OURS.h5 YADE.txt KEY]...   seep output and yade_flow_bench.py report
+                                                 (KEY: yade_permeability or yade_permeability_noslip)
+        [--out FILE]
+
+Triaxial rows: eta and eps_v of our history interpolated linearly at each
+eps_zz of the YADE table (both from the wall gaps and forces, state.hpp).
+Prints a Markdown table with ours / YADE - 1 (eps_v: also the difference).
+"""
+import argparse
+
+import h5py
+import numpy as np
+
+ap = argparse.ArgumentParser()
+ap.add_argument("--triaxial", nargs=3, action="append", default=[], metavar=("LABEL", "OURS", "YADE"))
+ap.add_argument("--flow", nargs=4, action="append", default=[], metavar=("LABEL", "OURS", "YADE", "KEY"))
+ap.add_argument("--out", default="")
+args = ap.parse_args()
+
+
+def yade_table(path):
+    rows = []
+    with open(path) as f:
+        for line in f:
+            if line.startswith("#") or not line.strip():
+                continue
+            c = line.split()
+            rows.append((float(c[0]), float(c[1]), float(c[2])))
+    return rows
+
+
+def ours_curve(path):
+    with h5py.File(path, "r") as f:
+        h = f["history"]
+        ez, eta, ev = h["strain_zz"][...], h["eta"][...], h["strain_v"][...]
+    k0 = np.where(ez == 0)[0][-1]  # the axial stage starts at the last row at eps_zz = 0
+    return ez[k0:], eta[k0:], ev[k0:]
+
+
+def rel(a, b):
+    return "%+.2f %%" % (100.0 * (a / b - 1.0)) if b else "n/a"
+
+
+lines = ["| case | eps_zz | eta ours | eta YADE | ours / YADE - 1 | eps_v ours | eps_v YADE | difference |",
+         "|---|---|---|---|---|---|---|---|"]
+for label, ours, yade in args.triaxial:
+    ez, eta, ev = ours_curve(ours)
+    for e, eta_y, ev_y in yade_table(yade):
+        if not (ez[0] <= e <= ez[-1]) or np.isnan(eta_y):
+            lines.append("| %s | %g | n/a | %.4f | | | %.5f | |" % (label, e, eta_y, ev_y))
+            continue
+        eta_o, ev_o = float(np.interp(e, ez, eta)), float(np.interp(e, ez, ev))
+        lines.append("| %s | %g %% | %.4f | %.4f | %s | %.6f | %.6f | %+.6f |"
+                     % (label, 100 * e, eta_o, eta_y, rel(eta_o, eta_y), ev_o, ev_y, ev_o - ev_y))
+if args.flow:
+    lines += ["", "| case | k ours (m^2) | k YADE (m^2) | ours / YADE - 1 |", "|---|---|---|---|"]
+for label, ours, yade, key in args.flow:
+    with h5py.File(ours, "r") as f:
+        k_o = float(f.attrs["permeability"])
+    k_y = None
+    with open(yade) as f:
+        for line in f:
+            c = line.split()
+            if c and c[0] == key:
+                k_y = float(c[1])
+    lines.append("| %s | %.4e | %s | %s |" % (label, k_o, "%.4e" % k_y if k_y else "n/a", rel(k_o, k_y) if k_y else ""))
+text = "\n".join(lines) + "\n"
+print(text, end="")
+if args.out:
+    with open(args.out, "w") as f:
+        f.write(text)
