@@ -20,9 +20,10 @@ for src in tools/*.cpp; do
   grep -q '^OPTIONS' <<<"$text" || fail "$t: the page has no OPTIONS section"
   grep -q "^NAME" <<<"$text" && grep -A1 '^NAME' <<<"$text" | grep -q "^ *$t - [[:alnum:]]" || fail "$t: no NAME line"
   grep -qF "$t $("$prefix/bin/$t" --version)" <<<"$text" || fail "$t: the page does not carry the tool's --version"
-  # every long option of --help is an entry of the page
+  # every long option of --help is an entry of the page (an option with an
+  # optional value reads --name{default})
   for opt in $("$prefix/bin/$t" --help | sed -n 's/^  \(-[A-Za-z],\)\{0,1\}\(--[a-z0-9-]*\).*/\2/p'); do
-    grep -qE -- "^ +(-[A-Za-z],)?$opt( |$)" <<<"$text" || fail "$t: option $opt of --help is not in the page"
+    grep -qE -- "^ +(-[A-Za-z],)?$opt( |$|[{=])" <<<"$text" || fail "$t: option $opt of --help is not in the page"
   done
   n=$((n + 1))
 done
