@@ -59,11 +59,11 @@ $(FID_DIR)/ours-triaxial-%.h5: $(FID_DIR)/stable.h5 | $(BINDIR)/triaxial
 	$(call FID_TOOL,triaxial) $< --funb 1e-2 --strain-rate $* --axial-strain $(FID_STRAIN) -o $@
 $(FID_DIR)/yade-triaxial-%.txt: $(FID_DIR)/stable.h5 | fidelity-yade deps
 	$(YADE) -j1 -n -x tests/bench/yade_triaxial_bench.py $< --strain-rate $* --axial-strain $(FID_STRAIN) \
-	  --at $(call csv,$(FID_AT)) --out $@ > $@.log 2>&1 || { cat $@.log; exit 1; }
+	  --at $(call csv,$(FID_AT)) --out $@ --curve $@.curve > $@.log 2>&1 || { cat $@.log; exit 1; }
 
 $(FID_DIR)/yade-triaxial-%-instant.txt: $(FID_DIR)/stable.h5 | fidelity-yade deps
 	$(YADE) -j1 -n -x tests/bench/yade_triaxial_bench.py $< --strain-rate $* --axial-strain $(FID_STRAIN) \
-	  --strain-damping 0 --at $(call csv,$(FID_AT)) --out $@ > $@.log 2>&1 || { cat $@.log; exit 1; }
+	  --strain-damping 0 --at $(call csv,$(FID_AT)) --out $@ --curve $@.curve > $@.log 2>&1 || { cat $@.log; exit 1; }
 
 $(FID_DIR)/ours-seep-%-noslip.h5: $(FID_DIR)/stable.h5 | $(BINDIR)/seep
 	$(call FID_TOOL,seep) $< --mode one-way --gradient 1 --direction $* -o $@

@@ -9,7 +9,13 @@
 Triaxial rows: eta and eps_v of our history interpolated linearly at each
 eps_zz of the YADE table (both from the wall gaps and forces, state.hpp).
 Prints a Markdown table with ours / YADE - 1 (eps_v: also the difference).
+When YADE's whole curve is beside its table (YADE.txt.curve, the script's
+--curve), a second table gives the mean eta over each interval between
+consecutive strains of the table (0 to the first, then each to the next):
+the mean over a strain interval is less sensitive than a point to where the
+stick-slip bursts of a small sample fall.
 """
+import os
 import argparse
 
 import h5py
@@ -56,6 +62,26 @@ for label, ours, yade in args.triaxial:
         eta_o, ev_o = float(np.interp(e, ez, eta)), float(np.interp(e, ez, ev))
         lines.append("| %s | %g %% | %.4f | %.4f | %s | %.6f | %.6f | %+.6f |"
                      % (label, 100 * e, eta_o, eta_y, rel(eta_o, eta_y), ev_o, ev_y, ev_o - ev_y))
+
+def interval_means(ez, eta, edges):
+    out = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        g = np.linspace(a, b, 401)
+        out.append(float(np.interp(g, ez, eta).mean()) if ez[0] <= a and b <= ez[-1] else float("nan"))
+    return out
+
+
+means = ["| case | eps_zz interval | mean eta ours | mean eta YADE | ours / YADE - 1 |", "|---|---|---|---|---|"]
+for label, ours, yade in args.triaxial:
+    if not os.path.exists(yade + ".curve"):
+        continue
+    y = np.loadtxt(yade + ".curve")
+    edges = [0.0] + [e for e, _, _ in yade_table(yade)]
+    ez, eta, _ = ours_curve(ours)
+    for a, b, mo, my in zip(edges[:-1], edges[1:], interval_means(ez, eta, edges), interval_means(y[:, 3], y[:, 7], edges)):
+        means.append("| %s | %g-%g %% | %.4f | %.4f | %s |" % (label, 100 * a, 100 * b, mo, my, rel(mo, my)))
+if len(means) > 2:
+    lines += [""] + means
 if args.flow:
     lines += ["", "| case | k ours (m^2) | k YADE (m^2) | ours / YADE - 1 |", "|---|---|---|---|"]
 for label, ours, yade, key in args.flow:
