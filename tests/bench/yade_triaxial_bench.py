@@ -2,14 +2,15 @@
 #
 #   yade -j1 -n -x tests/bench/yade_triaxial_bench.py STATE.h5 --strain-rate R --axial-strain E
 #        [--confining S] [--at 0.001,0.002,...] [--strain-damping D] [--stress-damping D]
-#        [--max-vel V] [--every K] [--out FILE]
+#        [--max-vel V] [--axis x|y|z] [--every K] [--out FILE] [--curve FILE]
 #
 # The packing of STATE (tests/bench/packing.py) with six frictionless walls at
 # the state's wall planes and the contact law of yade_bench.py (same spheres,
 # velocities, shear history, time step), sheared by YADE's
 # TriaxialStressController: the two z walls strain-controlled (goal3 = -R,
-# compression), the four x and y walls stress-controlled at S (stressMask = 3),
-# internalCompaction off, planar walls (thickness 0). Every K steps the wall
+# compression), the four x and y walls stress-controlled at S (stressMask = 3;
+# --axis loads another axis instead), internalCompaction off, planar walls
+# (thickness 0). Every K steps the wall
 # forces and positions are sampled before NewtonIntegrator moves anything (the
 # forces belong to those positions, as in our history), and the curve is
 # interpolated linearly at each strain of --at.
