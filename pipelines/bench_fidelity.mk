@@ -10,19 +10,22 @@
 #                           - permeability along x and z, no-slip and slip walls,
 #                             ours (`seep --mode one-way`) and YADE's FlowEngine
 #                             (tests/bench/yade_flow_bench.py);
-#                           -> $(FID_DIR)/fidelity.md. About 15 min on 2 cores,
-#                           most of it YADE's slow-rate triaxial.
+#                           -> $(FID_DIR)/fidelity.md. About 6 min of one core
+#                           on an idle machine, half of it YADE's slow-rate
+#                           triaxial (20-30 min at the load of a shared one).
 #   make bench-fidelity FID_COUNT=10000 FID_SEED=1 FID_FUNB=1e-3 FID_RATES='0.02 0.5'
-#                           the 10,000-sphere case (hours: YADE runs about 1 ms
-#                           per 1,000 particle-steps on one core, and a 0.02 /s
-#                           rate to 3 % is some 550,000 steps at this size).
+#                           the 10,000-sphere case (hours: YADE takes about
+#                           0.6 us per particle-step on one core, and 0.02 /s
+#                           to 3 % is some 550,000 steps at this size, about an
+#                           hour of YADE for that run alone).
 #
 # YADE (Debian package `yade`) is installed when missing, as `make deps`
 # installs the build's packages; pass YADE=/path/to/yade to use another.
 # Variables: FID_COUNT, FID_SEED, FID_RATIO (r_max / r_min), FID_FUNB
 # (stabilization tolerance), FID_RATES (1/s), FID_STRAIN (final eps_zz),
-# FID_AT (strains of the table), FID_THREADS (our tools' threads, default 1:
-# the YADE runs are -j1; results do not depend on it).
+# FID_AT (strains of the table), FID_INSTANT_RATES, FID_THREADS (our tools'
+# threads, default 1: gen-sample's packing depends on the thread count, and
+# the YADE runs are -j1).
 
 FID_COUNT ?= 1000
 FID_SEED ?= 7
