@@ -1,8 +1,8 @@
 # Fidelity benchmark: our tools and YADE on the same state files, side by
 # side (tests/bench/FIDELITY.md has the measured tables and their causes).
 #
-#   make bench-fidelity     a 1,000-sphere sample (gen-sample, stabilize at
-#                           100 kPa to F_unb 1e-5), then on that state:
+#   make bench-fidelity     a 3,000-sphere sample (gen-sample, stabilize at
+#                           100 kPa to F_unb 1e-3), then on that state:
 #                           - triaxial to FID_STRAIN at each of FID_RATES, ours
 #                             (`triaxial`) and YADE's TriaxialStressController
 #                             (tests/bench/yade_triaxial_bench.py), eta and eps_v
@@ -10,9 +10,13 @@
 #                           - permeability along x and z, no-slip and slip walls,
 #                             ours (`seep --mode one-way`) and YADE's FlowEngine
 #                             (tests/bench/yade_flow_bench.py);
-#                           -> $(FID_DIR)/fidelity.md. About 6 min of one core
+#                           -> $(FID_DIR)/fidelity.md. About 15 min of one core
 #                           on an idle machine, half of it YADE's slow-rate
-#                           triaxial (20-30 min at the load of a shared one).
+#                           triaxial (less than that with -j2; 40 min at the
+#                           load of a busy shared machine).
+#   make bench-fidelity FID_COUNT=1000 FID_SEED=7 FID_FUNB=1e-5
+#                           the 1,000-sphere state of the first comparison
+#                           (about 6 min of one core).
 #   make bench-fidelity FID_COUNT=10000 FID_SEED=1 FID_FUNB=1e-3 FID_RATES='0.02 0.5'
 #                           the 10,000-sphere case (hours: YADE takes about
 #                           0.6 us per particle-step on one core, and 0.02 /s
@@ -27,10 +31,10 @@
 # threads, default 1: gen-sample's packing depends on the thread count, and
 # the YADE runs are -j1).
 
-FID_COUNT ?= 1000
-FID_SEED ?= 7
+FID_COUNT ?= 3000
+FID_SEED ?= 11
 FID_RATIO ?= 3.5
-FID_FUNB ?= 1e-5
+FID_FUNB ?= 1e-3
 FID_RATES ?= 0.05 0.5
 FID_STRAIN ?= 0.03
 FID_AT ?= 0.0005 0.001 0.002 0.005 0.01 0.02 0.03
