@@ -15,7 +15,7 @@
 
 #include "core/constants.hpp"
 #include "io/h5.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 #include "micro/autocorrelation.hpp"
 #include "test_helpers.hpp"
 

@@ -15,10 +15,10 @@
 #include "core/constants.hpp"
 #include "dem/sample_prep.hpp"
 #include "io/h5.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 #include "micro/chain_series.hpp"
 #include "micro/chain_snapshot.hpp"
-#include "micro/chains_io.hpp"
+#include "micro/chains_file.hpp"
 #include "test_helpers.hpp"
 
 using namespace lab;

@@ -10,7 +10,7 @@
 #include "directional/elastoplastic.hpp"
 #include "directional/probe_file.hpp"
 #include "io/h5.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 #include "test_helpers.hpp"
 
 using namespace lab;

@@ -15,7 +15,7 @@
 #include "edit/erode.hpp"
 #include "edit/pores.hpp"
 #include "io/h5.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 #include "test_helpers.hpp"
 
 using namespace lab;

@@ -26,7 +26,7 @@
 #include "flow/seep_file.hpp"
 #include "io/h5.hpp"
 #include "io/schema.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 #include "test_helpers.hpp"
 
 using namespace lab;

@@ -13,7 +13,7 @@
 #include <string>
 
 #include "dem/runner.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 #include "state/state.hpp"
 
 namespace labtest {

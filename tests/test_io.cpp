@@ -20,7 +20,7 @@
 #include "io/h5.hpp"
 #include "io/schema.hpp"
 #include "io/sha256.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 
 namespace fs = std::filesystem;
 

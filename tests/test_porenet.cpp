@@ -17,7 +17,7 @@
 #include "geom/tangent_spheres.hpp"
 #include "io/h5.hpp"
 #include "io/schema.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 #include "geom_helpers.hpp"
 #include "test_helpers.hpp"
 

@@ -8,7 +8,7 @@
 #include "directional/probe_file.hpp"
 #include "directional/stress_probe.hpp"
 #include "io/h5.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 #include "test_helpers.hpp"
 
 using namespace lab;

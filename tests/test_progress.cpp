@@ -14,7 +14,7 @@
 #include "directional/stress_probe.hpp"
 #include "io/h5.hpp"
 #include "io/schema.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 #include "state/progress.hpp"
 #include "test_helpers.hpp"
 

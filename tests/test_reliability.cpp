@@ -12,7 +12,7 @@
 #include <regex>
 #include <sstream>
 
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 #include "test_helpers.hpp"
 
 using namespace lab;

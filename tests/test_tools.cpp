@@ -15,7 +15,7 @@
 #include "dem/loading.hpp"
 #include "dem/sample_prep.hpp"
 #include "dem/measures.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 #include "test_helpers.hpp"
 
 using namespace lab;

@@ -18,7 +18,7 @@
 #include "geom/regular_triangulation.hpp"
 #include "io/h5.hpp"
 #include "io/schema.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 #include "geom_helpers.hpp"
 #include "test_helpers.hpp"
 #include "transport/network_file.hpp"

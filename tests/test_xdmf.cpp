@@ -20,7 +20,7 @@
 
 #include "core/error.hpp"
 #include "io/h5.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 #include "io/xdmf.hpp"
 #include "test_helpers.hpp"
 

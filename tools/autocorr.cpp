@@ -4,9 +4,9 @@
 
 #include "cli/cli.hpp"
 #include "core/error.hpp"
-#include "micro/autocorr_io.hpp"
+#include "micro/autocorr_file.hpp"
 #include "micro/autocorrelation.hpp"
-#include "micro/chains_io.hpp"
+#include "micro/chains_file.hpp"
 
 int main(int argc, char** argv) {
   using namespace lab;

@@ -5,10 +5,10 @@
 
 #include "cli/cli.hpp"
 #include "core/error.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 #include "micro/chain_series.hpp"
 #include "micro/chain_snapshot.hpp"
-#include "micro/chains_io.hpp"
+#include "micro/chains_file.hpp"
 
 int main(int argc, char** argv) {
   using namespace lab;

@@ -9,7 +9,7 @@
 #include "io/h5.hpp"
 #include "io/schema.hpp"
 #include "io/schema_writer.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 #include "state/progress.hpp"
 
 int main(int argc, char** argv) {

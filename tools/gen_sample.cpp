@@ -5,7 +5,7 @@
 #include "cli/cli.hpp"
 #include "dem/measures.hpp"
 #include "dem/sample_prep.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 #include "state/progress.hpp"
 
 int main(int argc, char** argv) {

@@ -11,7 +11,7 @@
 #include "geom/regular_triangulation.hpp"
 #include "io/h5.hpp"
 #include "io/schema.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 
 int main(int argc, char** argv) {
   using namespace lab;

@@ -8,7 +8,7 @@
 #include "dem/engine.hpp"
 #include "directional/stress_probe.hpp"
 #include "io/h5.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 #include "state/progress.hpp"
 
 int main(int argc, char** argv) {

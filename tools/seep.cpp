@@ -7,7 +7,7 @@
 #include "flow/seep.hpp"
 #include "flow/seep_file.hpp"
 #include "io/h5.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 
 
 int main(int argc, char** argv) {

@@ -6,7 +6,7 @@
 
 #include "cli/cli.hpp"
 #include "core/error.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 #include "transport/network_file.hpp"
 #include "transport/propagation.hpp"
 #include "transport/transport_file.hpp"

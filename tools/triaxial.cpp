@@ -6,7 +6,7 @@
 #include "core/error.hpp"
 #include "dem/loading.hpp"
 #include "dem/measures.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 #include "state/progress.hpp"
 
 int main(int argc, char** argv) {

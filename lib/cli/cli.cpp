@@ -15,7 +15,7 @@
 #include "core/version.hpp"
 #include "dem/measures.hpp"
 #include "io/sha256.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 #include "io/xdmf.hpp"
 #include "state/progress.hpp"
 

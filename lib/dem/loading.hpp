@@ -28,8 +28,6 @@ struct TriaxialSpec {
   int history_rows = 1000;       // about this many rows over the axial stage
 };
 
-// Called with a label ("eta0.45", "strain0.05") and the state to save.
-using SaveState = std::function<void(const std::string& label, const State&)>;
 
 bool run_triaxial(State& state, const TriaxialSpec& spec, const RunOptions& options, const SaveState& save);
 

@@ -7,6 +7,7 @@
 #pragma once
 #include <cstdint>
 #include <functional>
+#include <string>
 
 #include "dem/engine.hpp"
 #include "state/state.hpp"
@@ -16,6 +17,11 @@ namespace lab {
 // Throws std::runtime_error "step S (t = T s): particle I (id D) has a
 // non-finite position|velocity|force" for the first such particle.
 void check_finite(const State& state);
+
+// Saves an intermediate state of a run (triaxial at a stress ratio or strain,
+// probe every K steps, seep at a time), called with its label ("eta0.45",
+// "strain0.05", "step000001000", "t0.25").
+using SaveState = std::function<void(const std::string& label, const State&)>;
 
 struct RunOptions {
   int64_t max_steps = 0;         // 0: unlimited; counts the whole tool run

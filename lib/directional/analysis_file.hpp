@@ -3,7 +3,7 @@
 #include <string>
 
 #include "directional/analysis.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 
 namespace lab {
 

@@ -5,7 +5,7 @@
 #include "io/h5.hpp"
 #include "io/schema.hpp"
 #include "io/schema_writer.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 
 namespace lab {
 

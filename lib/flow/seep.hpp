@@ -118,7 +118,6 @@ struct SeepResult : SeepCounters {
   bool target_reached = false;
 };
 
-using SaveState = std::function<void(const std::string& label, const State&)>;
 
 // What a mesh build is a function of: the positions it is built from and
 // the order memory of the network before it.

@@ -10,7 +10,7 @@
 
 #include "core/vec3.hpp"
 #include "geom/pore_network.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 
 namespace lab::geom {
 

@@ -2,7 +2,7 @@
 // the phase information a resumed run continues from). Each field is declared
 // once, as a member of its tool's record, with its name, unit and meaning;
 // the same declaration gives its typed access, the checks the state reader
-// applies to it (lib/io/state_io.cpp) and its row in the /run table of
+// applies to it (lib/io/state_file.cpp) and its row in the /run table of
 // data-schema/README.md (compared by tests/test_progress.cpp).
 //
 // A record is a typed view of State::run_values / run_text, which stay the

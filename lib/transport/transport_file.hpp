@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 #include "transport/propagation.hpp"
 
 namespace lab::transport {

@@ -23,7 +23,7 @@
 #include "core/error.hpp"
 #include "core/version.hpp"
 #include "dem/engine.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 #include "state/state.hpp"
 
 #ifndef LAB_BENCH_BUILD

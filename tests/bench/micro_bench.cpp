@@ -18,7 +18,7 @@
 #include <sstream>
 
 #include "core/version.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 #include "micro/autocorrelation.hpp"
 #include "micro/chain_snapshot.hpp"
 

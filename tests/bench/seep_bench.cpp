@@ -24,7 +24,7 @@
 #include "flow/pfv_flow.hpp"
 #include "flow/pfv_mesh.hpp"
 #include "flow/seep.hpp"
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 
 namespace {
 

@@ -1,4 +1,4 @@
-#include "micro/chains_io.hpp"
+#include "micro/chains_file.hpp"
 
 #include <cstdio>
 #include <filesystem>

@@ -1,4 +1,4 @@
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 
 #include <algorithm>
 #include <charconv>

@@ -1,4 +1,4 @@
-#include "micro/autocorr_io.hpp"
+#include "micro/autocorr_file.hpp"
 
 #include "io/h5.hpp"
 #include "io/schema.hpp"

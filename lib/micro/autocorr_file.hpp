@@ -2,7 +2,7 @@
 #pragma once
 #include <string>
 
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 #include "micro/autocorrelation.hpp"
 
 namespace lab::micro {

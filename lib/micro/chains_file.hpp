@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "io/state_io.hpp"
+#include "io/state_file.hpp"
 #include "micro/chain_series.hpp"
 #include "micro/chain_snapshot.hpp"
 
