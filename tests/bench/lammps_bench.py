@@ -36,7 +36,7 @@ ap.add_argument("--keep", action="store_true", help="keep the LAMMPS input/log d
 args = ap.parse_args()
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from packing import load_packing  # noqa: E402
+from packing import load_packing, report  # noqa: E402
 
 pk = load_packing(args.state)
 radius, pos, vel, angvel = pk["radius"], pk["position"], pk["velocity"], pk["angular_velocity"]
@@ -138,11 +138,7 @@ if args.ours and os.path.exists(args.ours):
             lines.append("# ratio LAMMPS / ours (1 thread): %.4f / %.4f us = %.2f (> 1: ours is faster)"
                          % (us, ours, us / ours))
             break
-text = "\n".join(lines) + "\n"
-sys.stdout.write(text)
-if args.out:
-    with open(args.out, "w") as f:
-        f.write(text)
+report(lines, args.out)
 if args.keep:
     print("# LAMMPS inputs and log in", work)
 else:

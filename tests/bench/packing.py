@@ -1,5 +1,6 @@
 """Reads a granular-lab state file for the benchmark scripts (YADE, LAMMPS)."""
 import math
+import sys
 
 import h5py
 import numpy as np
@@ -31,3 +32,13 @@ def yade_materials(O, FrictMat, mat):
     spheres = O.materials.append(FrictMat(frictionAngle=math.radians(mat["friction_angle"]), label="spheres", **common))
     walls = O.materials.append(FrictMat(frictionAngle=0.0, label="walls", **common))
     return spheres, walls
+
+
+def report(lines, out=""):
+    """Prints a benchmark's result lines and writes them to `out` when given."""
+    text = "\n".join(lines) + "\n"
+    sys.stdout.write(text)
+    sys.stdout.flush()
+    if out:
+        with open(out, "w") as f:
+            f.write(text)

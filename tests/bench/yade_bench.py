@@ -43,7 +43,7 @@ ap.add_argument("--out", default="", help="also write the report to this file")
 args = ap.parse_args(sys.argv[1:])
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))  # under yade, __file__ is yade itself
-from packing import load_packing, yade_materials  # noqa: E402
+from packing import load_packing, yade_materials, report  # noqa: E402
 
 pk = load_packing(args.state)
 radius, pos, vel, angvel = pk["radius"], pk["position"], pk["velocity"], pk["angular_velocity"]
@@ -152,9 +152,4 @@ if args.ours:
     else:
         lines.append("# %s not found: run `make bench` for the ratio" % args.ours)
 
-text = "\n".join(lines) + "\n"
-sys.stdout.write(text)
-sys.stdout.flush()
-if args.out:
-    with open(args.out, "w") as f:
-        f.write(text)
+report(lines, args.out)

@@ -32,7 +32,7 @@ ap.add_argument("--out", default="")
 args = ap.parse_args(sys.argv[1:])
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))
-from packing import load_packing, yade_materials  # noqa: E402
+from packing import load_packing, yade_materials, report  # noqa: E402
 
 pk = load_packing(args.state)
 radius, pos, vel = pk["radius"], pk["position"], pk["velocity"]
@@ -150,8 +150,4 @@ if args.ours and os.path.exists(args.ours):
                                                                                    1e3 * coupled / ours[key]))
     if "dry_step_ms" in ours:
         lines.append("# dry step YADE / ours = %.3f / %.3f ms = %.2f" % (1e3 * dry, ours["dry_step_ms"], 1e3 * dry / ours["dry_step_ms"]))
-text = "\n".join(lines) + "\n"
-sys.stdout.write(text)
-if args.out:
-    with open(args.out, "w") as f:
-        f.write(text)
+report(lines, args.out)

@@ -58,7 +58,7 @@ ap.add_argument("--curve", default="", help="write every sample (strain, stresse
 args = ap.parse_args(sys.argv[1:])
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))
-from packing import load_packing, yade_materials  # noqa: E402
+from packing import load_packing, yade_materials, report  # noqa: E402
 
 pk = load_packing(args.state)
 radius, pos, vel, angvel = pk["radius"], pk["position"], pk["velocity"], pk["angular_velocity"]
@@ -171,12 +171,7 @@ for e in (float(x) for x in args.at.split(",") if x):
     exx, eyy, ezz, sxx, syy, szz = r
     lines.append("%.4g  %.5f  %.6f  %.1f  %.1f  %.1f  %.6f"
                  % (e, invariants((sxx, syy, szz))[2], exx + eyy + ezz, sxx, syy, szz, -math.log(1.0 - e)))
-text = "\n".join(lines) + "\n"
-sys.stdout.write(text)
-sys.stdout.flush()
-if args.out:
-    with open(args.out, "w") as f:
-        f.write(text)
+report(lines, args.out)
 if args.curve:
     with open(args.curve, "w") as f:
         f.write("# step eps_xx eps_yy eps_zz sigma_xx sigma_yy sigma_zz eta\n")
