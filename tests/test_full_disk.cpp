@@ -21,12 +21,11 @@ using labtest::run;
 
 namespace {
 
-class FullDisk : public testing::Test {
+class FullDisk : public labtest::ScratchSuite<FullDisk> {
  protected:
   // Inputs written without a limit: a small jammed sample, its chains and pore network files.
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / ("lab-full-disk-" + std::to_string(getpid())));
-    fs::create_directories(*dir_);
+    make_dir("full-disk");
     for (const std::string& cmd :
          {labtest::bin("gen-sample") + " --count 60 --seed 3 --funb 2e-2 -o " + path("sample.h5"),
           labtest::bin("chains") + " " + path("sample.h5") + " -o " + path("chains.h5"),
@@ -35,14 +34,9 @@ class FullDisk : public testing::Test {
       ASSERT_EQ(r.exit_code, 0) << cmd << ": " << r.err;
     }
   }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-  }
-  static std::string path(const std::string& name) { return (*dir_ / name).string(); }
   static std::set<std::string> listing() {
     std::set<std::string> names;
-    for (const auto& e : fs::directory_iterator(*dir_)) names.insert(e.path().filename().string());
+    for (const auto& e : fs::directory_iterator(dir_)) names.insert(e.path().filename().string());
     return names;
   }
   static std::string slurp(const std::string& p) {
@@ -69,9 +63,7 @@ class FullDisk : public testing::Test {
     EXPECT_EQ(listing(), before) << tool;  // no temporary, no checkpoint
   }
 
-  static fs::path* dir_;
 };
-fs::path* FullDisk::dir_ = nullptr;
 
 }  // namespace
 

@@ -35,6 +35,20 @@ inline lab::State spheres(const std::vector<lab::Vec3>& x, const std::vector<dou
   return s;
 }
 
+// A fixture whose tests share one scratch directory: the suite's
+// SetUpTestSuite calls make_dir first; the directory goes after the suite.
+template <class Suite>
+class ScratchSuite : public testing::Test {
+ protected:
+  static void make_dir(const std::string& name) {
+    dir_ = std::filesystem::temp_directory_path() / ("lab-" + name + "-" + std::to_string(getpid()));
+    std::filesystem::create_directories(dir_);
+  }
+  static void TearDownTestSuite() { std::filesystem::remove_all(dir_); }
+  static std::string path(const std::string& file) { return (dir_ / file).string(); }
+  static inline std::filesystem::path dir_;
+};
+
 // Directory of the built tools (set by `make test`).
 inline std::string bin(const std::string& tool) {
   const char* d = std::getenv("LAB_BIN");

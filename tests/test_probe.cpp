@@ -18,11 +18,10 @@ namespace {
 
 
 // 300 spheres at sigma_xx = sigma_yy = 100 kPa, eta = q/p = 0.3, F_unb < 1e-4.
-class Probe : public testing::Test {
+class Probe : public labtest::ScratchSuite<Probe> {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / ("lab-probe-" + std::to_string(getpid())));
-    fs::create_directories(*dir_);
+    make_dir("probe");
     auto r = labtest::run(labtest::bin("gen-sample") + " --count 300 --radius-ratio 3.5 --funb 2e-2 --seed 5 -o " +
                           path("sample.h5"));
     ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -30,17 +29,10 @@ class Probe : public testing::Test {
                      " --eta 0.3 --confining 100e3 --funb 1e-4 -o " + path("stable.h5"));
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-  }
-  static std::string path(const std::string& name) { return (*dir_ / name).string(); }
   static std::string probe(const std::string& in, const std::string& args, const std::string& out) {
     return labtest::bin("probe") + " " + path(in) + " --funb 1e-4 " + args + " -o " + path(out);
   }
-  static fs::path* dir_;
 };
-fs::path* Probe::dir_ = nullptr;
 
 Tensor3 attr_tensor(const H5Reader& h, const char* name) {
   const auto v = h.attr_doubles("/", name);

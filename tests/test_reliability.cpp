@@ -23,22 +23,16 @@ namespace fs = std::filesystem;
 namespace {
 
 // Two small jammed samples of different seeds shared by the tests of this file.
-class Reliability : public testing::Test {
+class Reliability : public labtest::ScratchSuite<Reliability> {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / ("lab-reliability-" + std::to_string(getpid())));
-    fs::create_directories(*dir_);
+    make_dir("reliability");
     for (const char* seed : {"3", "4"}) {
       const Result r = run(labtest::bin("gen-sample") + " --count 200 --radius-ratio 3.5 --funb 2e-2 --seed " + seed +
                            " --quiet -o " + path(std::string("sample") + seed + ".h5"));
       ASSERT_EQ(r.exit_code, 0) << r.err;
     }
   }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-  }
-  static std::string path(const std::string& name) { return (*dir_ / name).string(); }
   static std::string bytes(const std::string& p) {
     std::ifstream in(p, std::ios::binary);
     std::stringstream ss;
@@ -74,9 +68,7 @@ class Reliability : public testing::Test {
     H5Fclose(f);
     return p;
   }
-  static fs::path* dir_;
 };
-fs::path* Reliability::dir_ = nullptr;
 
 }  // namespace
 

@@ -28,23 +28,15 @@ namespace fs = std::filesystem;
 namespace {
 
 // One small jammed sample shared by the tests of this file.
-class Tools : public testing::Test {
+class Tools : public labtest::ScratchSuite<Tools> {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / ("lab-tools-" + std::to_string(getpid())));
-    fs::create_directories(*dir_);
+    make_dir("tools");
     const Result r = run(labtest::bin("gen-sample") + " --count 300 --radius-ratio 3.5 --funb 2e-2 --seed 3 -o " +
                          path("sample.h5"));
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-  }
-  static std::string path(const std::string& name) { return (*dir_ / name).string(); }
-  static fs::path* dir_;
 };
-fs::path* Tools::dir_ = nullptr;
 
 }  // namespace
 
@@ -124,7 +116,7 @@ class BadInput : public Tools {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;  // one line
     EXPECT_NE(r.err.find(mention), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(out));
-    for (const auto& f : fs::directory_iterator(*dir_))
+    for (const auto& f : fs::directory_iterator(dir_))
       EXPECT_EQ(f.path().string().find(".tmp"), std::string::npos) << f.path();
   }
   // Copy of the sample edited with the HDF5 C API.
