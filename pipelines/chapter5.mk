@@ -67,7 +67,7 @@ $(CH5_DIR)/loose/flow_%.h5: $(CH5_LOOSE_IN) $(call params,$(CH5_DIR),CH5_LOOSE_E
 	  $(if $(CH5_LOOSE_SAVE_TIMES),--save-times $(call csv,$(CH5_LOOSE_SAVE_TIMES)) --save-prefix $(@D)/states/flow_$*) $(DYN_FLAGS) -o $@
 CH5_RESULTS += $(foreach d,$(CH5_LOOSE_DIRECTIONS),$(CH5_DIR)/loose/flow_$(d).h5)
 $(CH5_DIR)/loose/chains_%.h5: $(CH5_LOOSE_IN) $(CH5_DIR)/loose/flow_%.h5 $(call uses,chains)
-	$(call tool,chains) $< $(foreach t,$(CH5_LOOSE_SAVE_TIMES),$(@D)/states/flow_$*-t$(t).h5) $(word 2,$^) -o $@
+	$(call tool,chains) $< $(foreach t,$(CH5_LOOSE_SAVE_TIMES),$(@D)/states/flow_$*_t$(t).h5) $(word 2,$^) -o $@
 CH5_RESULTS += $(foreach d,$(CH5_LOOSE_DIRECTIONS),$(CH5_DIR)/loose/chains_$(d).h5)
 
 # Flow with extraction of the particles reaching the downstream wall (5.2.3).
