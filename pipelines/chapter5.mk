@@ -104,7 +104,8 @@ $(CH5_DIR)/sweep/eta%.h5: $(CH5_DIR)/porenet/eta%.h5 $(call params,$(CH5_DIR),CH
 	$(call tool,transport) $< --radii $(CH5_SWEEP_RADIUS) --sweep $(CH5_SWEEP_DIRECTIONS) -o $@
 CH5_RESULTS += $(foreach e,$(CH5_FLOW_ETAS),$(foreach n,all nonfree,$(CH5_DIR)/porenet/eta$(e)_$(n).h5 $(CH5_DIR)/sweep/eta$(e)_$(n).h5))
 
-$(CH5_DIR)/report.html: $(CH5_RESULTS) $(REPORT_PY) | deps
+# Fig. 5.1 draws chapter 4's triaxial test and its state at CH5_LOOSE_ETA.
+$(CH5_DIR)/report.html: $(CH5_RESULTS) $(CH4_DIR)/triaxial.h5 $(REPORT_PY) | deps
 	$(call report,5,$(CH5_DIR))
 
 .PHONY: chapter5 chapter5-clean

@@ -46,6 +46,17 @@ class Chapter5(Context):
         return self.path("graded")
 
     @cached_property
+    def chapter4(self):
+        """Chapter 4's output directory at the same scale (its loose sample is chapter 5.1's)."""
+        return os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(self.dir))), "chapter4",
+                            os.path.basename(os.path.abspath(self.dir)))
+
+    @cached_property
+    def loose_eta(self):
+        p = self.path(".params", "CH5_LOOSE_ETA.param")
+        return open(p).read().strip() if os.path.exists(p) else VALUES["ch5_flow_eta"]
+
+    @cached_property
     def loose(self):
         return sorted(files(self.dir, "loose/flow_*.h5"))
 
@@ -83,6 +94,26 @@ class Chapter5(Context):
 
 
 reg = Registry(5, Chapter5)
+
+
+@reg.figure("Fig. 5.1", size=(9, 3.6))
+def fig5_1(c, fig):
+    """triaxial response of the loose sample and the state studied under flow
+
+    Chapter 4's drained triaxial test (stress ratio, left; volumetric strain, right); the diamond is the
+    stabilized state at eta = {ch5_flow_eta} whose rattlers are removed before the flow (thesis: {ch5_rattlers_removed}
+    of {ch4_particles} particles removed)."""
+    tri = os.path.join(c.chapter4, "triaxial.h5")
+    c.need([tri] if os.path.exists(tri) else [], "chapter4/<scale>/triaxial.h5 (make chapter4)")
+    state = os.path.join(c.chapter4, "stable", f"eta{c.loose_eta}.h5")
+    triaxial_axes(fig, [("loose sample", tri)], [state] if os.path.exists(state) else [])
+    eroded = os.path.join(c.chapter4, "norattlers", f"eta{c.loose_eta}.h5")
+    if os.path.exists(eroded):
+        with h5py.File(eroded, "r") as f:
+            removed, n = attr(f, "removed"), len(f["particles/radius"])
+        if removed is not None:
+            c.headline("rattlers removed from the studied state", f"{int(removed)} of {int(removed) + n}",
+                       "{ch5_rattlers_removed} of {ch4_particles}")
 
 
 @reg.figure("Fig. 5.3", "Fig. 5.8", size=(10, 3.6),

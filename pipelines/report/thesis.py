@@ -154,6 +154,7 @@ VALUES = {
     "cone_with_added_rattlers": "narrower",
     # chapter 5 (sections 5.1-5.2)
     "ch5_flow_eta": "0.35",
+    "ch5_rattlers_removed": "3,458",
     "ch5_loose_gradient": "0.1",
     "ch5_particles": "5,000",
     "ch5_size_ratio": "10",

@@ -56,11 +56,12 @@ assert cone([0, 90, 180, 270], [1, -1, 1, -1]) == [(90.0, 90.0), (270.0, 270.0)]
 assert cone([0, 90, 180, 270], [-1, -1, -1, -1]) == [(0.0, 360.0)]
 EOF
 # broken inputs: an empty lookup and an unreadable file, the rest still drawn
-b="$out/broken5"
+b="$out/chapter5/broken"
 cp -r "$out/chapter5/synth" "$b"
+ln -s synth "$out/chapter4/broken"  # Fig. 5.1 reads chapter 4 at the same scale
 for f in "$b"/loose/flow_*.h5; do $PY -c 'import h5py, sys; del h5py.File(sys.argv[1], "r+")["history/core_pore_pressure"]' "$f"; done
 echo "not an HDF5 file" > "$b/loose/chains_z.h5"
-set +e; msg=$($PY pipelines/report/report.py --chapter 5 --scale synth --dir "$b" 2>"$out/broken.err"); rc=$?; set -e
+set +e; msg=$($PY pipelines/report/report.py --chapter 5 --scale broken --dir "$b" 2>"$out/broken.err"); rc=$?; set -e
 echo "$msg"
 [ "$rc" = 1 ] || fail "a report with a failed figure exits $rc, not 1"
 grep -q ' 0 not computed, 1 failed' <<<"$msg" || fail "broken inputs: $msg"
