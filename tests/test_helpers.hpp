@@ -1,16 +1,19 @@
 // Small builders shared by the tests.
 #pragma once
 #include <gtest/gtest.h>
+#include <hdf5.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <optional>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "dem/runner.hpp"
 #include "io/state_file.hpp"
@@ -86,6 +89,22 @@ inline void expect_error(const std::string& cmd) {
   EXPECT_NE(r.exit_code, 0) << cmd;
   EXPECT_EQ(r.err.rfind("error: ", 0), 0u) << cmd << ": " << r.err;
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << cmd << ": " << r.err;
+}
+
+// Rewrites a float64 dataset of an existing file in place: `edit` gets its
+// values (flattened) and changes them.
+inline void edit_doubles(const std::string& path, const std::string& dataset,
+                         const std::function<void(std::vector<double>&)>& edit) {
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  const hid_t d = H5Dopen2(f, dataset.c_str(), H5P_DEFAULT);
+  const hid_t space = H5Dget_space(d);
+  std::vector<double> v(H5Sget_simple_extent_npoints(space));
+  H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  edit(v);
+  H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  H5Sclose(space);
+  H5Dclose(d);
+  H5Fclose(f);
 }
 
 // A per-process temporary path, "<tmp>/<prefix>-<pid>-<name>".

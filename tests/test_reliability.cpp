@@ -56,16 +56,7 @@ class Reliability : public labtest::ScratchSuite<Reliability> {
                             const std::function<void(std::vector<double>&)>& edit) {
     const std::string p = path(name);
     fs::copy_file(path("sample3.h5"), p, fs::copy_options::overwrite_existing);
-    const hid_t f = H5Fopen(p.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-    const hid_t d = H5Dopen2(f, dataset.c_str(), H5P_DEFAULT);
-    const hid_t space = H5Dget_space(d);
-    std::vector<double> v(H5Sget_simple_extent_npoints(space));
-    H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
-    edit(v);
-    H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
-    H5Sclose(space);
-    H5Dclose(d);
-    H5Fclose(f);
+    labtest::edit_doubles(p, dataset, edit);
     return p;
   }
 };

@@ -128,15 +128,8 @@ class BadInput : public Tools {
     H5Fclose(f);
     return p;
   }
-  static void set_radius(hid_t f, double value) {
-    const hid_t d = H5Dopen2(f, "/particles/radius", H5P_DEFAULT);
-    const hid_t space = H5Dget_space(d);
-    std::vector<double> r(H5Sget_simple_extent_npoints(space));
-    H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, r.data());
-    r[7] = value;
-    H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, r.data());
-    H5Sclose(space);
-    H5Dclose(d);
+  static void set_radius(const std::string& p, double value) {
+    labtest::edit_doubles(p, "/particles/radius", [value](std::vector<double>& r) { r[7] = value; });
   }
 };
 
@@ -163,12 +156,14 @@ TEST_F(BadInput, WrongSchemaVersion) {
 }
 
 TEST_F(BadInput, NanRadius) {
-  const auto p = edited("nan.h5", [](hid_t f) { set_radius(f, std::nan("")); });
+  const auto p = edited("nan.h5", [](hid_t) {});
+  set_radius(p, std::nan(""));
   expect_rejected(labtest::bin("triaxial") + " " + p, "/particles/radius");
 }
 
 TEST_F(BadInput, NegativeRadius) {
-  const auto p = edited("neg.h5", [](hid_t f) { set_radius(f, -1e-3); });
+  const auto p = edited("neg.h5", [](hid_t) {});
+  set_radius(p, -1e-3);
   expect_rejected(labtest::bin("stabilize") + " " + p, "/particles/radius");
 }
 
