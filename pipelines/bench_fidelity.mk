@@ -10,6 +10,13 @@
 #                           - permeability along x and z, no-slip and slip walls,
 #                             ours (`seep --mode one-way`) and YADE's FlowEngine
 #                             (tests/bench/yade_flow_bench.py);
+#                           - stress probes (thesis sec. 4.2.2) from the state
+#                             stabilized at eta = FID_PROBE_ETA, one per direction
+#                             of FID_PROBE_THETAS, ours (`probe`) and YADE's
+#                             TriaxialStressController on all six walls
+#                             (tests/bench/yade_probe_bench.py): W2n (eq. 4.5) and
+#                             the strain of each, then the same directions with
+#                             friction 90 deg and the fit of E_h, E_v, nu (eq. 4.10);
 #                           -> $(FID_DIR)/fidelity.md. About 15 min of one core
 #                           on an idle machine, half of it YADE's slow-rate
 #                           triaxial (less than that with -j2; 40 min at the
@@ -43,6 +50,13 @@ FID_THREADS ?= 1
 # steps); ours starts at the full rate. At these rates YADE is also run
 # with strainDamping = 0, the same start as ours.
 FID_INSTANT_RATES ?= 0.5
+# Probes: probe's defaults (5 kPa at 142 kPa/s) except the equilibrium
+# tolerance, 1e-4 rather than 1e-5 to keep YADE's runs to minutes.
+FID_PROBE_ETA ?= 0.3
+FID_PROBE_THETAS ?= 30.5 120.5 210.5 300.5
+FID_PROBE_MAGNITUDE ?= 5e3
+FID_PROBE_RATE ?= 142e3
+FID_PROBE_FUNB ?= 1e-4
 FID_DIR := $(or $(BENCH_DIR),out/bench)/fidelity/n$(FID_COUNT)-seed$(FID_SEED)
 FID_TOOL = $(BINDIR)/$(1) --quiet --threads $(FID_THREADS)
 
@@ -82,15 +96,45 @@ $(FID_DIR)/yade-flow-%.txt: $(FID_DIR)/stable.h5 | fidelity-yade deps
 	$(YADE) -j1 -n -x tests/bench/yade_flow_bench.py $< --steps 5 --direction $* --out $@ > $@.log 2>&1 \
 	  || { cat $@.log; exit 1; }
 
+# The probes' state: the stabilized state brought to eta at sigma_0 = 100 kPa.
+FID_PSTATE := $(FID_DIR)/stable-eta$(FID_PROBE_ETA).h5
+FID_PROBE_ARGS = --magnitude $(FID_PROBE_MAGNITUDE) --rate $(FID_PROBE_RATE) --funb $(FID_PROBE_FUNB)
+$(FID_PSTATE): $(FID_DIR)/stable.h5 | $(BINDIR)/stabilize
+	$(call FID_TOOL,stabilize) $< --eta $(FID_PROBE_ETA) --confining 100e3 --funb $(FID_PROBE_FUNB) -o $@
+$(FID_DIR)/ours-probe-%.h5: $(FID_PSTATE) | $(BINDIR)/probe
+	$(call FID_TOOL,probe) $< --theta $* $(FID_PROBE_ARGS) -o $@
+$(FID_DIR)/ours-elastic-%.h5: $(FID_PSTATE) | $(BINDIR)/probe
+	$(call FID_TOOL,probe) $< --theta $* $(FID_PROBE_ARGS) --friction 90 -o $@
+$(FID_DIR)/yade-probe-%.txt: $(FID_PSTATE) | fidelity-yade deps
+	$(YADE) -j1 -n -x tests/bench/yade_probe_bench.py $< --theta $* $(FID_PROBE_ARGS) --out $@ --curve $@.curve \
+	  > $@.log 2>&1 || { cat $@.log; exit 1; }
+$(FID_DIR)/yade-elastic-%.txt: $(FID_PSTATE) | fidelity-yade deps
+	$(YADE) -j1 -n -x tests/bench/yade_probe_bench.py $< --theta $* $(FID_PROBE_ARGS) --friction 90 --out $@ \
+	  --curve $@.curve > $@.log 2>&1 || { cat $@.log; exit 1; }
+FID_PROBES = $(foreach k,probe elastic,$(foreach t,$(FID_PROBE_THETAS),$(FID_DIR)/ours-$(k)-$(t).h5 $(FID_DIR)/yade-$(k)-$(t).txt))
+fid_list = $(call csv,$(foreach t,$(FID_PROBE_THETAS),$(FID_DIR)/$(1)-$(t).$(2)))
+
 FID_TRIAX = $(foreach r,$(FID_RATES),$(FID_DIR)/ours-triaxial-$(r).h5 $(FID_DIR)/yade-triaxial-$(r).txt) \
   $(foreach r,$(FID_INSTANT_RATES),$(FID_DIR)/ours-triaxial-$(r).h5 $(FID_DIR)/yade-triaxial-$(r)-instant.txt)
 FID_FLOW = $(foreach d,x z,$(FID_DIR)/ours-seep-$(d)-noslip.h5 $(FID_DIR)/ours-seep-$(d)-slip.h5 $(FID_DIR)/yade-flow-$(d).txt)
 
-bench-fidelity: $(FID_TRIAX) $(FID_FLOW) tests/bench/fidelity_table.py | deps
-	$(BENCH_PYTHON) tests/bench/fidelity_table.py \
-	  $(foreach r,$(FID_RATES),--triaxial "$(FID_COUNT) spheres, $(r) /s" $(FID_DIR)/ours-triaxial-$(r).h5 $(FID_DIR)/yade-triaxial-$(r).txt) \
-	  $(foreach r,$(FID_INSTANT_RATES),--triaxial "$(FID_COUNT) spheres, $(r) /s, YADE strainDamping 0" \
-	    $(FID_DIR)/ours-triaxial-$(r).h5 $(FID_DIR)/yade-triaxial-$(r)-instant.txt) \
-	  $(foreach d,x z,--flow "$(FID_COUNT) spheres, $(d), no-slip" $(FID_DIR)/ours-seep-$(d)-noslip.h5 $(FID_DIR)/yade-flow-$(d).txt yade_permeability_noslip \
-	    --flow "$(FID_COUNT) spheres, $(d), slip" $(FID_DIR)/ours-seep-$(d)-slip.h5 $(FID_DIR)/yade-flow-$(d).txt yade_permeability) \
-	  --out $(FID_DIR)/fidelity.md
+FID_ARGS_triax = $(foreach r,$(FID_RATES),--triaxial "$(FID_COUNT) spheres, $(r) /s" $(FID_DIR)/ours-triaxial-$(r).h5 $(FID_DIR)/yade-triaxial-$(r).txt) \
+  $(foreach r,$(FID_INSTANT_RATES),--triaxial "$(FID_COUNT) spheres, $(r) /s, YADE strainDamping 0" \
+    $(FID_DIR)/ours-triaxial-$(r).h5 $(FID_DIR)/yade-triaxial-$(r)-instant.txt)
+FID_ARGS_flow = $(foreach d,x z,--flow "$(FID_COUNT) spheres, $(d), no-slip" $(FID_DIR)/ours-seep-$(d)-noslip.h5 $(FID_DIR)/yade-flow-$(d).txt yade_permeability_noslip \
+    --flow "$(FID_COUNT) spheres, $(d), slip" $(FID_DIR)/ours-seep-$(d)-slip.h5 $(FID_DIR)/yade-flow-$(d).txt yade_permeability)
+FID_ARGS_probes = $(foreach t,$(FID_PROBE_THETAS),--probe "$(FID_COUNT) spheres, eta $(FID_PROBE_ETA)" $(FID_DIR)/ours-probe-$(t).h5 $(FID_DIR)/yade-probe-$(t).txt) \
+  $(foreach t,$(FID_PROBE_THETAS),--probe "$(FID_COUNT) spheres, eta $(FID_PROBE_ETA), friction 90 deg" \
+    $(FID_DIR)/ours-elastic-$(t).h5 $(FID_DIR)/yade-elastic-$(t).txt) \
+  --elastic-fit "$(FID_COUNT) spheres, eta $(FID_PROBE_ETA), $(words $(FID_PROBE_THETAS)) directions" \
+    $(call fid_list,ours-elastic,h5) $(call fid_list,yade-elastic,txt)
+FID_ROW_triax = $(FID_TRIAX)
+FID_ROW_flow = $(FID_FLOW)
+FID_ROW_probes = $(FID_PROBES)
+# FID_ROWS: the row groups to run and print (triax, flow, probes); a subset
+# writes fidelity-<groups>.md.
+FID_ROWS ?= triax flow probes
+
+bench-fidelity: $(foreach g,$(FID_ROWS),$(FID_ROW_$(g))) tests/bench/fidelity_table.py | deps
+	$(BENCH_PYTHON) tests/bench/fidelity_table.py $(foreach g,$(FID_ROWS),$(FID_ARGS_$(g))) \
+	  --out $(FID_DIR)/fidelity$(if $(filter-out triax flow probes,$(FID_ROWS))$(filter-out $(FID_ROWS),triax flow probes),-$(subst $(space),-,$(strip $(FID_ROWS)))).md

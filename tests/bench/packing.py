@@ -14,6 +14,7 @@ def load_packing(path):
     with h5py.File(path, "r") as f:
         p = {name: f["particles/" + name][...] for name in ("radius", "position", "velocity", "angular_velocity")}
         p["walls"] = f["walls/position"][...]
+        p["wall_force"] = f["walls/force"][...]
         p["material"] = {k: float(f["material"][k][()]) for k in f["material"].keys()}
         p["dt"] = float(f.attrs["timestep"])
         p["contact_pair"] = f["contacts/pair"][...] if "contacts/pair" in f else np.zeros((0, 2), dtype=np.int64)
