@@ -98,6 +98,42 @@ TEST_F(Tools, WallServoReachesTargetStressWithoutOvershoot) {
   EXPECT_LT(peak, 1.01 * target);
 }
 
+// A lateral wall that must move steadily (axial compression at 2 /s, the ci
+// scale's chapter 3 rate) lags by a stress excess v dt K_w / (gain A): the
+// default gain keeps the lateral stress within 1 % of sigma_0 on average, a
+// third of the excess of the former gain 0.3 (tests/bench/FIDELITY.md,
+// "Wall servo").
+TEST_F(Tools, LateralServoFollowsASteadilyMovingWall) {
+  const State start = read_state(path("sample.h5"));
+  const double sigma0 = 20e3, rate = 2.0;
+  auto mean_excess = [&](double gain) {
+    State s = start;
+    s.walls.servo_gain = gain;
+    servo_walls(s, {sigma0, sigma0, sigma0}, 10 * rate);
+    for (int w = 4; w < 6; ++w) {
+      s.walls.mode[w] = WallMode::Velocity;
+      s.walls.target[w] = 0.5 * rate * s.walls.length(2);
+    }
+    Engine e(s);
+    const int steps = static_cast<int>(0.005 / rate / e.timestep());  // to eps_zz = 0.5 %
+    double sum = 0;
+    int n = 0;
+    for (int k = 0; k < steps; ++k) {
+      e.step();
+      if (k < steps / 5) continue;  // the first 0.1 %: the lateral walls start to move
+      const auto sig = wall_stress(s.walls);
+      sum += 0.5 * (sig[0] + sig[4]) - sigma0;
+      ++n;
+    }
+    return sum / n / sigma0;
+  };
+  const double ours = mean_excess(start.walls.servo_gain), former = mean_excess(0.3);
+  EXPECT_EQ(start.walls.servo_gain, 0.9);  // gen-sample writes the default
+  EXPECT_GT(former, 0.0);                  // the walls lag: the stress exceeds the target
+  EXPECT_LT(std::abs(ours), 0.01);
+  EXPECT_LT(std::abs(ours), 0.5 * former) << "gain 0.9: " << ours << ", gain 0.3: " << former;
+}
+
 TEST(Measures, AxialStressForEtaGivesThatStressRatio) {
   for (double eta : {0.0, 0.35, 0.45, 0.9}) {
     const double s0 = 100e3, szz = axial_stress_for_eta(s0, eta);

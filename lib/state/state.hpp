@@ -45,8 +45,10 @@ struct Walls {
   // Stress servo: each step the wall moves inward by
   //   gain * (F - sigma_target * A) / K_w   (K_w = sum of contact stiffnesses),
   // clamped to max_speed * dt. With gain < 1 and the packing softer than its
-  // wall contacts the correction never overshoots the target.
-  double servo_gain = 0.3;
+  // wall contacts the correction never overshoots the target. A wall that
+  // must move steadily at v lags by a stress excess v dt K_w / (gain A):
+  // 0.9 keeps that a third of what 0.3 gave (lib/README.md, "Wall servo").
+  double servo_gain = 0.9;
   double servo_max_speed = 0.0;  // m/s; 0 lets the tool choose from the sample size
 
   static constexpr int axis(int w) { return w / 2; }
