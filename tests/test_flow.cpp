@@ -11,6 +11,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <set>
 #include <fstream>
 #include <numeric>
 #include <random>
@@ -27,6 +28,7 @@
 #include "io/h5.hpp"
 #include "io/schema.hpp"
 #include "io/state_file.hpp"
+#include "state/progress.hpp"
 #include "test_helpers.hpp"
 
 using namespace lab;
@@ -1039,6 +1041,14 @@ TEST(Seep, ToolResumedCountersAreTotals) {
   EXPECT_NE(whole.find(steps), std::string::npos) << whole;
   EXPECT_EQ(a.run_values, b.run_values);
   EXPECT_GT(a.run_values.at("solves"), 100);  // a transient solve every 10 steps
+  // What seep writes to /run is declared in its progress record (state/progress.hpp).
+  std::set<std::string> declared;
+  for (const ProgressField& f : tool_progress("seep")->fields)
+    for (const std::string& name : f.attributes()) declared.insert(name);
+  for (const auto& kv : a.run_values) EXPECT_TRUE(declared.count(kv.first)) << kv.first;
+  State read_back = a;
+  const SeepProgress progress(read_back);
+  EXPECT_EQ(progress.seep_upstream_pressure.get(), progress.upstream_pressure.get());
   ASSERT_EQ(a.history.rows(), b.history.rows());
   for (const auto& col : a.history.columns) EXPECT_EQ(col.values, *b.history.find(col.name)) << col.name;
   H5Reader fa(one), fb(two);

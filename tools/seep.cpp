@@ -8,6 +8,7 @@
 #include "flow/seep_file.hpp"
 #include "io/h5.hpp"
 #include "io/state_file.hpp"
+#include "state/progress.hpp"
 
 
 int main(int argc, char** argv) {
@@ -93,7 +94,7 @@ int main(int argc, char** argv) {
     State s = cli::start_state(c, fp, input);
     // A resumed coupled run continues from the driver state of its checkpoint.
     SeepCarry carry;
-    if (spec.coupled && s.run_values.count("run_steps")) carry = read_seep_carry(cli::checkpoint_path(c.out));
+    if (spec.coupled && SeepProgress(s).resumed()) carry = read_seep_carry(cli::checkpoint_path(c.out));
     save_prefix = cli::save_prefix(save_prefix, c.out);
     auto save = [&](const std::string& label, const State& st) {
       write_state(save_prefix + "_" + label + ".h5", st, prov);
@@ -102,13 +103,14 @@ int main(int argc, char** argv) {
       write_state(p, st, prov, [&](H5Writer& w) { write_seep_carry(w, carry); });
     });
     const SeepResult r = run_seep(s, spec, options, save, spec.coupled ? &carry : nullptr);
-    s.run_values["permeability"] = r.permeability;
-    s.run_values["flux_in"] = r.flux_in;
-    s.run_values["flux_out"] = r.flux_out;
-    s.run_values["upstream_pressure"] = r.upstream_pressure;
-    s.run_values["eroded_mass"] = r.eroded_mass;
-    s.run_values["triangulations"] = static_cast<double>(r.triangulations);
-    s.run_values["solves"] = static_cast<double>(r.solves);
+    SeepProgress progress(s);
+    progress.permeability = r.permeability;
+    progress.flux_in = r.flux_in;
+    progress.flux_out = r.flux_out;
+    progress.upstream_pressure = r.upstream_pressure;
+    progress.eroded_mass = r.eroded_mass;
+    progress.triangulations = r.triangulations;
+    progress.solves = r.solves;
     if (options.progress) std::fputc('\n', stderr);
     write_state(c.out, s, prov, [&](H5Writer& w) { write_seep_output(w, spec, r); });
     if (spec.coupled) {

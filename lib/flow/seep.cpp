@@ -12,6 +12,7 @@
 #include "dem/measures.hpp"
 #include "edit/erode.hpp"
 #include "flow/pfv_mesh.hpp"
+#include "state/progress.hpp"
 
 namespace lab {
 
@@ -160,11 +161,11 @@ class CoupledRun {
   CoupledRun(State& s, const SeepSpec& spec, const RunOptions& options, const SaveState& save,
              const FlowSettings& fs, SeepCarry& carry, double start)
       : s_(s), spec_(spec), save_(save), fs_(fs), start_(start), c_(carry),
-        fresh_(!s.run_values.count("run_steps")), down_(fs.downstream_wall()), nd_(pfv::Frame::outward(down_)),
+        fresh_(!SeepProgress(s).resumed()), down_(fs.downstream_wall()), nd_(pfv::Frame::outward(down_)),
         engine_(s), runner_(s, engine_, checkpointing(options)), dt_(engine_.timestep()),
         total_steps_(std::max<int64_t>(1, static_cast<int64_t>(std::ceil(spec.duration / dt_ - 1e-9)))),
         history_every_(std::max<int64_t>(1, total_steps_ / std::max(1, spec.history_rows))),
-        t_start_(s.run_values["seep_start_time"]), progress_(options.progress) {}
+        t_start_(SeepProgress(s).seep_start_time.get_or(0.0)), progress_(options.progress) {}
 
   void run(SeepResult& res);
 
@@ -536,8 +537,9 @@ void CoupledRun::run(SeepResult& res) {
   runner_.sync();
   engine_.export_contacts();
   res.target_reached = runner_.run_steps() >= total_steps_;
-  s_.run_values["target_reached"] = res.target_reached ? 1.0 : 0.0;
-  s_.run_values["funb"] = engine_.unbalanced_force();
+  SeepProgress progress(s_);
+  progress.target_reached = res.target_reached;
+  progress.funb = engine_.unbalanced_force();
   fill_field(flow_, s_, spec_, fs_.upstream_pressure, res, fext_, fwall_);
   res.steps = runner_.run_steps();
   res.eroded_mass = c_.eroded_mass;
@@ -562,9 +564,9 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
   SeepResult res;
   // Coupled: p0 is that of the box at the start of the run, kept when the
   // run is resumed (the box has moved since).
-  const auto kept = s.run_values.find("seep_upstream_pressure");
-  const double p0 = spec.coupled && kept != s.run_values.end() && s.run_values.count("run_steps")
-                        ? kept->second
+  SeepProgress progress(s);
+  const double p0 = spec.coupled && progress.resumed() && progress.seep_upstream_pressure.has()
+                        ? progress.seep_upstream_pressure.get()
                         : upstream_pressure(s, spec);
   res.upstream_pressure = p0;
   FlowSettings fs;
@@ -590,7 +592,7 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
   }
 
   if (!(spec.duration > 0)) throw InputError("--duration must be > 0 in coupled mode");
-  const bool fresh = !s.run_values.count("run_steps");
+  const bool fresh = !progress.resumed();
   if (!fresh && !(carry && carry->valid))
     throw InputError("seep: resumed coupled run without its flow state (/seep_resume missing from the checkpoint)");
   if (fresh) {
@@ -614,8 +616,8 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
     const double lmin = std::min({s.walls.length(0), s.walls.length(1), s.walls.length(2)});
     s.walls.servo_max_speed = 0.5 * 0.1 * lmin;  // strain rate cap 0.1 /s, as stabilize
     s.reference_length = {s.walls.length(0), s.walls.length(1), s.walls.length(2)};  // incremental strain (Fig. 5.3)
-    s.run_values["seep_start_time"] = s.time;
-    s.run_values["seep_upstream_pressure"] = p0;
+    progress.seep_start_time = s.time;
+    progress.seep_upstream_pressure = p0;
   }
   SeepCarry own;  // the caller keeps no checkpoints
   CoupledRun run(s, spec, options, save, fs, carry ? *carry : own, start);

@@ -135,7 +135,7 @@ const std::vector<ToolProgress>& tool_progress() {
   static const std::vector<ToolProgress> all = {
       declare<SampleProgress>("gen-sample"), declare<TriaxialProgress>("triaxial"),
       declare<StabilizeProgress>("stabilize"), declare<ProbeProgress>("probe"),
-      declare<RunProgress>("seep"),          declare<ErodeProgress>("erode"),
+      declare<SeepProgress>("seep"),        declare<ErodeProgress>("erode"),
   };
   return all;
 }

@@ -160,6 +160,23 @@ struct ProbeProgress : RunProgress {
   Field<double> probe_start_time{this, "probe_start_time", "s", "time at which the ramp began"};
 };
 
+// seep (lib/flow/seep.cpp, tools/seep.cpp): the results, repeated from the
+// output's root attributes (data-schema/seep-v1.schema), and in coupled mode
+// the start of the flow, which a resumed run keeps.
+struct SeepProgress : RunProgress {
+  explicit SeepProgress(State& s) : RunProgress(s) {}
+  Field<double> permeability{this, "permeability", "m^2", "k = Q mu l / (A p0), as the output's root attribute"};
+  Field<double> flux_in{this, "flux_in", "m^3/s", "flux from the upstream cells into the sample"};
+  Field<double> flux_out{this, "flux_out", "m^3/s", "flux from the sample into the downstream cells"};
+  Field<double> upstream_pressure{this, "upstream_pressure", "Pa", "p0 = I rho_f g l (eq. 3.17)"};
+  Field<double> eroded_mass{this, "eroded_mass", "kg", "mass of the particles extracted (coupled `--extract`)"};
+  Field<int64_t> triangulations{this, "triangulations", "1", "triangulations of the whole run"};
+  Field<int64_t> solves{this, "solves", "1", "pressure solves of the whole run"};
+  Field<double> seep_start_time{this, "seep_start_time", "s", "coupled: the state time when the flow started"};
+  Field<double> seep_upstream_pressure{this, "seep_upstream_pressure", "Pa",
+                                       "coupled: p0 of the box when the flow started, kept by a resumed run"};
+};
+
 // erode (tools/erode.cpp): a static tool; its output keeps its input's /run beside these.
 struct ErodeProgress : ProgressRecord {
   explicit ErodeProgress(State& s) : ProgressRecord(s) {}
@@ -175,8 +192,7 @@ struct ToolProgress {
   std::vector<ProgressField> fields;
   size_t common = 0;  // the first `common` fields are RunProgress's
 };
-// Every tool with a record, in the order of the pipeline; seep has the
-// RunProgress fields only (its own /run results are documented with its output).
+// Every tool with a record, in the order of the pipeline.
 const std::vector<ToolProgress>& tool_progress();
 const ToolProgress* tool_progress(const std::string& tool);  // nullptr if the tool declares none
 
