@@ -44,17 +44,21 @@ void write_snapshot(Out& o, const std::string& source, const State& s, const Sna
   o.put_attr("/@walls_included", static_cast<int64_t>(opt.walls ? 1 : 0));
   o.put_attr("/@mean_sigma1", snap.chains.mean_sigma1);
   o.put_attr("/@sigma1_threshold", snap.chains.threshold);
-  o.put_attr("/@chained_fraction", snap.all.chained_fraction);
+  // The measures of a region, the whole sample (no prefix) or the control box ("box_").
+  auto region = [&](const std::string& prefix, const RegionStats& r) {
+    o.put_attr("/@" + prefix + "chained_fraction", r.chained_fraction);
+    o.put_attr("/@" + prefix + "rattler_fraction", r.rattler_fraction);
+    o.put_attr("/@" + prefix + "sliding_fraction_0_9", r.sliding_fraction_0_9);
+    o.put_attr("/@" + prefix + "n_cc", r.populations.cc);
+    o.put_attr("/@" + prefix + "n_nc", r.populations.nc);
+    o.put_attr("/@" + prefix + "n_nn", r.populations.nn);
+    o.put_attr("/@" + prefix + "mean_coordination_chained", r.mean_coordination_chained);
+    o.put_attr("/@" + prefix + "mean_kinetic_energy", r.mean_kinetic_energy);
+  };
+  region("", snap.all);
+  o.put_attr("/@mean_coordination", snap.all.mean_coordination);
   o.put_attr("/@chain_count", snap.chain_count);
   o.put_attr("/@mean_chain_length", snap.mean_chain_length);
-  o.put_attr("/@rattler_fraction", snap.all.rattler_fraction);
-  o.put_attr("/@sliding_fraction_0_9", snap.all.sliding_fraction_0_9);
-  o.put_attr("/@n_cc", snap.all.populations.cc);
-  o.put_attr("/@n_nc", snap.all.populations.nc);
-  o.put_attr("/@n_nn", snap.all.populations.nn);
-  o.put_attr("/@mean_coordination", snap.all.mean_coordination);
-  o.put_attr("/@mean_coordination_chained", snap.all.mean_coordination_chained);
-  o.put_attr("/@mean_kinetic_energy", snap.all.mean_kinetic_energy);
   o.put_attr("/@fine_radius", snap.fine_radius);
   o.put_attr("/@fine_count", snap.alpha.fine_count);
   o.put_attr("/@porosity", snap.alpha.porosity);
@@ -65,14 +69,7 @@ void write_snapshot(Out& o, const std::string& source, const State& s, const Sna
     const auto& b = opt.box;
     o.put_attr("/@box", std::vector<double>{b.lo.x, b.hi.x, b.lo.y, b.hi.y, b.lo.z, b.hi.z});
     o.put_attr("/@box_particles", snap.box.particles);
-    o.put_attr("/@box_chained_fraction", snap.box.chained_fraction);
-    o.put_attr("/@box_rattler_fraction", snap.box.rattler_fraction);
-    o.put_attr("/@box_sliding_fraction_0_9", snap.box.sliding_fraction_0_9);
-    o.put_attr("/@box_n_cc", snap.box.populations.cc);
-    o.put_attr("/@box_n_nc", snap.box.populations.nc);
-    o.put_attr("/@box_n_nn", snap.box.populations.nn);
-    o.put_attr("/@box_mean_coordination_chained", snap.box.mean_coordination_chained);
-    o.put_attr("/@box_mean_kinetic_energy", snap.box.mean_kinetic_energy);
+    region("box_", snap.box);
   }
   o.put("/walls/position", std::vector<double>(s.walls.position.begin(), s.walls.position.end()), {6});
   o.put("/particles/id", s.particles.id, {n});
