@@ -18,9 +18,11 @@
 #                             the strain of each, then the same directions with
 #                             friction 90 deg and the fit of E_h, E_v, nu (eq. 4.10);
 #                           -> $(FID_DIR)/fidelity.md. About 15 min of one core
-#                           on an idle machine, half of it YADE's slow-rate
-#                           triaxial (less than that with -j2; 40 min at the
-#                           load of a busy shared machine).
+#                           on an idle machine for the triaxial and flow rows,
+#                           half of it YADE's slow-rate triaxial (less than that
+#                           with -j2; 40 min at the load of a busy shared
+#                           machine), and some 10 min more for the probes (YADE's
+#                           eight runs take about 280,000 steps in all).
 #   make bench-fidelity FID_COUNT=1000 FID_SEED=7 FID_FUNB=1e-5
 #                           the 1,000-sphere state of the first comparison
 #                           (about 6 min of one core).
@@ -29,14 +31,22 @@
 #                           0.6 us per particle-step on one core, and 0.02 /s
 #                           to 3 % is some 550,000 steps at this size, about an
 #                           hour of YADE for that run alone).
+#   make bench-fidelity ... FID_ROWS=flow
+#                           only some row groups (triax, flow, probes; default
+#                           all three) -> fidelity-<groups>.md; the short
+#                           10,000-sphere variant: FID_ROWS='flow triax'
+#                           FID_RATES=0.5 FID_INSTANT_RATES= FID_STRAIN=0.005
+#                           FID_AT='0.0005 0.001 0.002 0.005'
+#                           (tests/bench/FIDELITY.md, "10,000 spheres").
 #
 # YADE (Debian package `yade`) is installed when missing, as `make deps`
 # installs the build's packages; pass YADE=/path/to/yade to use another.
 # Variables: FID_COUNT, FID_SEED, FID_RATIO (r_max / r_min), FID_FUNB
 # (stabilization tolerance), FID_RATES (1/s), FID_STRAIN (final eps_zz),
-# FID_AT (strains of the table), FID_INSTANT_RATES, FID_THREADS (our tools'
-# threads, default 1: gen-sample's packing depends on the thread count, and
-# the YADE runs are -j1).
+# FID_AT (strains of the table), FID_INSTANT_RATES, FID_PROBE_ETA,
+# FID_PROBE_THETAS, FID_PROBE_MAGNITUDE, FID_PROBE_RATE, FID_PROBE_FUNB,
+# FID_ROWS, FID_THREADS (our tools' threads, default 1: gen-sample's packing
+# depends on the thread count, and the YADE runs are -j1).
 
 FID_COUNT ?= 3000
 FID_SEED ?= 11
