@@ -100,9 +100,9 @@ TEST_F(Tools, WallServoReachesTargetStressWithoutOvershoot) {
 
 // A lateral wall that must move steadily (axial compression at 2 /s, the ci
 // scale's chapter 3 rate) lags by a stress excess v dt K_w / (gain A): the
-// default gain keeps the lateral stress within 1 % of sigma_0 on average, a
-// third of the excess of the former gain 0.3 (tests/bench/FIDELITY.md,
-// "Wall servo").
+// default gain 0.9 leaves a third of the excess of the former 0.3 (3.1 %
+// against 9.7 % of sigma_0 on this 20 kPa sample; the excess is a stress,
+// a fifth of that relative to 100 kPa; tests/bench/FIDELITY.md, "Wall servo").
 TEST_F(Tools, LateralServoFollowsASteadilyMovingWall) {
   const State start = read_state(path("sample.h5"));
   const double sigma0 = 20e3, rate = 2.0;
@@ -130,8 +130,11 @@ TEST_F(Tools, LateralServoFollowsASteadilyMovingWall) {
   const double ours = mean_excess(start.walls.servo_gain), former = mean_excess(0.3);
   EXPECT_EQ(start.walls.servo_gain, 0.9);  // gen-sample writes the default
   EXPECT_GT(former, 0.0);                  // the walls lag: the stress exceeds the target
-  EXPECT_LT(std::abs(ours), 0.01);
-  EXPECT_LT(std::abs(ours), 0.5 * former) << "gain 0.9: " << ours << ", gain 0.3: " << former;
+  EXPECT_GT(ours, 0.0);
+  EXPECT_LT(ours, 0.05);
+  // Steady lag proportional to 1 / gain: 0.9 / 0.3 = 3, within the start-up
+  // of the walls' motion.
+  EXPECT_NEAR(former / ours, 3.0, 0.5) << "gain 0.9: " << ours << ", gain 0.3: " << former;
 }
 
 TEST(Measures, AxialStressForEtaGivesThatStressRatio) {

@@ -61,7 +61,10 @@ CH4_CONFINING := 100e3
 CH4_STRAIN_RATE := 0.05
 CH4_AXIAL_STRAIN := 0.06
 CH4_TRIAX_FUNB := 1e-3
-CH4_ETAS := 0.2 0.35 0.45 0.6
+# the last below the peak: 500 spheres deform in bursts, and this sample's
+# peak moves with any small change of the test (0.69 with the former servo
+# gain 0.3, 0.55 with 0.9, the lateral stress within 0.1 % of sigma_0 in both)
+CH4_ETAS := 0.2 0.35 0.45 0.5
 CH4_STABILIZE_FUNB := 1e-3
 CH4_THETAS := 0 45 90 135 180 225 270 315
 CH4_PROBE_MAGNITUDE := 5e3
