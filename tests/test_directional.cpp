@@ -6,10 +6,13 @@
 #include <filesystem>
 
 #include "core/constants.hpp"
+#include "dem/measures.hpp"
 #include "directional/analysis.hpp"
+#include "directional/analysis_file.hpp"
 #include "directional/elastoplastic.hpp"
 #include "directional/probe_file.hpp"
 #include "io/h5.hpp"
+#include "io/schema.hpp"
 #include "io/state_file.hpp"
 #include "test_helpers.hpp"
 
@@ -131,6 +134,79 @@ TEST(ElastoPlastic, MohrCoulombHalfPlaneOfTheThesis) {
   EXPECT_NEAR(deg(m.phi_m), 33.4, 1e-9);
   EXPECT_NEAR(deg(m.start), 68.0, 0.5);
   EXPECT_NEAR(deg(m.end), 248.0, 0.5);
+}
+
+namespace {
+// eq. 4.19 evaluated directly on the stresses after a probe of direction t:
+// d = (s_I + s_III)/2 sin(phi_m) - (s_I - s_III)/2, s_I = s_zz, s_III = s_xx.
+double mohr_coulomb_distance(double sxx, double szz, double phi_m, double t, double S) {
+  const double xx = sxx + S * std::cos(t) / std::sqrt(2.0), zz = szz + S * std::sin(t);
+  return 0.5 * (zz + xx) * std::sin(phi_m) - 0.5 * (zz - xx);
+}
+}  // namespace
+
+// Sec. 4.4.1 at eta = 0.45. Through eq. 4.20 as printed, the thesis's own
+// numbers (33.4 deg, [68, 248] deg); through the stresses of a state of
+// eta = q/p = 0.45 (eq. 4.2), 12.1 deg and [47.2, 227.2] deg. Both half-planes
+// are checked against eq. 4.19 evaluated directly: d < 0 inside, > 0 outside.
+TEST(ElastoPlastic, MohrCoulombHalfPlaneAsPrintedAndFromTheStresses) {
+  const MohrCoulombRange printed = mohr_coulomb_range_as_printed(0.45);
+  EXPECT_NEAR(deg(printed.phi_m), 33.4, 0.05);
+  EXPECT_NEAR(deg(printed.start), 67.7, 0.05);
+  EXPECT_NEAR(deg(printed.end), 247.7, 0.05);
+  const double s0 = 100e3, szz = axial_stress_for_eta(s0, 0.45);
+  EXPECT_NEAR(invariants({s0, 0, 0, 0, s0, 0, 0, 0, szz}).eta, 0.45, 1e-12);
+  const MohrCoulombRange m = mohr_coulomb_range(s0, szz);
+  EXPECT_NEAR(std::sin(m.phi_m), 3 * 0.45 / (6 + 0.45), 1e-12);  // sin(phi_m) = 3 eta / (6 + eta)
+  EXPECT_NEAR(deg(m.phi_m), 12.08, 0.01);
+  EXPECT_NEAR(deg(m.start), 47.25, 0.01);
+  EXPECT_NEAR(deg(m.end), 227.25, 0.01);
+  // The printed axial stress has sin(phi_m) = 3 eta / (2 + eta).
+  EXPECT_NEAR(std::sin(printed.phi_m), 3 * 0.45 / (2 + 0.45), 1e-12);
+  for (const auto& [sxx, s_zz, r] : {std::tuple{s0, szz, m}, std::tuple{s0, s0 * 1.9 / 0.55, printed}}) {
+    for (double t : {deg(r.start) + 1, deg(r.end) - 1, 0.5 * deg(r.start + r.end)})
+      EXPECT_LT(mohr_coulomb_distance(sxx, s_zz, r.phi_m, rad(t), 10.0), 0) << t;
+    for (double t : {deg(r.start) - 1, deg(r.end) + 1, deg(r.start) - 90})
+      EXPECT_GT(mohr_coulomb_distance(sxx, s_zz, r.phi_m, rad(t), 10.0), 0) << t;
+  }
+  // Limiting cases: isotropic (phi_m = 0), the half-plane of increasing q,
+  // sin(theta) > cos(theta)/sqrt(2), from atan(1/sqrt(2)) = 35.26 deg; a vanishing
+  // lateral stress (phi_m -> 90 deg), the half-plane of d sigma_xx < 0, [90, 270] deg.
+  const MohrCoulombRange iso = mohr_coulomb_range(s0, s0);
+  EXPECT_NEAR(deg(iso.phi_m), 0, 1e-12);
+  EXPECT_NEAR(deg(iso.start), deg(std::atan(1 / std::sqrt(2.0))), 1e-9);
+  const MohrCoulombRange limit = mohr_coulomb_range(1e-9 * s0, s0);
+  EXPECT_NEAR(deg(limit.start), 90, 1e-3);
+  EXPECT_NEAR(deg(limit.end), 270, 1e-3);
+  EXPECT_THROW(mohr_coulomb_range_as_printed(1.0), std::invalid_argument);
+  // The fit's own half-plane (eq. 4.18): phi + dphi -/+ 90 deg, Table 4.1 [49.7, 229.7] deg.
+  const HalfPlane h = plastic_half_plane(kTablePlastic);
+  EXPECT_NEAR(deg(h.start), 49.7, 1e-9);
+  EXPECT_NEAR(deg(h.end), 229.7, 1e-9);
+}
+
+// Sec. 4.6.3: the refits keep the reference's loading normal (Table 4.2:
+// phi - 10 deg, dphi + 10 deg without rattlers). With phi and dphi kept, eps_p
+// alone is the projection of the flow on the reference direction, eps_p cos(10 deg).
+TEST(ElastoPlastic, RefitsWithTheReferenceNormalAndFlow) {
+  const PlasticParams removed{rad(113.8 - 10), rad(25.9 + 10), 0.21};
+  std::vector<double> theta;
+  std::vector<Rendulic> pl;
+  for (int k = 0; k < 360; k += 30) theta.push_back(rad(k + 0.5)), pl.push_back(plastic_strain(removed, theta.back()));
+  FitResult fit;
+  const PlasticParams p = fit_plastic_with_normal(theta, pl, kTablePlastic.phi + kTablePlastic.dphi, &fit);
+  EXPECT_NEAR(deg(p.phi), 103.8, 1e-9);
+  EXPECT_NEAR(deg(p.dphi), 35.9, 1e-9);
+  EXPECT_NEAR(p.eps_p, 0.21, 1e-12);
+  EXPECT_NEAR(fit.rms, 0, 1e-12);
+  const PlasticParams q = fit_plastic_intensity(theta, pl, kTablePlastic, &fit);
+  EXPECT_EQ(q.phi, kTablePlastic.phi);
+  EXPECT_EQ(q.dphi, kTablePlastic.dphi);
+  EXPECT_NEAR(q.eps_p, 0.21 * std::cos(rad(10)), 1e-12);
+  // the residual is the flow's component normal to the reference direction
+  double r = 0;
+  for (double t : theta) r += std::pow(0.21 * std::sin(rad(10)) * std::max(0.0, std::cos(t - removed.phi - removed.dphi)), 2);
+  EXPECT_NEAR(fit.rms, std::sqrt(r / (2.0 * theta.size())), 1e-12);
 }
 
 TEST(ElastoPlastic, AnalyticW2OfEq423MatchesTheDirectProductInThePlasticHalfPlane) {
@@ -308,4 +384,83 @@ TEST_F(W2envFiles, RefusesProbesOfDifferentStatesAndSameDirectionTwice) {
   r = labtest::run(labtest::bin("w2env") + " " + path("plain.h5") + " -o " + path("x.h5"));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("probe_schema_version"), std::string::npos) << r.err;
+}
+
+// w2env --eps-p-factors and --reference (Fig. 4.21, 4.23, 4.25, 4.26, 4.35,
+// Table 4.2) on probes of the model: the reference analysis of Table 4.1
+// probes, then the probes of Table 4.2's sample without rattlers refitted
+// against it. Every file validates against the schema.
+TEST_F(W2envFiles, ScanAndRefitAgainstAReferenceModel) {
+  const double S = 5e3;
+  const PlasticParams removed{rad(113.8 - 10), rad(25.9 + 10), 0.21};
+  std::string probes, elastic, changed;
+  for (int k = 0; k < 360; k += 10) {
+    const double t = rad(k + 0.5);
+    const Rendulic el = elastic_strain(kTableElastic, {S * std::cos(t), S * std::sin(t)});
+    const std::string n = std::to_string(k) + ".h5";
+    elastic += " " + write_probe("e" + n, synthetic(k + 0.5, S, el, 90.0));
+    probes += " " + write_probe("p" + n, synthetic(k + 0.5, S, model_strain(kTableElastic, kTablePlastic, t, S), 35.0));
+    changed += " " + write_probe("n" + n, synthetic(k + 0.5, S, model_strain(kTableElastic, removed, t, S), 35.0));
+  }
+  auto r = labtest::run(labtest::bin("w2env") + probes + " --elastic" + elastic + " --eps-p-factors 1,0.05,0.02,0.01 -o " +
+                        path("ref.h5"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  {
+    H5Reader h(path("ref.h5"));
+    validate_against_schema(h, kW2envSchemaName);
+    EXPECT_NEAR(h.attr_double("/", "plastic_fit_range_start"), 49.7, 0.05);
+    EXPECT_NEAR(h.attr_double("/", "plastic_fit_range_end"), 229.7, 0.05);
+    EXPECT_EQ(h.attr_int64("/", "elastic_from_reference"), 0);
+    // The model's parts: elastic + plastic = total, |plastic| = eps_p max(0, cos(theta - phi - dphi)).
+    const auto th = h.read_doubles("/model/theta", {720});
+    const auto tot = h.read_doubles("/model/strain_rendulic", {720, 2});
+    const auto el = h.read_doubles("/model/elastic_strain_rendulic", {720, 2});
+    const auto pl = h.read_doubles("/model/plastic_strain_rendulic", {720, 2});
+    for (int k = 0; k < 720; ++k) {
+      EXPECT_NEAR(el[2 * k] + pl[2 * k], tot[2 * k], 1e-15);
+      EXPECT_NEAR(el[2 * k + 1] + pl[2 * k + 1], tot[2 * k + 1], 1e-15);
+      const double g = kTablePlastic.eps_p * std::max(0.0, std::cos(rad(th[k]) - kTablePlastic.phi - kTablePlastic.dphi));
+      EXPECT_NEAR(std::hypot(pl[2 * k], pl[2 * k + 1]), g, 1e-3 * kTablePlastic.eps_p) << th[k];
+    }
+    // Fig. 4.26: factor 1 is the model itself; eq. 4.25 holds down to eps_p/20, and the cone narrows.
+    const auto w = h.read_doubles("/scan/w2_normalized", {4, 720});
+    const auto wn = h.read_doubles("/model/w2_normalized", {720});
+    for (int k = 0; k < 720; ++k) EXPECT_EQ(w[k], wn[k]);
+    EXPECT_EQ(h.read_int64("/scan/cone_possible"), (std::vector<int64_t>{1, 1, 0, 0}));
+    const auto width = h.read_doubles("/scan/cone_width", {4});
+    const Cone full = analytic_cone(kTableElastic, kTablePlastic, S);
+    EXPECT_NEAR(width[0], full.width(), 0.5);
+    EXPECT_GT(width[0], width[1]);
+    EXPECT_EQ(width[2], 0);
+    EXPECT_EQ(width[3], 0);
+    // Fig. 4.25: the bound of eq. 4.26 at E_v = E_h is the isotropic -1 < nu < 1/2.
+    const auto ratio = h.read_doubles("/admissibility/ev_over_eh", {201});
+    const auto lo = h.read_doubles("/admissibility/nu_min", {201}), hi = h.read_doubles("/admissibility/nu_max", {201});
+    EXPECT_NEAR(ratio[100], 1.0, 1e-12);
+    EXPECT_NEAR(lo[100], -1.0, 1e-9);
+    EXPECT_NEAR(hi[100], 0.5, 1e-9);
+    // The state's stress ratio and both Mohr-Coulomb half-planes.
+    EXPECT_NEAR(h.attr_double("/", "stress_ratio"), invariants(synthetic(0, S, {}, 35).initial_stress).eta, 1e-12);
+    EXPECT_TRUE(h.has_attr("/", "plastic_range_printed_start"));
+  }
+  r = labtest::run(labtest::bin("w2env") + changed + " --reference " + path("ref.h5") + " -o " + path("refit.h5"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  H5Reader h(path("refit.h5"));
+  validate_against_schema(h, kW2envSchemaName);
+  EXPECT_EQ(h.attr_int64("/", "elastic_from_reference"), 1);
+  EXPECT_NEAR(h.attr_double("/", "E_h") / kTableElastic.E_h, 1.0, 0.01);
+  EXPECT_NEAR(h.attr_double("/", "reference_phi_deg"), 113.8, 0.5);
+  EXPECT_NEAR(h.attr_double("/", "phi_deg"), 103.8, 0.5);
+  EXPECT_NEAR(h.attr_double("/", "dphi_deg"), 35.9, 0.5);
+  EXPECT_NEAR(h.attr_double("/", "eps_p") / 0.21, 1.0, 0.01);
+  EXPECT_NEAR(h.attr_double("/", "eps_p_fixed_flow") / (0.21 * std::cos(rad(10))), 1.0, 0.01);
+  EXPECT_EQ(h.read_doubles("/model/w2_normalized_fixed_flow").size(), 720u);
+  // A reference excludes elastic probes; a scan needs a model; a reference needs one.
+  EXPECT_EQ(labtest::run(labtest::bin("w2env") + changed + " --reference " + path("ref.h5") + " --elastic" + elastic +
+                         " -o " + path("x.h5")).exit_code, 2);
+  EXPECT_EQ(labtest::run(labtest::bin("w2env") + changed + " --eps-p-factors 0.5 -o " + path("x.h5")).exit_code, 2);
+  ASSERT_EQ(labtest::run(labtest::bin("w2env") + changed + " -o " + path("plain.h5")).exit_code, 0);
+  r = labtest::run(labtest::bin("w2env") + changed + " --reference " + path("plain.h5") + " -o " + path("x.h5"));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("no fitted model"), std::string::npos) << r.err;
 }

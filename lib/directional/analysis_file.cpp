@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/constants.hpp"
+#include "core/error.hpp"
 #include "io/h5.hpp"
 #include "io/schema.hpp"
 #include "io/schema_writer.hpp"
@@ -39,9 +40,15 @@ void write_directional_analysis(const std::string& path, const DirectionalAnalys
   attr("theta_w2n_min", env.theta_min_deg);
   attr("magnitude", a.magnitude);
   o.put_attr("/@initial_stress", std::vector<double>(a.initial_stress.begin(), a.initial_stress.end()), {3, 3});
+  attr("stress_ratio", a.stress_ratio);
   attr("material_friction_deg", a.mohr_coulomb.phi_m * kDeg);
   attr("plastic_range_start", wrap_degrees(a.mohr_coulomb.start * kDeg));
   attr("plastic_range_end", wrap_degrees(a.mohr_coulomb.end * kDeg));
+  if (a.mohr_coulomb_printed) {
+    attr("material_friction_printed_deg", a.mohr_coulomb_printed->phi_m * kDeg);
+    attr("plastic_range_printed_start", wrap_degrees(a.mohr_coulomb_printed->start * kDeg));
+    attr("plastic_range_printed_end", wrap_degrees(a.mohr_coulomb_printed->end * kDeg));
+  }
   bool all = true;
   for (const auto& p : env.probes) all = all && p.converged;
   flag("all_converged", all);
@@ -87,7 +94,10 @@ void write_directional_analysis(const std::string& path, const DirectionalAnalys
     flag("elastically_admissible", elastically_admissible(m.elastic));
     attr("nu_admissible_min", m.poisson.lo);
     attr("nu_admissible_max", m.poisson.hi);
+    attr("plastic_fit_range_start", wrap_degrees(m.half_plane.start * kDeg));
+    attr("plastic_fit_range_end", wrap_degrees(m.half_plane.end * kDeg));
     flag("model_unstable", !m.cones.empty());
+    flag("elastic_from_reference", m.reference.has_value());
     put("/split/elastic_strain_rendulic", flat2(m.elastic_strain), {P, 2});
     put("/split/plastic_strain_rendulic", flat2(m.plastic_strain), {P, 2});
     const size_t M = m.theta_deg.size();
@@ -95,6 +105,42 @@ void write_directional_analysis(const std::string& path, const DirectionalAnalys
     put("/model/w2", m.w2, {M});
     put("/model/w2_normalized", m.w2_normalized, {M});
     put("/model/strain_rendulic", flat2(m.strain), {M, 2});
+    put("/model/elastic_strain_rendulic", flat2(m.model_elastic), {M, 2});
+    put("/model/plastic_strain_rendulic", flat2(m.model_plastic), {M, 2});
+    // The boundary of eq. 4.26 (Fig. 4.25), E_v/E_h from 0.1 to 10 on a log grid.
+    std::vector<double> ratio, lo, hi;
+    for (int k = 0; k <= 200; ++k) {
+      ratio.push_back(std::pow(10.0, -1.0 + 0.01 * k));
+      const PoissonBounds b = admissible_poisson(ratio.back());
+      lo.push_back(b.lo), hi.push_back(b.hi);
+    }
+    put("/admissibility/ev_over_eh", ratio, {ratio.size()});
+    put("/admissibility/nu_min", lo, {lo.size()});
+    put("/admissibility/nu_max", hi, {hi.size()});
+    if (!m.scans.empty()) {
+      const size_t S = m.scans.size();
+      std::vector<double> f, w, width;
+      std::vector<int64_t> possible;
+      for (const auto& sc : m.scans) {
+        f.push_back(sc.factor), width.push_back(sc.cone_width_deg), possible.push_back(sc.cone_possible ? 1 : 0);
+        w.insert(w.end(), sc.w2_normalized.begin(), sc.w2_normalized.end());
+      }
+      put("/scan/eps_p_factor", f, {S});
+      put("/scan/w2_normalized", w, {S, M});
+      put("/scan/cone_width", width, {S});
+      put("/scan/cone_possible", possible, {S});
+    }
+    if (m.reference) {
+      attr("reference_E_h", m.reference->elastic.E_h);
+      attr("reference_E_v", m.reference->elastic.E_v);
+      attr("reference_nu", m.reference->elastic.nu);
+      attr("reference_phi_deg", m.reference->plastic.phi * kDeg);
+      attr("reference_dphi_deg", m.reference->plastic.dphi * kDeg);
+      attr("reference_eps_p", m.reference->plastic.eps_p);
+      attr("eps_p_fixed_flow", m.fixed_flow.eps_p);
+      attr("plastic_rms_fixed_flow", m.fixed_flow_fit.rms);
+      put("/model/w2_normalized_fixed_flow", m.fixed_flow_w2_normalized, {M});
+    }
     std::vector<double> ms, me;
     for (const auto& c : m.cones) ms.push_back(c.start_deg), me.push_back(c.end_deg);
     put("/model/cone_start", ms, {ms.size()});
@@ -102,6 +148,17 @@ void write_directional_analysis(const std::string& path, const DirectionalAnalys
   }
   write_provenance(w, prov);
   w.commit();
+}
+
+ReferenceModel read_reference_model(const std::string& path) {
+  H5Reader r(path);
+  validate_against_schema(r, kW2envSchemaName);
+  if (!r.has_attr("/", "E_h") || !r.has_attr("/", "phi_deg"))
+    throw InputError(path + ": /@E_h: no fitted model (a reference needs w2env --elastic, or a refit)");
+  ReferenceModel m;
+  m.elastic = {r.attr_double("/", "E_h"), r.attr_double("/", "E_v"), r.attr_double("/", "nu")};
+  m.plastic = {r.attr_double("/", "phi_deg") / kDeg, r.attr_double("/", "dphi_deg") / kDeg, r.attr_double("/", "eps_p")};
+  return m;
 }
 
 }  // namespace lab

@@ -11,4 +11,8 @@ constexpr const char* kW2envSchemaName = "w2env-v1";
 
 void write_directional_analysis(const std::string& path, const DirectionalAnalysis& a, const Provenance& prov);
 
+// The fitted model of a w2env file (validated against the schema) as the
+// reference of a refit; lab::InputError when the file has no model.
+ReferenceModel read_reference_model(const std::string& path);
+
 }  // namespace lab

@@ -19,6 +19,40 @@ struct Compliance {
 };
 Compliance compliance(const ElasticParams& e) { return {(1 - e.nu) / e.E_h, kSqrt2 * e.nu / e.E_h, 1 / e.E_v}; }
 
+// For a loading normal psi the model of eq. 4.18 is g_k(psi) u with
+// g = max(0, cos(theta - psi)) and u = eps_p (cos phi, sin phi): the least
+// squares u = sum g p / sum g^2. Returns the squared residual.
+double solve_flow(const std::vector<double>& theta, const std::vector<Rendulic>& pl, double psi, Rendulic& u) {
+  double gg = 0, gh = 0, gv = 0;
+  for (size_t k = 0; k < theta.size(); ++k) {
+    const double g = std::max(0.0, std::cos(theta[k] - psi));
+    gg += g * g;
+    gh += g * pl[k].h;
+    gv += g * pl[k].v;
+  }
+  u = {gg > 0 ? gh / gg : 0, gg > 0 ? gv / gg : 0};
+  double r = 0;
+  for (size_t k = 0; k < theta.size(); ++k) {
+    const double g = std::max(0.0, std::cos(theta[k] - psi));
+    r += std::pow(pl[k].h - g * u.h, 2) + std::pow(pl[k].v - g * u.v, 2);
+  }
+  return r;
+}
+
+PlasticParams from_flow(const Rendulic& u, double psi) {
+  PlasticParams p;
+  p.eps_p = std::hypot(u.h, u.v);
+  p.phi = std::atan2(u.v, u.h);
+  if (p.phi < 0) p.phi += 2 * kPi;
+  p.dphi = std::remainder(psi - p.phi, 2 * kPi);
+  return p;
+}
+
+void check_sizes(const std::vector<double>& theta, const std::vector<Rendulic>& pl, size_t min, const char* who) {
+  if (theta.size() < min || pl.size() != theta.size())
+    throw std::invalid_argument(std::string(who) + ": need at least " + std::to_string(min) + " probes");
+}
+
 }  // namespace
 
 Rendulic elastic_strain(const ElasticParams& e, const Rendulic& ds) {
@@ -92,10 +126,21 @@ MohrCoulombRange mohr_coulomb_range(double sxx, double szz) {
   MohrCoulombRange m;
   const double sn = (s1 - s3) / (s1 + s3);  // eq. 4.19 with d = 0
   m.phi_m = std::asin(sn);
-  const double theta0 = std::atan2(kSqrt2 * (1 - sn), 1 + sn);  // eq. 4.22
+  // eq. 4.21: d(theta) - d(0) = |ds|/2 [(1 + sn)/sqrt(2) cos(theta) - (1 - sn) sin(theta)]
+  // = |ds| A cos(theta + theta0), A = sqrt(3 - 2 sn + 3 sn^2) / (2 sqrt(2)): theta0 of eq. 4.22.
+  const double theta0 = std::atan2(kSqrt2 * (1 - sn), 1 + sn);
   m.start = 0.5 * kPi - theta0;
   m.end = 1.5 * kPi - theta0;
   return m;
+}
+
+MohrCoulombRange mohr_coulomb_range_as_printed(double eta) {
+  if (!(eta >= 0 && eta < 1)) throw std::invalid_argument("mohr_coulomb_range_as_printed: needs 0 <= eta < 1");
+  return mohr_coulomb_range(1.0, (2 * eta + 1) / (1 - eta));
+}
+
+HalfPlane plastic_half_plane(const PlasticParams& p) {
+  return {p.phi + p.dphi - 0.5 * kPi, p.phi + p.dphi + 0.5 * kPi};
 }
 
 ElasticParams fit_elastic(const std::vector<Rendulic>& ds, const std::vector<Rendulic>& de, FitResult* fit) {
@@ -122,51 +167,58 @@ ElasticParams fit_elastic(const std::vector<Rendulic>& ds, const std::vector<Ren
 }
 
 PlasticParams fit_plastic(const std::vector<double>& theta, const std::vector<Rendulic>& pl, FitResult* fit) {
-  const size_t n = theta.size();
-  if (n < 3 || pl.size() != n) throw std::invalid_argument("fit_plastic: need at least 3 probes");
-  // For a loading normal psi the model is g_k(psi) u with g = max(0, cos(theta - psi)):
-  // u = sum g p / sum g^2, and the residual is a function of psi alone.
-  auto solve = [&](double psi, double& uh, double& uv) {
-    double gg = 0, gh = 0, gv = 0;
-    for (size_t k = 0; k < n; ++k) {
-      const double g = std::max(0.0, std::cos(theta[k] - psi));
-      gg += g * g;
-      gh += g * pl[k].h;
-      gv += g * pl[k].v;
-    }
-    uh = gg > 0 ? gh / gg : 0;
-    uv = gg > 0 ? gv / gg : 0;
-    double r = 0;
-    for (size_t k = 0; k < n; ++k) {
-      const double g = std::max(0.0, std::cos(theta[k] - psi));
-      r += std::pow(pl[k].h - g * uh, 2) + std::pow(pl[k].v - g * uv, 2);
-    }
-    return r;
-  };
-  double uh, uv, best = 0, best_r = INFINITY;
+  check_sizes(theta, pl, 3, "fit_plastic");
+  // The residual at the best flow vector is a function of the normal psi alone.
+  Rendulic u;
+  double best = 0, best_r = INFINITY;
   const int scan = 1440;  // 0.25 degree
   for (int k = 0; k < scan; ++k) {
     const double psi = 2 * kPi * k / scan;
-    const double r = solve(psi, uh, uv);
+    const double r = solve_flow(theta, pl, psi, u);
     if (r < best_r) best_r = r, best = psi;
   }
   // Golden-section refinement within one scan interval either side.
   double lo = best - 2 * kPi / scan, hi = best + 2 * kPi / scan;
   const double g = 0.5 * (std::sqrt(5.0) - 1);
   double x1 = hi - g * (hi - lo), x2 = lo + g * (hi - lo);
-  double f1 = solve(x1, uh, uv), f2 = solve(x2, uh, uv);
+  double f1 = solve_flow(theta, pl, x1, u), f2 = solve_flow(theta, pl, x2, u);
   for (int it = 0; it < 80; ++it) {
-    if (f1 < f2) hi = x2, x2 = x1, f2 = f1, x1 = hi - g * (hi - lo), f1 = solve(x1, uh, uv);
-    else lo = x1, x1 = x2, f1 = f2, x2 = lo + g * (hi - lo), f2 = solve(x2, uh, uv);
+    if (f1 < f2) hi = x2, x2 = x1, f2 = f1, x1 = hi - g * (hi - lo), f1 = solve_flow(theta, pl, x1, u);
+    else lo = x1, x1 = x2, f1 = f2, x2 = lo + g * (hi - lo), f2 = solve_flow(theta, pl, x2, u);
   }
-  const double psi = 0.5 * (lo + hi);
-  const double r = solve(psi, uh, uv);
-  PlasticParams p;
-  p.eps_p = std::hypot(uh, uv);
-  p.phi = std::atan2(uv, uh);
-  if (p.phi < 0) p.phi += 2 * kPi;
-  p.dphi = std::remainder(psi - p.phi, 2 * kPi);
-  if (fit) fit->rms = std::sqrt(r / static_cast<double>(2 * n));
+  return fit_plastic_with_normal(theta, pl, 0.5 * (lo + hi), fit);
+}
+
+PlasticParams fit_plastic_with_normal(const std::vector<double>& theta, const std::vector<Rendulic>& pl, double psi,
+                                      FitResult* fit) {
+  check_sizes(theta, pl, 2, "fit_plastic_with_normal");
+  Rendulic u;
+  const double r = solve_flow(theta, pl, psi, u);
+  if (fit) fit->rms = std::sqrt(r / static_cast<double>(2 * theta.size()));
+  return from_flow(u, psi);
+}
+
+PlasticParams fit_plastic_intensity(const std::vector<double>& theta, const std::vector<Rendulic>& pl,
+                                    const PlasticParams& ref, FitResult* fit) {
+  check_sizes(theta, pl, 1, "fit_plastic_intensity");
+  // p_k = eps_p g_k n with n = (cos phi, sin phi) fixed: eps_p = sum g (p . n) / sum g^2.
+  const double nh = std::cos(ref.phi), nv = std::sin(ref.phi), psi = ref.phi + ref.dphi;
+  double gg = 0, gp = 0;
+  for (size_t k = 0; k < theta.size(); ++k) {
+    const double g = std::max(0.0, std::cos(theta[k] - psi));
+    gg += g * g;
+    gp += g * (pl[k].h * nh + pl[k].v * nv);
+  }
+  PlasticParams p = ref;
+  p.eps_p = gg > 0 ? gp / gg : 0;
+  if (fit) {
+    double r = 0;
+    for (size_t k = 0; k < theta.size(); ++k) {
+      const double g = p.eps_p * std::max(0.0, std::cos(theta[k] - psi));
+      r += std::pow(pl[k].h - g * nh, 2) + std::pow(pl[k].v - g * nv, 2);
+    }
+    fit->rms = std::sqrt(r / static_cast<double>(2 * theta.size()));
+  }
   return p;
 }
 

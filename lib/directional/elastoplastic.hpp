@@ -74,6 +74,21 @@ struct MohrCoulombRange {
   double phi_m = 0, start = 0, end = 0;  // rad
 };
 MohrCoulombRange mohr_coulomb_range(double sigma_xx, double sigma_zz);
+// The same through the axial stress of eq. 4.20 as printed,
+// s_zz = s_0 (2 eta + 1) / (1 - eta), i.e. sin(phi_m) = 3 eta / (2 + eta): what
+// the thesis computes (33.4 deg and [68, 248] deg at eta = 0.45), kept to show
+// the misprint's effect. With eta = q/p (eq. 4.2) the state has
+// s_zz = s_0 (3 + 2 eta) / (3 - eta) and mohr_coulomb_range gives
+// sin(phi_m) = 3 eta / (6 + eta). Requires 0 <= eta < 1 (beyond, the printed
+// s_zz is not a compression).
+MohrCoulombRange mohr_coulomb_range_as_printed(double eta);
+
+// The plastic half-plane of the truncated cosine of eq. 4.18: the probe
+// directions with a plastic strain, (phi + dphi - pi/2, phi + dphi + pi/2).
+struct HalfPlane {
+  double start = 0, end = 0;  // rad
+};
+HalfPlane plastic_half_plane(const PlasticParams& p);
 
 // Least squares fits. Elastic: the three compliances of eq. 4.10 from probe
 // stress and strain increments. Plastic: phi, dphi, eps_p of eq. 4.18 from the
@@ -85,5 +100,15 @@ struct FitResult {
 };
 ElasticParams fit_elastic(const std::vector<Rendulic>& dsigma, const std::vector<Rendulic>& dstrain, FitResult* fit = nullptr);
 PlasticParams fit_plastic(const std::vector<double>& theta, const std::vector<Rendulic>& plastic, FitResult* fit = nullptr);
+
+// Refits of sec. 4.6.3 (Fig. 4.35, Table 4.2) against a reference model:
+// with the loading normal phi + dphi = psi (rad) kept, phi and eps_p by
+// linear least squares (the plastic half-plane is that of the primary
+// fabric); with phi and dphi kept, eps_p alone (Table 4.1 with an updated
+// eps_p, the dashed lines of Fig. 4.35).
+PlasticParams fit_plastic_with_normal(const std::vector<double>& theta, const std::vector<Rendulic>& plastic, double psi,
+                                      FitResult* fit = nullptr);
+PlasticParams fit_plastic_intensity(const std::vector<double>& theta, const std::vector<Rendulic>& plastic,
+                                    const PlasticParams& reference, FitResult* fit = nullptr);
 
 }  // namespace lab
