@@ -14,6 +14,10 @@
 #   micro/probe.h5, chains.h5    one unstable probe, states saved in micro/states/ (4.2.3-4.3)
 #   norattlers/eta<v>.h5         erode --remove-rattlers (4.6.1), then probes/envelope
 #   addrattlers/eta<v>.h5        erode --add-rattlers r_th (4.6.2), then probes/envelope
+#   model/eta<v>.h5              w2env: the elasto-plastic fit of CH4_ELASTIC_ETAS with the
+#                                eps_p scan (Fig. 4.21, 4.23, 4.25, 4.26)
+#   model/<no|add>rattlers_eta<v>.h5  w2env --reference model/eta<v>.h5: the plastic
+#                                refits without and with added rattlers (Fig. 4.35, Table 4.2)
 #   report.html, ledger.json     figures, headline numbers, reproduction ledger
 #
 
@@ -23,6 +27,11 @@ CH4_SAMPLE_P := CH4_COUNT CH4_RADIUS_RATIO CH4_MEAN_RADIUS CH4_VOID_RATIO CH4_SE
 CH4_TRIAX_P := CH4_CONFINING CH4_STRAIN_RATE CH4_AXIAL_STRAIN CH4_TRIAX_FUNB CH4_ETAS
 CH4_PROBE_P := CH4_PROBE_MAGNITUDE CH4_PROBE_RATE CH4_PROBE_FUNB
 CH4_PROBE_ARGS = --magnitude $(CH4_PROBE_MAGNITUDE) --rate $(CH4_PROBE_RATE) --funb $(CH4_PROBE_FUNB)
+
+# Fig. 4.3 right: CH4_DYNAMIC_ETAS are states of CH4_ETAS (the report draws them apart).
+ifneq ($(filter-out $(CH4_ETAS),$(CH4_DYNAMIC_ETAS)),)
+  $(error CH4_DYNAMIC_ETAS: $(filter-out $(CH4_ETAS),$(CH4_DYNAMIC_ETAS)) not in CH4_ETAS = $(CH4_ETAS))
+endif
 
 CH4_STATES := $(foreach e,$(CH4_ETAS),$(CH4_DIR)/states/triaxial_eta$(e).h5)
 CH4_STABLE := $(foreach e,$(CH4_ETAS),$(CH4_DIR)/stable/eta$(e).h5)
@@ -92,6 +101,28 @@ $(CH4_DIR)/addrattlers/eta%.h5: $(CH4_DIR)/stable/eta%.h5 $(call params,$(CH4_DI
 $(foreach v,norattlers addrattlers,$(foreach e,$(CH4_RATTLER_ETAS),$(eval $(call directional,$(CH4_DIR),$(v)_eta$(e),$(CH4_DIR)/$(v)/eta$(e).h5,$(CH4_PROBE_ARGS),$(CH4_PROBE_P) CH4_THETAS,$(CH4_THETAS),))))
 CH4_RESULTS += $(foreach v,norattlers addrattlers,$(foreach e,$(CH4_RATTLER_ETAS),$(CH4_DIR)/$(v)/eta$(e).h5 $(CH4_DIR)/envelope/$(v)_eta$(e).h5))
 
+# The elasto-plastic model of each CH4_ELASTIC_ETAS state with its eps_p scan
+# (Fig. 4.21-4.26), and the refits of sec. 4.6.3 against it: the probes of
+# the samples without and with added rattlers, the elasticity and loading
+# normal of the state's model kept (Fig. 4.35, Table 4.2).
+ch4_probes = $(foreach t,$(CH4_THETAS),$(CH4_DIR)/probe/$(1)/theta$(t).h5)
+define ch4_model
+$(CH4_DIR)/model/eta$(1).h5: $(call ch4_probes,eta$(1)) $(call ch4_elastic,$(1)) $(call params,$(CH4_DIR),CH4_EPS_P_FACTORS) | $(BINDIR)/w2env
+	@mkdir -p $$(@D)
+	$(call tool,w2env) $(call ch4_probes,eta$(1)) --elastic $(call ch4_elastic,$(1)) \
+	  $(if $(CH4_EPS_P_FACTORS),--eps-p-factors $(call csv,$(CH4_EPS_P_FACTORS))) -o $$@
+CH4_RESULTS += $(CH4_DIR)/model/eta$(1).h5
+endef
+define ch4_refit
+$(CH4_DIR)/model/$(2)_eta$(1).h5: $(call ch4_probes,$(2)_eta$(1)) $(CH4_DIR)/model/eta$(1).h5 | $(BINDIR)/w2env
+	@mkdir -p $$(@D)
+	$(call tool,w2env) $(call ch4_probes,$(2)_eta$(1)) --reference $(CH4_DIR)/model/eta$(1).h5 -o $$@
+CH4_RESULTS += $(CH4_DIR)/model/$(2)_eta$(1).h5
+endef
+$(foreach e,$(CH4_ELASTIC_ETAS),$(eval $(call ch4_model,$(e))))
+$(foreach e,$(filter $(CH4_ELASTIC_ETAS),$(CH4_RATTLER_ETAS)),$(foreach v,norattlers addrattlers,$(eval $(call ch4_refit,$(e),$(v)))))
+
+$(CH4_DIR)/report.html: $(call params,$(CH4_DIR),CH4_DYNAMIC_ETAS)
 $(CH4_DIR)/report.html: $(CH4_RESULTS) $(REPORT_PY) | deps
 	$(call report,4,$(CH4_DIR))
 

@@ -9,8 +9,9 @@ import numpy as np
 
 from common import (cone_text, envelope_rows, eta_of, find, fmt, last, polar_envelopes, psd_axes, strain_stress,
                     triaxial_axes)
-from h5util import attr, cones_of, dataset, envelope, files, history, number, run_attr, sorted_by
-from ledger import Context, Registry, reference
+from common import w2_zero
+from h5util import attr, cone, cones_of, dataset, envelope, files, history, number, run_attr, sorted_by
+from ledger import Context, NotComputed, Registry, reference, text
 from thesis import VALUES
 
 
@@ -36,6 +37,38 @@ class Chapter4(Context):
 
     def need_envs(self):
         return self.need([p for _, p in self.envs], "envelope/eta*.h5 (probe, w2env)")
+
+    @cached_property
+    def dynamic_etas(self):
+        """CH4_DYNAMIC_ETAS of the run (None when the stamp is absent)."""
+        p = self.path(".params", "CH4_DYNAMIC_ETAS.param")
+        return [float(v) for v in open(p).read().split()] if os.path.exists(p) else None
+
+    def is_dynamic(self, eta):
+        """A state of the dynamic regime of the triaxial test (Fig. 4.3 right):
+        one of CH4_DYNAMIC_ETAS, else above the thesis's quasi-static limit."""
+        if self.dynamic_etas is None:
+            return eta > float(VALUES["quasi_static_eta"])
+        return any(abs(eta - d) < 1e-9 for d in self.dynamic_etas)
+
+    @cached_property
+    def models(self):
+        """(eta, w2env file) of the fitted models (model/eta*.h5)."""
+        return [(number("eta{}.h5", p), p) for p in sorted_by(files(self.dir, "model/eta*.h5"), "eta{}.h5")]
+
+    def fit_model(self):
+        """(eta, model file) of the fitted state nearest the thesis's (Table 4.1)."""
+        self.need([p for _, p in self.models], "model/eta*.h5 (probe --friction 90, w2env --elastic --eps-p-factors)")
+        return min(self.models, key=lambda vp: abs(vp[0] - float(VALUES["fit_eta"])))
+
+    def refits(self):
+        """{kind: refit file} at the fitted state of fit_model (model/<kind>_eta<v>.h5)."""
+        v, _ = self.fit_model()
+        out = {k: self.path("model", f"{k}_eta{v:g}.h5") for k in ("norattlers", "addrattlers")}
+        out = {k: p for k, p in out.items() if os.path.exists(p)}
+        self.need(list(out.values()), f"model/norattlers_eta{v:g}.h5, model/addrattlers_eta{v:g}.h5 (erode, probe, "
+                  "w2env --reference)")
+        return v, out
 
 
 reg = Registry(4, Chapter4)
@@ -93,16 +126,27 @@ def stabilized_states(c):
     return rows
 
 
-@reg.figure("Fig. 4.3", size=(6.4, 5))
+@reg.figure("Fig. 4.3", size=(12, 5))
 def fig4_3(c, fig):
     """circular second-order work for every state
 
     Normalized second-order work W2/(|d sigma| |d eps|) of the stress probes of |d sigma| = {probe_magnitude} in
     Rendulic's plane (theta = 0 along sqrt(2) sigma_xx, 90 deg along sigma_zz), one curve per stress ratio; red
-    dashed: W2 = 0. Thesis: the first instability cone appears at eta about {first_cone_eta}, near theta =
-    {first_cone_range}."""
+    dashed: W2 = 0. Left: the quasi-static regime of the triaxial test; right: its dynamic regime, where eta rises
+    in bursts (thesis: above eta = {quasi_static_eta}, the states {dynamic_etas}; here CH4_DYNAMIC_ETAS = {ours}).
+    Thesis: the first instability cone appears at eta about {first_cone_eta}, near theta = {first_cone_range}; in
+    the dynamic regime W2 is positive again in every direction but for {dynamic_cones}."""
     c.need_envs()
-    polar_envelopes(fig, [(f"eta = {v:g}", p) for v, p in c.envs])
+    quasi = [(f"eta = {v:g}", p) for v, p in c.envs if not c.is_dynamic(v)]
+    dyn = [(f"eta = {v:g}", p) for v, p in c.envs if c.is_dynamic(v)]
+    polar_envelopes(fig, quasi, title="quasi-static regime", pos=(1, 2, 1))
+    ax = polar_envelopes(fig, dyn, title="dynamic regime", pos=(1, 2, 2))
+    if not dyn:
+        ax.text(0.5, 0.5, "no state of the dynamic regime at this scale", transform=ax.transAxes, ha="center")
+    cones = [f"{v:g}: {cone_text(cones_of(*envelope(p)))}" for v, p in c.envs if c.is_dynamic(v)]
+    c.headline("cones in the dynamic regime", "; ".join(cones) if cones else "no such state", "{dynamic_cones}")
+    fig.subplots_adjust(wspace=0.6)
+    return {"ours": ", ".join(f"{v:g}" for v, _ in c.envs if c.is_dynamic(v)) or "none"}
 
 
 @reg.table("Fig. 4.3", header=["eta", "min W2 normalized", "cone (W2 < 0)", "unstable", "E_h (Pa)", "E_v (Pa)", "nu"])
@@ -290,6 +334,319 @@ def fig4_24(c, fig):
         ax.plot(e["theta"], e["w2_normalized"], "o", color=l.get_color(), label=f"probes, eta = {v:g}")
     reference(ax.axhline(0, color="r", ls="--", lw=1))
     ax.set_xlabel(r"$\theta$ (deg)"), ax.set_ylabel("normalized $W_2$"), ax.legend(fontsize=7)
+
+
+def read_w2env(path):
+    """Every dataset of a w2env file by its path ('model/theta') and the root attributes."""
+    d = {}
+    with h5py.File(path, "r") as f:
+        f.visititems(lambda n, o: d.__setitem__(n, o[()]) if isinstance(o, h5py.Dataset) and
+                     not n.startswith("provenance") else None)
+        a = {k: attr(f, k) for k in f.attrs}
+    return d, a
+
+
+def norm2(xy):
+    xy = np.asarray(xy, float).reshape(-1, 2)
+    return np.hypot(xy[:, 0], xy[:, 1])
+
+
+def range_text(lo, hi):
+    return f"{lo:.1f}-{hi:.1f} deg"
+
+
+def arcs(lo, hi):
+    """(start, width) pieces in [0, 360) of the direction range lo..hi (deg, hi < lo wraps through 0)."""
+    lo, hi = lo % 360, hi % 360
+    return [(lo, hi - lo)] if hi >= lo else [(lo, 360 - lo), (0, hi)]
+
+
+def plastic_directions(theta, plastic, fraction=0.05):
+    """Probe directions whose plastic strain exceeds `fraction` of the largest (the DEM's own range)."""
+    n = norm2(plastic)
+    return cone(theta, fraction * n.max() - n) if n.max() > 0 else []
+
+
+def half_planes(a):
+    """(label, short label, start, end) of the plastic half-planes of a w2env file with a model."""
+    rows = [("fit of eq. 4.18: phi + dphi -/+ 90 deg", "fit, eq. 4.18",
+             a.get("plastic_fit_range_start"), a.get("plastic_fit_range_end")),
+            (f"Mohr-Coulomb, stresses of the state (phi_m = {a['material_friction_deg']:.1f} deg)",
+             "Mohr-Coulomb,\nstresses", a["plastic_range_start"], a["plastic_range_end"])]
+    if a.get("material_friction_printed_deg") is not None:
+        rows.append((f"Mohr-Coulomb, eq. 4.20 as printed (phi_m = {a['material_friction_printed_deg']:.1f} deg)",
+                     "Mohr-Coulomb,\neq. 4.20 printed", a["plastic_range_printed_start"], a["plastic_range_printed_end"]))
+    return [r for r in rows if r[2] is not None]
+
+
+@reg.figure("Fig. 4.21", size=(8, 5))
+def fig4_21(c, fig):
+    """norm of the plastic strain increment against theta with its fit
+
+    |d eps^p| of the probes at eta = {eta} (total strain minus the elastic probe's of the same direction; dots) and
+    the truncated cosine of eq. 4.18 fitted to them, eps_p max(0, cos(theta - phi - dphi)) (dashed). Bars below:
+    the plastic half-planes. The fit takes none from Mohr-Coulomb: its normal phi + dphi is fitted, so the fit's
+    half-plane is the DEM's own ({fit_range}; the probe directions with |d eps^p| above 5 % of its largest:
+    {sampled}). Mohr-Coulomb (eq. 4.19-4.22) through the stresses of the state, the one w2env reports and the
+    report compares: phi_m = {phi_m} deg, {mc_range_ours}; through the axial stress of eq. 4.20 as printed, which
+    the thesis used: phi_m = {phi_printed} deg, {mc_printed}. Eq. 4.20 prints sigma_zz = sigma_0 (2 eta + 1)/(1 -
+    eta), dimensionally sound but inconsistent with eta = q/p (eq. 4.2): at eta = 0.45 it gives sigma_zz/sigma_0 =
+    3.45, the state of q/p = 1.35, above the peak of Fig. 4.2, and it diverges at eta = 1 where q/p can reach 3
+    (sigma_0 -> 0, phi_m -> 90 deg); the state of eta = q/p has sigma_zz = sigma_0 (3 + 2 eta)/(3 - eta), sin phi_m
+    = 3 eta/(6 + eta). Eq. 4.21 checked by expanding eq. 4.19: its constant term follows from eq. 4.20, its
+    amplitude lacks a factor 1/sqrt(2) (irrelevant to the sign), and theta0 of eq. 4.22 is right: phi_m = 0 gives
+    the half-plane of increasing q from 35.3 deg, phi_m -> 90 deg that of decreasing sigma_xx, [90, 270] deg
+    (tested). Thesis: plastic for {plastic_range}; Mohr-Coulomb phi_m = {mc_phi_m}, {mc_range}, 18 deg away, whence
+    "not perfectly Mohr-Coulomb"; from the stresses of eta = q/p = 0.45 Mohr-Coulomb gives 12.1 deg and
+    47.2-227.2 deg, within 2.5 deg of the thesis's own DEM range."""
+    v, path = c.fit_model()
+    d, a = read_w2env(path)
+    th, pl = d["envelope/theta"], d["split/plastic_strain_rendulic"]
+    gs = fig.add_gridspec(2, 1, height_ratios=(3, 1), hspace=0.08)
+    ax, bars = fig.add_subplot(gs[0]), fig.add_subplot(gs[1])
+    ax.plot(th, norm2(pl), "ko", label=r"DEM: $\|d\varepsilon^p\|$")
+    ax.plot(d["model/theta"], norm2(d["model/plastic_strain_rendulic"]), "k--",
+            label=rf"eq. 4.18: $\varepsilon_p$ = {a['eps_p']:.3g}, $\varphi$ = {a['phi_deg']:.1f}, "
+                  rf"$\Delta\varphi$ = {a['dphi_deg']:.1f} deg")
+    ax.set_ylabel(r"$\|d\varepsilon^p\|$"), ax.legend(fontsize=8, loc="center right"), ax.set_xlim(0, 360)
+    ax.tick_params(labelbottom=False)
+    hp = half_planes(a)
+    for k, (label, short, lo, hi) in enumerate(hp):
+        y = len(hp) - 1 - k
+        for x0, w in arcs(lo, hi):
+            bars.broken_barh([(x0, w)], (y - 0.35, 0.7), color=f"C{k}", alpha=0.6)
+            bars.text(x0 + w / 2, y, range_text(lo, hi) if w > 60 else "", ha="center", va="center", fontsize=7)
+    bars.set_xlim(0, 360), bars.set_ylim(-0.6, len(hp) - 0.4)
+    bars.set_yticks(range(len(hp)), [h[1] for h in hp][::-1], fontsize=7)
+    bars.set_xlabel(r"$\theta$ (deg)"), bars.set_xticks(range(0, 361, 45))
+    ours = range_text(a["plastic_fit_range_start"], a["plastic_fit_range_end"])
+    c.headline("plastic half-plane of the fit, phi + dphi -/+ 90 deg", ours, "{plastic_range}")
+    c.headline("Mohr-Coulomb phi_m and half-plane, stresses of the state",
+               f"{a['material_friction_deg']:.1f} deg, {range_text(a['plastic_range_start'], a['plastic_range_end'])}",
+               "not computed: the thesis uses eq. 4.20 as printed")
+    if a.get("material_friction_printed_deg") is not None:
+        c.headline("Mohr-Coulomb phi_m and half-plane, eq. 4.20 as printed",
+                   f"{a['material_friction_printed_deg']:.1f} deg, "
+                   f"{range_text(a['plastic_range_printed_start'], a['plastic_range_printed_end'])}",
+                   "{mc_phi_m}, {mc_range}")
+    return {"eta": f"{v:g}", "fit_range": ours, "sampled": cone_text(plastic_directions(th, pl)),
+            "phi_m": fmt(a["material_friction_deg"], ".1f"),
+            "mc_range_ours": range_text(a["plastic_range_start"], a["plastic_range_end"]),
+            "phi_printed": fmt(a.get("material_friction_printed_deg"), ".1f"),
+            "mc_printed": range_text(a["plastic_range_printed_start"], a["plastic_range_printed_end"])
+            if a.get("plastic_range_printed_start") is not None else "n/a (eta >= 1)"}
+
+
+@reg.table("Fig. 4.21", header=["plastic half-plane", "ours", "thesis"])
+def plastic_half_planes(c):
+    """Plastic half-planes of the fitted state: the DEM's (the fit's, and the probe directions with a plastic
+    strain) and Mohr-Coulomb's through the measured stresses (what w2env writes as plastic_range) and through eq.
+    4.20 as printed (what the thesis computes)"""
+    v, path = c.fit_model()
+    d, a = read_w2env(path)
+    thesis = {0: "{plastic_range}", 2: "{mc_phi_m}: {mc_range}"}
+    rows = [[label, range_text(lo, hi), text(thesis.get(k, "not computed in the thesis"), VALUES)]
+            for k, (label, _, lo, hi) in enumerate(half_planes(a))]
+    rows.insert(1, ["probe directions with |d eps^p| > 5 % of the largest",
+                    cone_text(plastic_directions(d["envelope/theta"], d["split/plastic_strain_rendulic"])),
+                    "plastic over 180 deg (Fig. 4.21)"])
+    return rows
+
+
+@reg.figure("Fig. 4.23", size=(14, 4.6))
+def fig4_23(c, fig):
+    """fitted elasto-plastic response in incremental strain space
+
+    Left: the fitted model of eq. 4.10 and 4.18 at eta = {eta} for stress probes describing the circle of |d sigma|
+    = {magnitude} kPa in Rendulic's plane: its elastic part (an ellipse, three parameters E_h, E_v, nu), its
+    plastic part (along the flow direction phi, three parameters phi, dphi, eps_p) and their sum. Middle: the
+    DEM's (the probes, the elastic probes, their difference), on the same axes. Right: the elastic parts alone,
+    model (line) and elastic probes (dots). Ellipse tilt theta_t+ = {tilt} deg (eq. 4.16; thesis {tilt_theta})."""
+    v, path = c.fit_model()
+    d, a = read_w2env(path)
+    a1, a2, a3 = (fig.add_subplot(1, 3, k) for k in (1, 2, 3))
+    close = lambda xy: np.vstack([xy, xy[:1]])
+    m_el, m_pl, m_tot = (np.asarray(d[f"model/{k}"]).reshape(-1, 2) for k in
+                         ("elastic_strain_rendulic", "plastic_strain_rendulic", "strain_rendulic"))
+    e_el, e_pl, e_tot = (np.asarray(d[k]).reshape(-1, 2) for k in
+                         ("split/elastic_strain_rendulic", "split/plastic_strain_rendulic", "envelope/strain_rendulic"))
+    a1.plot(*close(m_el).T, "b-", label="elastic (eq. 4.10)")
+    a1.plot(*close(m_pl).T, "r-", lw=2, label=rf"plastic (eq. 4.18, $\varphi$ = {a['phi_deg']:.1f} deg)")
+    a1.plot(*close(m_tot).T, "k-", lw=0.8, label="total")
+    a2.plot(*close(e_el).T, "b.--", label="elastic probes (friction 90 deg)")
+    a2.plot(*close(e_pl).T, "r.--", label="plastic: difference")
+    a2.plot(*close(e_tot).T, "k.-", lw=0.8, label="probes")
+    a3.plot(*close(m_el).T, "b-", label="model")
+    a3.plot(*e_el.T, "bo", label="elastic probes")
+    pts = np.vstack([m_tot, e_tot, m_el, e_el])
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    pad = 0.08 * (hi - lo).max()
+    for ax, t in ((a1, "fitted model"), (a2, "DEM"), (a3, "elastic parts")):
+        if ax is not a3:
+            ax.set_xlim(lo[0] - pad, hi[0] + pad), ax.set_ylim(lo[1] - pad, hi[1] + pad)
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.axhline(0, color="0.8", lw=0.5), ax.axvline(0, color="0.8", lw=0.5)
+        ax.set_xlabel(r"$\sqrt{2}\, d\varepsilon_{xx}$"), ax.set_ylabel(r"$d\varepsilon_{zz}$")
+        ax.set_title(t, fontsize=10), ax.legend(fontsize=7)
+        ax.ticklabel_format(style="sci", scilimits=(-2, 2))
+    tilt = a.get("tilt_theta_deg")
+    c.headline("elastic ellipse tilt theta_t+ (eq. 4.16)", fmt(tilt, ".1f") + " deg", "{tilt_theta}")
+    fig.tight_layout()
+    return {"eta": f"{v:g}", "magnitude": fmt(a["magnitude"] / 1e3, "g"), "tilt": fmt(tilt, ".1f")}
+
+
+@reg.figure("Fig. 4.25", size=(6.4, 4.8))
+def fig4_25(c, fig):
+    """admissible (nu, E_v/E_h) with the fitted point
+
+    Couples (nu, E_v/E_h) for which the compliance of eq. 4.10 is positive definite (shaded): a = (1 - nu)/E_h > 0
+    and a c > b^2, i.e. 2 (E_v/E_h) nu^2 + nu - 1 < 0, nu strictly between the roots (-1 -/+ sqrt(1 + 8 E_v/E_h))
+    / (4 E_v/E_h) (w2env's /admissibility). The condition is dimensionless as it must be; E_v = E_h gives the
+    isotropic -1 < nu < 1/2, E_v/E_h -> 0 the bound nu < 1, E_v/E_h -> infinity squeezes nu to 0. Eq. 4.26 prints
+    the complement (nu below the lower or above the upper root): it is condition 4.25 at eps_p = 0, alpha^2 <=
+    beta^2 + gamma^2, i.e. a c <= b^2, the non-positive-definite compliance, though the text calls it the positive
+    definition. Ours at eta = {eta}: nu = {nu}, E_v/E_h = {ratio}, {verdict}; thesis (Table 4.1):
+    {fit_admissible}."""
+    v, path = c.fit_model()
+    d, a = read_w2env(path)
+    r, lo, hi = d["admissibility/ev_over_eh"], d["admissibility/nu_min"], d["admissibility/nu_max"]
+    ax = fig.add_subplot(1, 1, 1)
+    ax.fill_betweenx(r, lo, hi, color="0.85", label="positive definite (admissible)")
+    ax.plot(lo, r, "k-", lw=0.8), ax.plot(hi, r, "k-", lw=0.8)
+    ratio = a["E_v"] / a["E_h"]
+    ax.plot(a["nu"], ratio, "r*", ms=12, label=f"ours, eta = {v:g}")
+    tr = float(VALUES["fit_E_v"].split()[0]) / float(VALUES["fit_E_h"].split()[0])
+    ax.plot(float(VALUES["fit_nu"]), tr, "bD", label="thesis, Table 4.1")
+    ax.set_yscale("log"), ax.set_xlim(-2, 1), ax.set_xlabel(r"$\nu$"), ax.set_ylabel(r"$E_v / E_h$")
+    ax.legend(fontsize=8, loc="lower left")
+    ok = bool(a.get("elastically_admissible"))
+    verdict = (f"{'admissible' if ok else 'not admissible'} (nu in ({a['nu_admissible_min']:.3f}, "
+               f"{a['nu_admissible_max']:.3f}))")
+    c.headline("elastic fit admissible (eq. 4.26 corrected)", f"nu = {a['nu']:.3f}, E_v/E_h = {ratio:.3f}: {verdict}",
+               "{fit_admissible}")
+    return {"eta": f"{v:g}", "nu": fmt(a["nu"], ".3f"), "ratio": fmt(ratio, ".3f"), "verdict": verdict}
+
+
+@reg.figure("Fig. 4.26", size=(7.5, 5))
+def fig4_26(c, fig):
+    """analytical envelopes for decreasing plastic intensities
+
+    Normalized W2 of the fitted model (eq. 4.23-4.24) at eta = {eta} with eps_p times the factors CH4_EPS_P_FACTORS
+    (thesis: eps_p, eps_p/20, eps_p/50, eps_p/100), the five other parameters kept (w2env --eps-p-factors); red
+    dashed: W2 = 0. Ours: eps_p = {eps_p}, cone widths {widths}. Thesis ({fit_eps_p}): {eps_p_scan}."""
+    v, path = c.fit_model()
+    d, a = read_w2env(path)
+    c.need([path] if "scan/eps_p_factor" in d else [], "model/eta*.h5 with an eps_p scan (w2env --eps-p-factors)")
+    ax = fig.add_subplot(1, 1, 1, projection="polar")
+    t = np.radians(np.append(d["model/theta"], d["model/theta"][0]))
+    w = np.asarray(d["scan/w2_normalized"])
+    for f, row in zip(d["scan/eps_p_factor"], w):
+        label = "eps_p" if f == 1 else (f"eps_p / {1 / f:.4g}" if f > 0 else "eps_p = 0")
+        ax.plot(t, np.append(row, row[0]), label=label)
+    w2_zero(ax)
+    ax.set_rorigin(min(-1.0, float(w.min()) - 0.2))
+    ax.legend(loc="upper left", bbox_to_anchor=(1.05, 1.0), fontsize=8)
+    widths = ", ".join(f"{x:.1f}" for x in d["scan/cone_width"]) + " deg"
+    c.headline("model cone width for each factor on eps_p", widths, "{eps_p_scan}")
+    return {"eta": f"{v:g}", "eps_p": fmt(a["eps_p"]), "widths": widths}
+
+
+RATTLER_LABELS = {"eta": "initial", "norattlers_eta": "rattlers removed", "addrattlers_eta": "rattlers added"}
+
+
+@reg.figure("Fig. 4.34", size=(13, 4.6))
+def fig4_34(c, fig):
+    """incremental strain envelopes of the three microstructures
+
+    Strain response envelopes (sqrt(2) d eps_xx, d eps_zz) of the probes at eta = {eta} for the initial sample,
+    without rattlers and with added rattlers, at three zooms (each panel frames one envelope). Ours: eps_p =
+    {eps_p} (the fitted model and the refits with the loading normal kept, Table 4.2). Thesis: eps_p =
+    {eps_p_rattlers}."""
+    v, path = c.fit_model()
+    envs = {k: c.path("envelope", f"{k}{v:g}.h5") for k in RATTLER_LABELS}
+    envs = {k: p for k, p in envs.items() if os.path.exists(p)}
+    c.need(list(envs.values()) if len(envs) > 1 else [], f"envelope/norattlers_eta{v:g}.h5, addrattlers_eta{v:g}.h5")
+    pts = {k: np.asarray(envelope(p)[0]["strain_rendulic"]).reshape(-1, 2) for k, p in envs.items()}
+    frames = sorted(pts, key=lambda k: -np.abs(pts[k]).max())
+    for i, frame in enumerate(frames):
+        ax = fig.add_subplot(1, len(frames), i + 1)
+        for k, xy in pts.items():
+            ax.plot(*np.vstack([xy, xy[:1]]).T, ".-", label=RATTLER_LABELS[k])
+        lim = 1.15 * np.abs(pts[frame]).max()
+        ax.set_xlim(-lim, lim), ax.set_ylim(-lim, lim), ax.set_aspect("equal")
+        ax.set_title(f"framing: {RATTLER_LABELS[frame]}", fontsize=9)
+        ax.set_xlabel(r"$\sqrt{2}\, d\varepsilon_{xx}$"), ax.set_ylabel(r"$d\varepsilon_{zz}$")
+        ax.ticklabel_format(style="sci", scilimits=(-2, 2))
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    eps = [envelope(path)[1].get("eps_p")]
+    try:
+        _, ref = c.refits()
+        eps += [envelope(ref[k])[1].get("eps_p") if k in ref else None for k in ("norattlers", "addrattlers")]
+    except NotComputed:
+        eps += [None, None]
+    text_eps = ", ".join(fmt(e) for e in eps) + " (initial, without, with added rattlers)"
+    c.headline("eps_p of the three microstructures", text_eps, "{eps_p_rattlers}")
+    return {"eta": f"{v:g}", "eps_p": text_eps}
+
+
+@reg.figure("Fig. 4.35", size=(12, 5))
+def fig4_35(c, fig):
+    """envelopes without and with added rattlers and their refitted models
+
+    Normalized W2 of the probes at eta = {eta} without rattlers (a) and with added rattlers (b) (dots), and the
+    model of the initial sample refitted to each (w2env --reference: the elasticity of the initial sample's elastic
+    probes, the total strain minus it as plastic strain): dashed, phi and dphi of the initial fit with eps_p
+    refitted alone; solid, the loading normal phi + dphi kept and phi, eps_p refitted (Table 4.2). Radial lines:
+    phi + dphi (dashed) and phi (thick) of the refit; red dashed: W2 = 0. Thesis: removing rattlers rotates the flow
+    direction phi (a clockwise rotation of about 10 deg) with the plastic half-plane unchanged."""
+    v, ref = c.refits()
+    for i, kind in enumerate(("norattlers", "addrattlers")):
+        ax = fig.add_subplot(1, 2, i + 1, projection="polar")
+        ax.set_title(f"({'ab'[i]}) {RATTLER_LABELS[kind + '_eta']}", fontsize=10)
+        w2_zero(ax)
+        if kind not in ref:
+            continue
+        d, a = read_w2env(ref[kind])
+        t, w = d["envelope/theta"], d["envelope/w2_normalized"]
+        o = np.argsort(t)
+        ax.plot(np.radians(t[o]), w[o], "ko", ms=4, label="probes")
+        mt = np.radians(np.append(d["model/theta"], d["model/theta"][0]))
+        ff = d["model/w2_normalized_fixed_flow"]
+        ax.plot(mt, np.append(ff, ff[0]), "b--", label=f"phi, dphi of the initial fit, eps_p = {a['eps_p_fixed_flow']:.3g}")
+        mw = d["model/w2_normalized"]
+        ax.plot(mt, np.append(mw, mw[0]), "b-", label=f"refit: phi = {a['phi_deg']:.1f} deg, eps_p = {a['eps_p']:.3g}")
+        lo = min(-1.0, float(np.min(w)) - 0.2, float(np.min(mw)) - 0.2, float(np.min(ff)) - 0.2)
+        ax.set_rorigin(lo)
+        for ang, style in ((a["phi_deg"] + a["dphi_deg"], dict(ls="--", lw=1)), (a["phi_deg"], dict(ls="-", lw=2.5))):
+            reference(*ax.plot([np.radians(ang)] * 2, [lo, 1], color="k", **style))
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.08), fontsize=7)
+    return {"eta": f"{v:g}"}
+
+
+@reg.table("Table 4.2", header=["sample", "phi (deg)", "dphi (deg)", "eps_p", "eps_p, phi and dphi kept", "rms",
+                                "thesis"])
+def table4_2(c):
+    """Plastic parameters refitted without and with added rattlers (w2env --reference; the initial fit's
+    elasticity and loading normal phi + dphi kept), as changes from the initial fit
+
+    eps_p >= 0 by definition, so a plastic strain opposite to the initial flow shows as phi turned by about 180
+    deg; where the changed sample's plastic strain is within the noise of the elastic subtraction (eps_p near
+    0, the column 'phi and dphi kept' near 0 or negative), phi is undetermined."""
+    v, ref = c.refits()
+    rows = []
+    for kind, thesis_key in (("norattlers", "refit_no_rattlers"), ("addrattlers", "refit_more_rattlers")):
+        if kind not in ref:
+            continue
+        _, a = read_w2env(ref[kind])
+        p0, d0 = a["reference_phi_deg"], a["reference_dphi_deg"]
+        dp = a["phi_deg"] - p0
+        rows.append([f"{RATTLER_LABELS[kind + '_eta']}, eta = {v:g}", f"{p0:.1f} {'+-'[dp < 0]} {abs(dp):.1f}",
+                     f"{d0:.1f} {'+-'[a['dphi_deg'] - d0 < 0]} {abs(a['dphi_deg'] - d0):.1f}", fmt(a["eps_p"]),
+                     fmt(a["eps_p_fixed_flow"]), fmt(a["plastic_rms"]), VALUES[thesis_key]])
+        c.headline(f"refit {RATTLER_LABELS[kind + '_eta']}: phi, dphi (deg), eps_p", ", ".join(rows[-1][1:4]),
+                   "{" + thesis_key + "}")
+    return rows
 
 
 RATTLER_KINDS = {"eta": "initial", "norattlers_eta": "rattlers removed", "addrattlers_eta": "rattlers added"}

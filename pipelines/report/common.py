@@ -99,11 +99,11 @@ def w2_zero(ax):
     reference(*ax.plot(ring, np.zeros_like(ring), "r--", lw=1))
 
 
-def polar_envelopes(fig, curves, title=None):
-    """Normalized W2 against theta (Fig. 4.3, 4.7, 4.31, 5.19, 5.26); W2 = 0
-    dashed red. The radial origin is set below the lowest value so that
-    negative values show."""
-    ax = fig.add_subplot(1, 1, 1, projection="polar")
+def polar_envelopes(fig, curves, title=None, pos=(1, 1, 1)):
+    """Normalized W2 against theta (Fig. 4.3, 4.7, 4.31, 5.19, 5.26) in the
+    subplot `pos` of fig; W2 = 0 dashed red. The radial origin is set below
+    the lowest value so that negative values show."""
+    ax = fig.add_subplot(*pos, projection="polar")
     lo = 0.0
     for label, path in curves:
         e, _ = envelope(path)
@@ -115,7 +115,9 @@ def polar_envelopes(fig, curves, title=None):
     w2_zero(ax)
     ax.set_rorigin(min(-1.0, lo - 0.2))
     ax.set_title(title or r"$W_2 / (\|d\sigma\| \|d\varepsilon\|)$ against $\theta$", fontsize=10)
-    ax.legend(loc="upper left", bbox_to_anchor=(1.05, 1.0), fontsize=8)
+    if curves:
+        ax.legend(loc="upper left", bbox_to_anchor=(1.05, 1.0), fontsize=8)
+    return ax
 
 
 def cone_text(ranges):

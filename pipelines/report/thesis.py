@@ -150,6 +150,21 @@ VALUES = {
     "fit_phi": "113.8 deg",
     "fit_dphi": "25.9 deg",
     "fit_eps_p": "4.69e-2",
+    # sec. 4.2.2: the dynamic regime of the triaxial test (Fig. 4.3 right)
+    "quasi_static_eta": "0.45",
+    "dynamic_etas": "0.5, 0.55, 0.6, 0.65",
+    "dynamic_cones": "a cone at eta = 0.55 only",
+    # sec. 4.4.1-4.4.2: the fit's half-plane, Mohr-Coulomb, the tilt, eq. 4.25-4.26
+    "tilt_theta": "-50.4 deg (isotropic -54.7 deg)",
+    "plastic_range": "49.7-229.7 deg",
+    "mc_phi_m": "33.4 deg",
+    "mc_range": "68-248 deg",
+    "fit_admissible": "admissible (nu = 0.31, E_v/E_h = 1.29)",
+    "eps_p_scan": "the larger eps_p, the larger the cone",
+    # sec. 4.6: eps_p of the three microstructures, Table 4.2
+    "eps_p_rattlers": "4 %, 21 % without rattlers, 0.8 % with added rattlers",
+    "refit_no_rattlers": "phi = 113.8 - 10 deg, dphi = 25.9 + 10 deg, eps_p = 21e-2",
+    "refit_more_rattlers": "phi = 113.8 + 3 deg, dphi = 25.9 - 3 deg, eps_p = 8e-3",
     "cone_without_rattlers": "wider",
     "cone_with_added_rattlers": "narrower",
     # chapter 5 (sections 5.1-5.2)

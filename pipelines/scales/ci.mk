@@ -61,7 +61,11 @@ CH4_CONFINING := 100e3
 CH4_STRAIN_RATE := 0.05
 CH4_AXIAL_STRAIN := 0.06
 CH4_TRIAX_FUNB := 1e-3
-CH4_ETAS := 0.2 0.35 0.45 0.6
+CH4_ETAS := 0.2 0.35 0.45 0.5 0.6
+# Fig. 4.3 right: the states of CH4_ETAS in the triaxial test's dynamic regime
+# (thesis: eta above 0.45, where eta rises in bursts); this 500-sphere sample
+# bursts from eta about 0.45 on and peaks at 0.69 (2026-12-16)
+CH4_DYNAMIC_ETAS := 0.5 0.6
 CH4_STABILIZE_FUNB := 1e-3
 CH4_THETAS := 0 45 90 135 180 225 270 315
 CH4_PROBE_MAGNITUDE := 5e3
@@ -73,6 +77,9 @@ CH4_SWEEP_MAGNITUDES := 1e3 10e3
 # elastic probes (friction 90 deg) and the elasto-plastic fit
 CH4_ELASTIC_ETAS := 0.45
 CH4_ELASTIC_THETAS := $(CH4_THETAS)
+# Fig. 4.26: the fitted model's envelopes with eps_p times these factors
+# (thesis: eps_p, eps_p/20, eps_p/50, eps_p/100)
+CH4_EPS_P_FACTORS := 1 0.05 0.02 0.01
 # micro-analysis of one probe, intermediate states every K steps
 CH4_MICRO_ETA := 0.45
 CH4_MICRO_THETA := 210.5

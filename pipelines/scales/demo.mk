@@ -20,6 +20,9 @@ CH4_SAMPLE_FUNB := 1e-4
 CH4_STRAIN_RATE := 0.02
 CH4_TRIAX_FUNB := 1e-4
 CH4_ETAS := 0.2 0.35 0.45 0.55 0.6
+# the states above the thesis's quasi-static limit (eta 0.45) that the
+# 2,000-sphere sample reaches (Fig. 4.3 right)
+CH4_DYNAMIC_ETAS := 0.55 0.6
 CH4_STABILIZE_FUNB := 1e-4
 CH4_THETAS := 0.5 30.5 60.5 90.5 120.5 150.5 180.5 210.5 240.5 270.5 300.5 330.5
 CH4_PROBE_FUNB := 1e-4

@@ -71,6 +71,8 @@ CH4_STRAIN_RATE := 0.01
 CH4_AXIAL_STRAIN := 0.06
 CH4_TRIAX_FUNB := 1e-5
 CH4_ETAS := 0.01 0.2 0.3 0.35 0.45 0.5 0.55 0.6 0.65
+# Fig. 4.3 right: the dynamic regime of the triaxial test (eta above 0.45)
+CH4_DYNAMIC_ETAS := 0.5 0.55 0.6 0.65
 CH4_STABILIZE_FUNB := 1e-5
 # 36 directions 10 deg apart, through 30.5 and 210.5 deg (Fig. 4.4-4.5)
 CH4_THETAS := 0.5 10.5 20.5 30.5 40.5 50.5 60.5 70.5 80.5 90.5 100.5 110.5 120.5 130.5 140.5 150.5 160.5 170.5 \
@@ -82,6 +84,8 @@ CH4_SWEEP_ETA := 0.45
 CH4_SWEEP_MAGNITUDES := 0.5e3 1e3 2.5e3 7e3 10e3
 CH4_ELASTIC_ETAS := 0.45
 CH4_ELASTIC_THETAS := $(CH4_THETAS)
+# Fig. 4.26: eps_p, eps_p/20, eps_p/50, eps_p/100
+CH4_EPS_P_FACTORS := 1 0.05 0.02 0.01
 CH4_MICRO_ETA := 0.45
 CH4_MICRO_THETA := 210.5
 CH4_MICRO_SAVE_EVERY := 1000

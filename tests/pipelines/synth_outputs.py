@@ -47,6 +47,58 @@ def envelope(path, eta, elastic=False):
                 f.attrs[k] = v
 
 
+def model(path, eta, reference=None, phi=110.0, dphi=30.0, eps_p=1e-3):
+    """w2env with a fitted model (--elastic --eps-p-factors) or a refit (--reference):
+    the model of eq. 4.10 and 4.18 sampled at the probe directions and on the 0.5 deg grid."""
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    eh, ev, nu, s = 80e6, 95e6, 0.2, 5e3
+    a, b, c = (1 - nu) / eh, np.sqrt(2) * nu / eh, 1 / ev
+
+    def strains(theta):
+        t = np.radians(theta)
+        el = np.stack([s * (a * np.cos(t) - b * np.sin(t)), s * (-b * np.cos(t) + c * np.sin(t))], axis=1)
+        g = np.maximum(0, np.cos(t - np.radians(phi + dphi)))
+        pl = np.stack([g * np.cos(np.radians(phi)), g * np.sin(np.radians(phi))], axis=1)
+        return el, pl
+
+    def w2n(theta, el, pl, scale=1.0):
+        t = np.radians(theta)
+        tot = el + scale * eps_p * pl
+        return (np.cos(t) * tot[:, 0] + np.sin(t) * tot[:, 1]) / np.hypot(tot[:, 0], tot[:, 1])
+
+    th, grid = np.array(THETAS), np.arange(0, 360, 0.5)
+    el, pl = strains(th)
+    gel, gpl = strains(grid)
+    with h5py.File(path, "w") as f:
+        f["envelope/theta"], f["envelope/strain_rendulic"] = th, el + eps_p * pl
+        f["envelope/w2_normalized"] = w2n(th, el, pl)
+        f["split/elastic_strain_rendulic"], f["split/plastic_strain_rendulic"] = el, eps_p * pl
+        f["model/theta"], f["model/w2_normalized"] = grid, w2n(grid, gel, gpl)
+        f["model/strain_rendulic"] = gel + eps_p * gpl
+        f["model/elastic_strain_rendulic"], f["model/plastic_strain_rendulic"] = gel, eps_p * gpl
+        r = 10 ** np.linspace(-1, 1, 201)
+        f["admissibility/ev_over_eh"] = r
+        f["admissibility/nu_min"] = (-1 - np.sqrt(1 + 8 * r)) / (4 * r)
+        f["admissibility/nu_max"] = (-1 + np.sqrt(1 + 8 * r)) / (4 * r)
+        sc = np.array([1, 0.05, 0.02, 0.01])
+        f["scan/eps_p_factor"], f["scan/cone_width"] = sc, np.array([40.0, 10.0, 0.0, 0.0])
+        f["scan/w2_normalized"] = np.array([w2n(grid, gel, gpl, k) for k in sc])
+        for k, v in dict(E_h=eh, E_v=ev, nu=nu, phi_deg=phi, dphi_deg=dphi, eps_p=eps_p, magnitude=s,
+                         plastic_rms=1e-5, tilt_theta_deg=-52.0, material_friction_deg=8.0, plastic_range_start=45.0,
+                         plastic_range_end=225.0, material_friction_printed_deg=25.0,
+                         plastic_range_printed_start=62.0, plastic_range_printed_end=242.0,
+                         plastic_fit_range_start=(phi + dphi - 90) % 360, plastic_fit_range_end=(phi + dphi + 90) % 360,
+                         nu_admissible_min=-0.9, nu_admissible_max=0.47, elastically_admissible=1,
+                         stress_ratio=eta).items():
+            f.attrs[k] = v
+        if reference is not None:
+            f.attrs["elastic_from_reference"] = 1
+            for k, v in reference.items():
+                f.attrs["reference_" + k] = v
+            f.attrs["eps_p_fixed_flow"] = 0.9 * eps_p
+            f["model/w2_normalized_fixed_flow"] = w2n(grid, gel, gpl, 0.9)
+
+
 def probe(state, path, theta, mag):
     cp(state, path)
     with h5py.File(path, "r+") as f:
@@ -88,6 +140,13 @@ def main():
         envelope(os.path.join(d4, "envelope", f"eta{e}.h5"), float(e), elastic=(e == "0.3"))
         for kind in ("norattlers", "addrattlers"):
             envelope(os.path.join(d4, "envelope", f"{kind}_eta{e}.h5"), float(e) + (0.1 if kind == "norattlers" else -0.2))
+    # the fitted model at eta = 0.3 and its refits (Fig. 4.21-4.26, 4.34-4.35, Table 4.2); 0.3 is the
+    # dynamic regime here (Fig. 4.3 right)
+    model(os.path.join(d4, "model", "eta0.3.h5"), 0.3)
+    ref = dict(phi_deg=110.0, dphi_deg=30.0, eps_p=1e-3)
+    model(os.path.join(d4, "model", "norattlers_eta0.3.h5"), 0.3, ref, phi=100.0, dphi=40.0, eps_p=5e-3)
+    model(os.path.join(d4, "model", "addrattlers_eta0.3.h5"), 0.3, ref, phi=113.0, dphi=27.0, eps_p=2e-4)
+    open(os.path.join(d4, ".params", "CH4_DYNAMIC_ETAS.param"), "w").write("0.3\n")
     for m in ("1e3", "10e3"):
         for t in THETAS:
             probe(st["0.3"], os.path.join(d4, "probe", f"sweep_m{m}", f"theta{t:g}.h5"), t, float(m))
