@@ -3,9 +3,10 @@
 # (tests/pipelines/synth_outputs.py, from a tiny chapter 4 run): each report
 # draws all its figures with no failure, and the headline table finds the
 # instability cone that the synthetic envelopes have (W2 < 0 for theta in
-# 180-270 deg from eta = 0.3 on) at the right eta, and chapter 5 the
-# anisotropy of the synthetic transport bounds (Fig. 5.25) and the flow
-# direction without a coupled run. The reproduction ledger of each report
+# 180-270 deg from eta = 0.3 on) at the right eta, chapter 4 the plastic
+# half-plane and the refits of the synthetic model (Fig. 4.21, Table 4.2),
+# and chapter 5 the anisotropy of the synthetic transport bounds (Fig. 5.25)
+# and the flow direction without a coupled run. The reproduction ledger of each report
 # (tests/pipelines/check_ledger.py): every figure and table function drawn.
 # Broken inputs in a copy of chapter 5: a lookup that finds nothing to plot
 # (no core pressure in the flow files) makes Fig. 5.10 `empty`, an
@@ -41,6 +42,15 @@ rep4="$out/chapter4/synth/report.html"
 grep -q '<td>first eta with a cone</td><td>0.3</td>' "$rep4" || fail "chapter 4: first eta with a cone is not 0.3"
 grep -q '<td>cone range at that eta</td><td>180-270 deg</td>' "$rep4" || fail "chapter 4: cone range is not 180-270 deg"
 grep -q '<td>0.3</td><td>80</td><td>95</td><td>0.2</td>' "$rep4" || fail "chapter 4: elasto-plastic fit table"
+# the synthetic model (phi 110, dphi 30 deg) and its refits (100/40 deg, 113/27 deg), eta = 0.3 in the dynamic regime
+grep -q '<td>plastic half-plane of the fit, phi + dphi -/+ 90 deg</td><td>50.0-230.0 deg</td>' "$rep4" \
+  || fail "chapter 4: the fit's plastic half-plane (Fig. 4.21) is not 50-230 deg"
+grep -q '<td>refit rattlers removed: phi, dphi (deg), eps_p</td><td>110.0 - 10.0, 30.0 + 10.0, 0.005</td>' "$rep4" \
+  || fail "chapter 4: Table 4.2 without rattlers"
+grep -q '<td>refit rattlers added: phi, dphi (deg), eps_p</td><td>110.0 + 3.0, 30.0 - 3.0, 0.0002</td>' "$rep4" \
+  || fail "chapter 4: Table 4.2 with added rattlers"
+grep -q '<td>cones in the dynamic regime</td><td>0.3: 180-270 deg</td>' "$rep4" \
+  || fail "chapter 4: Fig. 4.3 does not put eta = 0.3 (CH4_DYNAMIC_ETAS) in the dynamic regime"
 rep5="$out/chapter5/synth/report.html"
 grep -q '<td>D_short bound anisotropy max/min (lower, upper), eta = 0.3</td><td>1.11, 1.22</td>' "$rep5" \
   || fail "chapter 5: anisotropy of the transport bounds (Fig. 5.25) is not 1.11, 1.22"
