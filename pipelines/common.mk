@@ -40,6 +40,7 @@ DYN_FLAGS ?=
 CH3_DIR := $(OUT_ROOT)/chapter3/$(SCALE)
 CH4_DIR := $(OUT_ROOT)/chapter4/$(SCALE)
 CH5_DIR := $(OUT_ROOT)/chapter5/$(SCALE)
+OL_DIR := $(OUT_ROOT)/outlook/$(SCALE)
 
 comma := ,
 empty :=

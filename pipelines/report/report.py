@@ -15,7 +15,8 @@ with the file it needs; one whose lookup finds nothing to plot is "empty";
 one whose loading or drawing raises is shown as an error box and reported on
 stderr, the rest of the report is still written and the exit status is 1 (a
 report must not hide a broken result). Figure functions: chapter3.py,
-chapter4.py, chapter5.py; the thesis's figures and numbers: thesis.py."""
+chapter4.py, chapter5.py, outlook.py (chapter 6's outlook, sec. 6.2.1); the
+thesis's figures and numbers: thesis.py."""
 import argparse
 import html
 import json
@@ -32,9 +33,10 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import chapter3  # noqa: E402
 import chapter4  # noqa: E402
 import chapter5  # noqa: E402
+import outlook  # noqa: E402
 import ledger as lg  # noqa: E402
 
-REGISTRIES = {3: chapter3.reg, 4: chapter4.reg, 5: chapter5.reg}
+REGISTRIES = {3: chapter3.reg, 4: chapter4.reg, 5: chapter5.reg, 6: outlook.reg}  # 6: the outlook, sec. 6.2.1
 STYLE = ("body{font-family:sans-serif;max-width:60em;margin:2em auto;padding:0 1em}"
          "figure{margin:2em 0}img{max-width:100%}figcaption{font-size:.92em;color:#333}"
          "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #aaa;padding:.25em .6em;text-align:left}"
@@ -132,7 +134,7 @@ def replace(path, content):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--chapter", type=int, choices=(3, 4, 5), required=True)
+    ap.add_argument("--chapter", type=int, choices=sorted(REGISTRIES), required=True)
     ap.add_argument("--scale", required=True)
     ap.add_argument("--dir", required=True, help="out/<chapter>/<scale>")
     a = ap.parse_args()

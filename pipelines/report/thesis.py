@@ -116,6 +116,11 @@ FIGURES = {
         ("Fig. 5.25", "bounds of the shortest mean travel distance against the flow direction"),
         ("Fig. 5.26", "second-order work before and after the flow"),
     ),
+    # chapter 6, the outlook of sec. 6.2.1 (pipelines/outlook.mk)
+    6: _items(
+        ("Fig. 6.1", "particle size distributions of a gap-graded sample before, during and after a horizontal flow"),
+        ("Fig. 6.2", "an enriched H-model mesostructure with a central free particle", SCHEMATIC),
+    ),
 }
 
 VALUES = {
@@ -169,4 +174,10 @@ VALUES = {
     "sweep_directions": "36",
     "ch5_flow_duration": "1 s",
     "transport_anisotropy": "about 1 (nearly isotropic)",
+    # chapter 6 (sec. 6.2.1, the outlook)
+    "outlook_particles": "50,000",
+    "outlook_primary": "200-300 in the primary fabric",
+    "outlook_gradient": "0.1",
+    "outlook_confining": "20 kPa",
+    "outlook_erosion": "most of the fines",
 }

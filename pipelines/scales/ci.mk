@@ -119,3 +119,21 @@ CH5_PROBE_FUNB := 1e-3
 # r_max / r_min = 4 give r_min = 2 / (1 + 4) r_mean = 0.4 r_mean)
 CH5_SWEEP_DIRECTIONS := 8
 CH5_SWEEP_RADIUS := 0.4
+
+# ---- Outlook (sec. 6.2.1): a gap-graded sample under a horizontal flow ----
+OUTLOOK_PSD := pipelines/scales/psd-outlook-ci.txt
+OUTLOOK_COUNT := 1000
+OUTLOOK_SEED := 3
+OUTLOOK_CONFINING := 20e3
+# empty: the packing of the radius expansion; a number: densify to it (slow
+# for a gap-graded sample: gen-sample lowers the friction step by step)
+OUTLOOK_VOID_RATIO :=
+OUTLOOK_SAMPLE_FUNB := 2e-2
+OUTLOOK_STABILIZE_FUNB := 1e-2
+OUTLOOK_GRADIENT := 0.1
+OUTLOOK_DURATION := 0.002
+OUTLOOK_SAVE_TIMES := 0.001
+OUTLOOK_THETAS := 0 90 180 270
+OUTLOOK_PROBE_MAGNITUDE := 1e3
+OUTLOOK_PROBE_RATE := 300e3
+OUTLOOK_PROBE_FUNB := 1e-2

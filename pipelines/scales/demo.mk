@@ -47,3 +47,11 @@ CH5_PROBE_FUNB := 1e-4
 # (radius ratio 5 uniform by number: r_min = 2 / (1 + 5) r_mean)
 CH5_SWEEP_DIRECTIONS := 12
 CH5_SWEEP_RADIUS := 0.333
+
+# outlook: 10,000 particles (about 64 coarse grains), a 0.02 s flow
+OUTLOOK_COUNT := 10000
+OUTLOOK_STABILIZE_FUNB := 1e-3
+OUTLOOK_DURATION := 0.02
+OUTLOOK_SAVE_TIMES := 0.005 0.01 0.015
+OUTLOOK_THETAS := $(CH4_THETAS)
+OUTLOOK_PROBE_FUNB := 1e-3

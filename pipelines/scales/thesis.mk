@@ -122,3 +122,22 @@ CH5_PROBE_FUNB := 1e-5
 # at r = r_min = 0.48 r_mean
 CH5_SWEEP_DIRECTIONS := 36
 CH5_SWEEP_RADIUS := 0.48
+
+# ---- Outlook (sec. 6.2.1): 50,000 gap-graded particles, I = 0.1 along x at
+# 20 kPa. The thesis gives neither the gradation (pipelines/scales/psd-outlook.txt
+# is an example with about 25 % fines) nor the flow's duration: 1 s, as the
+# flows of chapter 5.
+OUTLOOK_PSD := pipelines/scales/psd-outlook.txt
+OUTLOOK_COUNT := 50000
+OUTLOOK_SEED := 3
+OUTLOOK_CONFINING := 20e3
+OUTLOOK_VOID_RATIO :=
+OUTLOOK_SAMPLE_FUNB := 1.5e-2
+OUTLOOK_STABILIZE_FUNB := 1e-4
+OUTLOOK_GRADIENT := 0.1
+OUTLOOK_DURATION := 1.0
+OUTLOOK_SAVE_TIMES := 0.25 0.5 0.75
+OUTLOOK_THETAS := $(CH4_THETAS)
+OUTLOOK_PROBE_MAGNITUDE := 1e3
+OUTLOOK_PROBE_RATE := 300e3
+OUTLOOK_PROBE_FUNB := 1e-4

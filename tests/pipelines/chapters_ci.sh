@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# make test-chapters: `make all-chapters SCALE=ci` from scratch in a scratch
+# make test-chapters: `make all-chapters outlook SCALE=ci` from scratch in a scratch
 # OUT_ROOT (-j2, one thread per tool), then every report rendered in
 # headless Chromium (Debian package chromium, installed when missing): the
 # page must load every figure it shows (the report's own load check,
@@ -22,11 +22,12 @@ out=$(mktemp -d "${TMPDIR:-/tmp}/lab-chapters.XXXXXX")
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 start=$(date +%s)
-make --no-print-directory all-chapters SCALE=ci OUT_ROOT="$out" THREADS=1 -j"${JOBS:-2}" > "$out/log" 2>&1 \
-  || { tail -40 "$out/log"; fail "make all-chapters SCALE=ci failed"; }
-echo "all-chapters SCALE=ci: $(( $(date +%s) - start )) s wall (-j${JOBS:-2}, THREADS=1)"
+make --no-print-directory all-chapters outlook SCALE=ci OUT_ROOT="$out" THREADS=1 -j"${JOBS:-2}" > "$out/log" 2>&1 \
+  || { tail -40 "$out/log"; fail "make all-chapters outlook SCALE=ci failed"; }
+echo "all-chapters outlook SCALE=ci: $(( $(date +%s) - start )) s wall (-j${JOBS:-2}, THREADS=1)"
 grep -E 'report.html:' "$out/log" || true
-${PYTHON:-/usr/bin/python3} tests/pipelines/check_ledger.py "$out"/chapter{3,4,5}/ci || fail "ledger: not every figure function drawn at SCALE=ci"
+${PYTHON:-/usr/bin/python3} tests/pipelines/check_ledger.py "$out"/chapter{3,4,5}/ci "$out"/outlook/ci \
+  || fail "ledger: not every figure function drawn at SCALE=ci"
 
 c5="$out/chapter5/ci"
 # CH5_FLOW_ETAS of the ci scale (no command uses it alone, so it has no stamp)
@@ -74,8 +75,9 @@ if ! command -v chromium >/dev/null; then
   SUDO=$([ "$(id -u)" = 0 ] || echo sudo)
   $SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq chromium
 fi
-for ch in 3 4 5; do
+for ch in 3 4 5 outlook; do
   rep="$out/chapter$ch/ci/report.html"
+  [ "$ch" = outlook ] && rep="$out/outlook/ci/report.html"
   [ -f "$rep" ] || fail "no $rep"
   nimg=$(grep -o "<img " "$rep" | wc -l)
   [ "$nimg" -ge 1 ] || fail "chapter $ch: no figure in the report"

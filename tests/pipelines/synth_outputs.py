@@ -2,7 +2,7 @@
 """Builds, from the state files of a tiny chapter 4 run, files with the
 output contracts of the tools that may not be in the tree yet (probe, w2env,
 chains, autocorr, porenet, transport, seep, erode: their --help and issues
-3-6), laid out as chapter{3,4,5}.mk lay them out, so that every figure of
+3-6), laid out as chapter{3,4,5}.mk and outlook.mk lay them out, so that every figure of
 the reports is drawn in a test. The W2 envelopes have a known cone.
 
   synth_outputs.py TINY_CHAPTER4_DIR OUT_ROOT
@@ -201,6 +201,21 @@ def main():
             f["sweep/d_true"] = 1.1 * f["sweep/d_short"][()]
     cp(st["0.3"], os.path.join(g, "after", key + ".h5"))
     envelope(os.path.join(d5, "envelope", f"after_{key}.h5"), 0.5)
+
+    # ---- outlook (sec. 6.2.1): the state before, one during and the end of a
+    # flow that took the smallest tenth of the particles, then the envelope
+    do = os.path.join(root, "outlook", "synth")
+    cp(st["0.3"], os.path.join(do, "stable.h5"))
+    for name, kept in (("states/flow_t0.001.h5", 0.95), ("flow.h5", 0.9)):
+        p = cp(st["0.3"], os.path.join(do, name))
+        with h5py.File(p, "r+") as f:
+            r = np.sort(f["particles/radius"][()])
+            del f["particles/radius"]
+            f["particles/radius"] = r[len(r) - int(kept * len(r)):]
+            if name == "flow.h5":
+                f["history/eroded_mass"] = np.linspace(0, 2e-6, len(f["history/time"]))
+    cp(st["0.3"], os.path.join(do, "after.h5"))
+    envelope(os.path.join(do, "envelope", "after.h5"), 0.3)
 
 
 main()

@@ -23,8 +23,9 @@ make --no-print-directory "$out/chapter4/tiny/stable/eta0.3.h5" "$out/chapter4/t
   SCALE=tiny SCALE_FILE=tests/pipelines/tiny.mk OUT_ROOT="$out" THREADS=1 -j2 > "$out/log" 2>&1 \
   || { cat "$out/log"; fail "tiny chapter 4 states"; }
 $PY tests/pipelines/synth_outputs.py "$out/chapter4/tiny" "$out"
-for ch in 3 4 5; do
+for ch in 3 4 5 6; do
   d="$out/chapter$ch/synth"
+  [ $ch = 6 ] && d="$out/outlook/synth"  # the outlook of sec. 6.2.1
   msg=$($PY pipelines/report/report.py --chapter $ch --scale synth --dir "$d") || fail "chapter $ch report failed: $msg"
   echo "$msg"
   grep -q ' 0 empty, 0 not computed, 0 failed' <<<"$msg" || fail "chapter $ch: not every figure drawn: $msg"
@@ -37,6 +38,13 @@ grep -q "<tr class='drawn' data-status='drawn'><td>Fig. 3.10</td>" "$out/chapter
 grep -q "data-status='schematic'><td>Fig. 3.3</td>" "$out/chapter3/synth/report.html" || fail "chapter 3: Fig. 3.3 not schematic"
 grep -q "data-status='not reproduced yet'><td>Fig. 5.6</td><td>[^<]*</td><td>not reproduced yet; needs external data (Beguin" \
   "$out/chapter5/synth/report.html" || fail "chapter 5: Fig. 5.6 does not name its external data"
+# outlook: the synthetic flow took the smallest tenth of the particles; the
+# eroded mass is the mass they held, as a fraction of the initial mass
+lost=$($PY -c "import sys, h5py, numpy as np
+r = [np.asarray(h5py.File(p, 'r')['particles/radius'][()]) for p in sys.argv[1:]]
+print(format(100 * (1 - np.sum(r[1] ** 3) / np.sum(r[0] ** 3)), '.3g'))" "$out/outlook/synth/stable.h5" "$out/outlook/synth/flow.h5")
+grep -q "<td>eroded mass (of the initial mass)</td><td>$lost %</td>" "$out/outlook/synth/report.html" \
+  || fail "outlook: eroded mass is not $lost %"
 rep4="$out/chapter4/synth/report.html"
 grep -q '<td>first eta with a cone</td><td>0.3</td>' "$rep4" || fail "chapter 4: first eta with a cone is not 0.3"
 grep -q '<td>cone range at that eta</td><td>180-270 deg</td>' "$rep4" || fail "chapter 4: cone range is not 180-270 deg"

@@ -1,0 +1,142 @@
+"""Thesis sec. 6.2.1, towards real particle size distributions: a gap-graded
+sample under a horizontal gradient, from the files of pipelines/outlook.mk."""
+import os
+from functools import cached_property
+
+import h5py
+import numpy as np
+
+from common import fmt, polar_envelopes
+from h5util import attr, files, sorted_by, void_ratio
+from ledger import Context, Registry
+
+
+def radii(path):
+    with h5py.File(path, "r") as f:
+        return np.sort(np.asarray(f["particles/radius"][()], float))
+
+
+def fines_radius(r):
+    """The radius that splits a gap-graded sample in two: the middle (in log)
+    of the widest gap between consecutive sorted radii."""
+    if len(r) < 2:
+        return float(r[0]) if len(r) else float("nan")
+    k = int(np.argmax(np.diff(np.log(r))))
+    return float(np.sqrt(r[k] * r[k + 1]))
+
+
+def mass_passing_mm(r, total_mass):
+    """Mass-passing fraction against the radius in mm, as a fraction of the
+    initial solid mass (so that the eroded sample's curve ends below 1)."""
+    m = np.cumsum(r ** 3)
+    return r * 1e3, m / total_mass
+
+
+class Outlook(Context):
+    @cached_property
+    def before(self):
+        p = self.path("stable.h5")
+        return p if os.path.exists(p) else None
+
+    @cached_property
+    def during(self):
+        """The states saved during the flow, in time order."""
+        return sorted_by(files(self.dir, "states/flow_t*.h5"), "flow_t{}.h5")
+
+    @cached_property
+    def flow(self):
+        p = self.path("flow.h5")
+        return p if os.path.exists(p) else None
+
+
+reg = Registry(6, Outlook)
+
+
+@reg.figure("Fig. 6.1", size=(6.4, 4.4))
+def fig6_1(c, fig):
+    """particle size distribution of the gap-graded sample before, during and after the flow
+
+    Mass-passing fraction (of the initial solid mass) against the radius, before the flow (solid black), during it
+    (dashed blue: the states saved during the run) and at its end (solid blue), under a horizontal gradient I =
+    {outlook_gradient} at {outlook_confining} isotropic (thesis: {outlook_particles} particles, the gradation of
+    Aboul Hosn 2017; ours is a gap-graded example with about 25 % fines by mass, pipelines/scales/psd-outlook.txt).
+    The thesis shows the initial and final microstructures: open stable.xmf and flow.xmf in ParaView."""
+    c.need([p for p in (c.before, c.flow) if p], "stable.h5, flow.h5 (gen-sample, stabilize, seep --extract)")
+    r0 = radii(c.before)
+    m0 = float(np.sum(r0 ** 3))
+    ax = fig.add_subplot(1, 1, 1)
+    ax.step(*mass_passing_mm(r0, m0), where="post", color="k", label="before")
+    for p in c.during:
+        with h5py.File(p, "r") as f:
+            t = float(attr(f, "time"))
+        ax.step(*mass_passing_mm(radii(p), m0), where="post", color="tab:blue", ls="--", lw=1,
+                label=f"during (t = {t:.3g} s)")
+    if c.flow:
+        ax.step(*mass_passing_mm(radii(c.flow), m0), where="post", color="tab:blue", label="after")
+    ax.set_xscale("log")
+    ax.set_xlabel("radius (mm)"), ax.set_ylabel("mass passing (fraction of the initial mass)")
+    ax.set_ylim(0, 1.02), ax.grid(alpha=0.3, which="both"), ax.legend(fontsize=8)
+    split = fines_radius(r0)
+    fines0 = float(np.sum(r0[r0 < split] ** 3)) / m0
+    c.headline("fines by mass before the flow", fmt(100 * fines0, ".3g") + " %")
+    c.headline("particles before the flow (coarse grains)",
+               f"{len(r0)} ({int(np.sum(r0 >= split))})", "{outlook_particles} ({outlook_primary})")
+    if c.flow:
+        r1 = radii(c.flow)
+        lost = 1 - float(np.sum(r1 ** 3)) / m0
+        fines1 = float(np.sum(r1[r1 < split] ** 3)) / m0
+        c.headline("eroded mass (of the initial mass)", fmt(100 * lost, ".3g") + " %")
+        c.headline("fines eroded (of the initial fines)",
+                   fmt(100 * (1 - fines1 / fines0), ".3g") + " %" if fines0 > 0 else "n/a", "{outlook_erosion}")
+
+
+@reg.figure("Fig. 6.1")
+def eroded_mass(c, fig):
+    """eroded mass against time
+
+    Mass of the particles extracted at the downstream wall (prediction/correction rule of 5.2.3) as a fraction of the
+    initial solid mass."""
+    flow = c.need([c.flow] if c.flow else [], "flow.h5 (seep --extract)")[0]
+    with h5py.File(flow, "r") as f:
+        t = f["history/time"][()] - f["history/time"][0]
+        m = f["history/eroded_mass"][()]
+        rho = float(f["material/density"][()])
+    m0 = rho * 4.0 / 3.0 * np.pi * float(np.sum(radii(c.before) ** 3)) if c.before else None
+    ax = fig.add_subplot(1, 1, 1)
+    if m0:
+        ax.plot(t, 100 * m / m0)
+        ax.set_ylabel("eroded mass (% of the initial mass)")
+    else:
+        ax.plot(t, m * 1e6)
+        ax.set_ylabel("eroded mass (mg)")
+    ax.set_xlabel("t (s)"), ax.grid(alpha=0.3)
+
+
+@reg.figure("Fig. 6.1", size=(6.4, 5))
+def envelope_after(c, fig):
+    """second-order work of the eroded sample
+
+    Directional analysis (normalized second-order work against theta in the Rendulic plane) of the sample after the
+    flow, re-stabilized dry at its flow stresses: the stability the thesis could not assess with so few coarse
+    grains."""
+    p = c.need(files(c.dir, "envelope/after.h5"), "envelope/after.h5 (stabilize, probe, w2env)")[0]
+    polar_envelopes(fig, [("after the flow", p)])
+
+
+@reg.table("Fig. 6.1", header=["state", "particles", "void ratio", "fines by mass %", "time (s)"])
+def states(c):
+    """The gap-graded sample before, during and after the flow"""
+    c.need([c.before] if c.before else [], "stable.h5 (gen-sample, stabilize)")
+    r0 = radii(c.before)
+    m0, split = float(np.sum(r0 ** 3)), fines_radius(r0)
+    rows = []
+    for label, p in [("before", c.before)] + [("during", p) for p in c.during] + [("after", c.flow)] + [
+            ("re-stabilized", c.path("after.h5"))]:
+        if not p or not os.path.exists(p):
+            continue
+        r = radii(p)
+        with h5py.File(p, "r") as f:
+            t = attr(f, "time")
+        rows.append([label, len(r), fmt(void_ratio(p), ".3f"), fmt(100 * float(np.sum(r[r < split] ** 3)) / m0, ".3g"),
+                     fmt(t, ".4g")])
+    return rows
