@@ -48,7 +48,7 @@ CH5_PROBE_FUNB := 1e-4
 CH5_SWEEP_DIRECTIONS := 12
 CH5_SWEEP_RADIUS := 0.333
 
-# outlook: 10,000 particles (about 64 coarse grains), a 0.02 s flow
+# outlook: 10,000 particles of psd-outlook-ci.txt (about 1,700 coarse grains), a 0.02 s flow
 OUTLOOK_COUNT := 10000
 OUTLOOK_STABILIZE_FUNB := 1e-3
 OUTLOOK_DURATION := 0.02
