@@ -59,7 +59,7 @@ def fig6_1(c, fig):
     Mass-passing fraction (of the initial solid mass) against the radius, before the flow (solid black), during it
     (dashed blue: the states saved during the run) and at its end (solid blue), under a horizontal gradient I =
     {outlook_gradient} at {outlook_confining} isotropic (thesis: {outlook_particles} particles, the gradation of
-    Aboul Hosn 2017; ours is a gap-graded example with about 25 % fines by mass, pipelines/scales/psd-outlook.txt).
+    Aboul Hosn 2017; ours is a gap-graded example with 25 % fines by mass, pipelines/scales/psd-outlook.txt at the thesis scale).
     The thesis shows the initial and final microstructures: open stable.xmf and flow.xmf in ParaView."""
     c.need([p for p in (c.before, c.flow) if p], "stable.h5, flow.h5 (gen-sample, stabilize, seep --extract)")
     r0 = radii(c.before)
