@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -1173,4 +1174,188 @@ TEST(PfvFlow, EliminationTreeIsTheFirstSubdiagonalEntryOfL) {
         if (a != b) adj[a][b] = 1;
   }
   EXPECT_EQ(lab::pfv::elimination_tree(n, row, col, pos), expected);
+}
+
+namespace {
+
+// Mean kinetic energy per particle at each history row.
+std::vector<double> energy_per_particle(const State& s) {
+  std::vector<double> e = *s.history.find("kinetic_energy");
+  for (double& v : e) v /= static_cast<double>(s.particles.size());
+  return e;
+}
+
+// The packing with half the box shaken: under a gradient of 5 along x its
+// kinetic energy falls within ~100 steps, then grows again as the flow sets
+// the packing in motion.
+State shaken_packing() {
+  State input = packing();
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const double mid = 0.5 * (input.walls.position[0] + input.walls.position[1]);
+  for (size_t p = 0; p < input.particles.size(); ++p)
+    if (input.particles.position[p].x < mid) input.particles.velocity[p] = 0.01 * Vec3{g(rng), g(rng), g(rng)};
+  return input;
+}
+
+SeepSpec burst_spec() {
+  SeepSpec spec;
+  spec.gradient = 5.0;
+  spec.axis = 0;
+  spec.coupled = true;
+  spec.duration = 600 * packing().timestep;
+  spec.history_rows = 600;  // a row every step
+  return spec;
+}
+
+}  // namespace
+
+TEST(Seep, BurstSavingWritesTheWindowOnly) {
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const State input = shaken_packing();
+  const double dt = input.timestep;
+  SeepSpec spec = burst_spec();
+  spec.save_times = {100 * dt};  // a sparse state, saved whatever the energy
+  std::vector<std::pair<std::string, double>> saved;
+  auto run = [&](const SeepSpec& sp) {
+    State s = input;
+    saved.clear();
+    run_seep(s, sp, RunOptions{}, [&](const std::string& label, const State& st) { saved.push_back({label, st.time}); });
+    return s;
+  };
+  const State plain = run(spec);
+  ASSERT_EQ(saved.size(), 1u);
+  const std::vector<double> e = energy_per_particle(plain);
+  const std::vector<double>& time = *plain.history.find("time");
+  ASSERT_EQ(e.size(), 601u);
+  const double low = *std::min_element(e.begin(), e.end()), high = *std::max_element(e.begin(), e.end());
+  ASSERT_LT(low, 0.7 * e[0]);       // it falls back ...
+  ASSERT_GT(e.back(), e[0]);        // ... and rises again
+  spec.burst_every = 20 * dt;
+  spec.burst_tail = 30.5 * dt;
+  spec.burst_energy = 0.5 * (low + e[0]);
+  // The dense states the history calls for: grid time k burst_every is due
+  // at the first step within dt/2 of it, and inside the window when a step
+  // of the last burst_tail s (the first step on: the input is not a step)
+  // had the mean energy above the threshold.
+  std::vector<std::string> expected;
+  std::vector<double> expected_time;
+  std::vector<int> inside;  // per grid time
+  for (int k = 1;; ++k) {
+    const double at = k * spec.burst_every;
+    size_t n = 1;
+    while (n < time.size() && time[n] - time[0] < at - 0.5 * dt) ++n;
+    if (n >= time.size() - 1) break;  // the last step's state is the output
+    bool in = false;
+    for (size_t m = 1; m <= n; ++m) in = in || (e[m] > spec.burst_energy && (time[n] - time[0]) - (time[m] - time[0]) <= spec.burst_tail);
+    inside.push_back(in);
+    if (!in) continue;
+    char label[64];
+    std::snprintf(label, sizeof label, "t%.9g", at);
+    expected.push_back(label);
+    expected_time.push_back(time[n]);
+  }
+  // The window opens at the start, closes, and opens again.
+  ASSERT_GE(inside.size(), 25u);
+  EXPECT_TRUE(inside.front());
+  const auto closed = std::find(inside.begin(), inside.end(), 0);
+  ASSERT_NE(closed, inside.end());
+  EXPECT_NE(std::find(closed, inside.end(), 1), inside.end());
+
+  const State dense = run(spec);
+  labtest::expect_same_particles(plain, dense);  // saving does not change the run
+  char sparse[64];
+  std::snprintf(sparse, sizeof sparse, "t%g", spec.save_times[0]);
+  std::vector<std::string> labels;
+  std::vector<double> times;
+  for (const auto& [label, t] : saved)
+    if (label != sparse) {
+      labels.push_back(label);
+      times.push_back(t);
+    }
+  EXPECT_EQ(labels, expected);
+  EXPECT_EQ(times, expected_time);
+  EXPECT_EQ(saved.size(), expected.size() + 1);  // and the sparse state
+
+  spec.burst_energy = 2 * high;  // never reached: the sparse state only
+  run(spec);
+  EXPECT_EQ(saved.size(), 1u);
+  omp_set_num_threads(threads);
+}
+
+// The tool: a coupled seep with --burst-every stopped by --max-steps after
+// the energy fell back below the threshold but inside the tail of the
+// window, then resumed, writes the same dense states as one uninterrupted
+// run (the window's last step above the threshold is in the checkpoint).
+TEST(Seep, ToolBurstSavingResumes) {
+  namespace fs = std::filesystem;
+  const std::string dir = fs::temp_directory_path() / ("lab-seep-burst-" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string in = dir + "/in.h5", one = dir + "/one.h5", two = dir + "/two.h5";
+  const State input = shaken_packing();
+  write_state(in, input, Provenance{"test", "test", {}, 1, std::nullopt});
+  const double dt = input.timestep;
+  const double threshold = 1.3 * energy_per_particle([&] {  // above the energy from step 10 on
+    State s = input;
+    SeepSpec sp = burst_spec();
+    sp.duration = 10 * dt;
+    sp.history_rows = 10;
+    run_seep(s, sp, RunOptions{}, nullptr);
+    return s;
+  }()).back();
+  char args[512];
+  std::snprintf(args, sizeof args,
+                " --gradient 5 --direction x --mode coupled --duration %.17g --history-rows 600 --burst-every %.17g"
+                " --burst-tail %.17g --burst-energy %.17g --threads 1 --quiet -o ",
+                600 * dt, 20 * dt, 45.5 * dt, threshold);
+  auto run = [](const std::string& cmd) {
+    const int st = std::system((cmd + " > /dev/null 2>&1").c_str());
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  };
+  ASSERT_EQ(run(labtest::bin("seep") + " " + in + args + one), 0);
+  ASSERT_EQ(run(labtest::bin("seep") + " " + in + args + two + " --max-steps 30 --checkpoint-every 30"), 0);
+  ASSERT_EQ(run(labtest::bin("seep") + " " + in + args + two + " --resume"), 0);
+  auto states = [&](const std::string& stem) {
+    std::map<std::string, std::string> m;  // label -> path
+    for (const auto& f : fs::directory_iterator(dir)) {
+      const std::string name = f.path().filename();
+      if (name.rfind(stem + "_t", 0) == 0 && f.path().extension() == ".h5")
+        m[name.substr(stem.size() + 1, name.size() - stem.size() - 4)] = f.path();
+    }
+    return m;
+  };
+  const auto a = states("one"), b = states("two");
+  ASSERT_FALSE(a.empty());
+  std::vector<std::string> la, lb;
+  for (const auto& [l, p] : a) la.push_back(l);
+  for (const auto& [l, p] : b) lb.push_back(l);
+  EXPECT_EQ(la, lb);
+  // A dense state after the checkpoint (step 30) that only the tail of the
+  // window before it calls for: the energy is below the threshold from
+  // step 30 to that state.
+  const State whole = read_state(one);
+  const std::vector<double> e = energy_per_particle(whole);
+  const std::vector<double>& time = *whole.history.find("time");
+  bool tail_only = false;
+  for (const auto& [l, p] : a) {
+    const double t = read_state(p).time;
+    const size_t n = std::lower_bound(time.begin(), time.end(), t) - time.begin();
+    if (n <= 30 || n >= e.size()) continue;
+    bool below = true;
+    for (size_t m = 30; m <= n; ++m) below = below && e[m] <= threshold;
+    tail_only = tail_only || below;
+  }
+  EXPECT_TRUE(tail_only);
+  for (const auto& [l, p] : a) {
+    if (!b.count(l)) continue;
+    H5Reader x(p), y(b.at(l));
+    EXPECT_EQ(x.read_doubles("/particles/position"), y.read_doubles("/particles/position")) << l;
+    EXPECT_EQ(x.attr_double("/", "time"), y.attr_double("/", "time")) << l;
+  }
+  H5Reader fa(one);
+  EXPECT_EQ(fa.attr_double("/", "burst_energy"), threshold);
+  EXPECT_EQ(fa.attr_double("/", "burst_tail"), 45.5 * dt);
+  fs::remove_all(dir);
 }

@@ -27,7 +27,8 @@ int main(int argc, char** argv) {
       "           exceeds --solve-tolerance times the through flux (1 and 0: every step, as YADE).\n"
       "Output: the final state plus /flow (pore_center m, pore_pressure Pa, ...), root attributes\n"
       "permeability (m^2), flux_in, flux_out (m^3/s); coupled: /history (strains, transportable and\n"
-      "clogged counts, core pressure, eroded_mass kg), /tracking (D_true, D_short of eq. 3.18).",
+      "clogged counts, core pressure, eroded_mass kg), /tracking (D_true, D_short of eq. 3.18); states at\n"
+      "--save-times and, with --burst-every, densely inside the bursts of kinetic energy (Fig. 5.9-5.16).",
       "seep"};
   cli::Common c;
   SeepSpec spec;
@@ -77,6 +78,20 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--save-times", save_times, "coupled: save states at these run times, s (list)");
   app.add_option("--save-prefix", save_prefix, "path prefix of saved states (default: OUT without .h5)");
+  auto* burst_every = app.add_option(
+      "--burst-every", spec.burst_every,
+      "coupled: dense saving around the bursts of kinetic energy: a state PREFIX_t<time>.h5 at every multiple of "
+      "this run time, s, while the mean kinetic energy per particle exceeds --burst-energy or did within "
+      "--burst-tail (not at the last step, the output); at least the time step; 0: none");
+  burst_every->check(cli::non_negative())->capture_default_str();
+  app.add_option("--burst-energy", spec.burst_energy,
+                 "coupled: burst threshold on the mean kinetic energy per particle, J (default E_c* of thesis "
+                 "sec. 4.3.1)")
+      ->check(cli::non_negative())->capture_default_str();
+  auto* burst_tail = app.add_option("--burst-tail", spec.burst_tail,
+                                    "coupled: the window stays open this long after the energy falls back below "
+                                    "--burst-energy, s (default 10 x --burst-every)")
+                         ->check(cli::non_negative());
   cli::add_common(app, c, cli::Kind::Dynamic, false);
 
   return cli::run_tool(app, c, argc, argv, [&]() {
@@ -86,6 +101,8 @@ int main(int argc, char** argv) {
     spec.walls = slip == "yade" ? pfv::WallSlip::Yade : slip == "symmetry" ? pfv::WallSlip::Symmetry : pfv::WallSlip::None;
     if (spec.coupled && !(spec.duration > 0)) throw UsageError("--mode coupled needs --duration S");
     if (!spec.coupled && spec.extract) throw UsageError("--extract needs --mode coupled");
+    if (burst_tail->count() == 0) spec.burst_tail = 10 * spec.burst_every;
+    if (!spec.coupled && spec.burst_every > 0) throw UsageError("--burst-every needs --mode coupled");
     if (!save_times.empty()) spec.save_times = cli::parse_list(save_times, "--save-times");
     std::sort(spec.save_times.begin(), spec.save_times.end());
     const std::string fp = cli::fingerprint(argc, argv);

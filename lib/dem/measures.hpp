@@ -8,6 +8,12 @@
 
 namespace lab {
 
+// E_c* of thesis sec. 4.3.1 (Fig. 4.12; 5.8 and 5.9-5.16 under flow): the
+// kinetic energy of the most energetic particles of the equilibrium state
+// before a probe. The default threshold of a burst: seep --burst-energy
+// compares the mean kinetic energy per particle with it.
+constexpr double kBurstEnergy = 1e-8;  // J
+
 struct Invariants {
   double p = 0, q = 0, eta = 0;  // Pa, Pa, 1
 };

@@ -188,7 +188,8 @@ class CoupledRun {
   void track(std::vector<double>& d_true, std::vector<double>& d_short, std::vector<Vec3>& x_last) const;
   void track() { track(c_.d_true, c_.d_short, c_.x_last); }
   void record();
-  void save_due();
+  void watch_burst();
+  void save_due(bool last);
   void snapshot();
   bool moved_since_mesh() const;
   State at_origin(const MeshOrigin& o) const {
@@ -223,6 +224,7 @@ class CoupledRun {
   int64_t factorizations_before_ = 0;
   double total_before_ = 0;
   size_t next_save_ = 0;
+  int64_t next_dense_ = 1;  // the next dense-saving time is next_dense_ x burst_every
   std::array<double, 6> wall_velocity_{};  // work arrays of the fluid update
   std::vector<double> rate_;
   std::vector<Vec3> mean_velocity_;
@@ -484,24 +486,61 @@ void CoupledRun::update_fluid() {
   }
 }
 
-// The states of --save-times reached by this step.
-void CoupledRun::save_due() {
-  while (next_save_ < spec_.save_times.size() && s_.time - t_start_ >= spec_.save_times[next_save_] - 0.5 * dt_) {
-    engine_.export_contacts();
-    runner_.sync();
-    char label[64];
+// The burst window (SeepSpec::burst_every): the last step whose mean
+// kinetic energy per particle exceeds the threshold, at its velocities
+// (t - dt/2), as the history's kinetic_energy column.
+void CoupledRun::watch_burst() {
+  if (!(spec_.burst_every > 0) || s_.particles.size() == 0) return;
+  if (engine_.kinetic_energy() / static_cast<double>(s_.particles.size()) > spec_.burst_energy)
+    c_.burst_last = s_.time - t_start_;
+}
+
+// A time of the save grid (--save-times, the dense grid k burst_every) is
+// due at the first step within half a step of it. A resumed run skips the
+// times due up to its checkpoint's step by the same test, so it saves
+// exactly the states of the uninterrupted run.
+bool due(double run_time, double at, double dt) { return run_time >= at - 0.5 * dt; }
+
+// The states of --save-times reached by this step, and the dense state of
+// a burst window (not at the last step: its state is the output).
+void CoupledRun::save_due(bool last) {
+  const double t = s_.time - t_start_;
+  std::vector<std::string> labels;
+  char label[64];
+  for (; next_save_ < spec_.save_times.size() && due(t, spec_.save_times[next_save_], dt_); ++next_save_) {
     std::snprintf(label, sizeof label, "t%g", spec_.save_times[next_save_]);
-    if (save_) save_(label, s_);
-    ++next_save_;
+    labels.push_back(label);
   }
+  if (spec_.burst_every > 0 && due(t, static_cast<double>(next_dense_) * spec_.burst_every, dt_)) {
+    // burst_every >= dt: one grid time per step; %.9g names the grid times
+    // k burst_every as they are written (0.003, not 0.0030000000000000001)
+    // and as %g names an equal --save-times value.
+    std::snprintf(label, sizeof label, "t%.9g", static_cast<double>(next_dense_) * spec_.burst_every);
+    while (due(t, static_cast<double>(next_dense_) * spec_.burst_every, dt_)) ++next_dense_;
+    const bool inside = c_.burst_last >= 0 && t - c_.burst_last <= spec_.burst_tail;
+    if (inside && !last && std::find(labels.begin(), labels.end(), label) == labels.end()) labels.push_back(label);
+  }
+  if (labels.empty()) return;
+  engine_.export_contacts();
+  runner_.sync();
+  for (const std::string& l : labels)
+    if (save_) save_(l, s_);
 }
 
 void CoupledRun::run(SeepResult& res) {
+  if (spec_.burst_every > 0 && spec_.burst_every < dt_)
+    throw InputError("--burst-every " + std::to_string(spec_.burst_every) + " s is shorter than the time step " +
+                     std::to_string(dt_) + " s");
   if (fresh_) start_fresh();
   else resume();
   engine_.set_external_force(&fext_);
   if (fresh_) record();
-  while (next_save_ < spec_.save_times.size() && spec_.save_times[next_save_] <= s_.time - t_start_) ++next_save_;
+  else {
+    const double t = s_.time - t_start_;
+    while (next_save_ < spec_.save_times.size() && due(t, spec_.save_times[next_save_], dt_)) ++next_save_;
+    if (spec_.burst_every > 0)
+      while (due(t, static_cast<double>(next_dense_) * spec_.burst_every, dt_)) ++next_dense_;
+  }
   mean_velocity_.resize(s_.particles.size());
   c_.time_setup += now() - start_;
   while (runner_.run_steps() < total_steps_) {
@@ -520,7 +559,8 @@ void CoupledRun::run(SeepResult& res) {
       record();
     }
     if (progress_ && runner_.check_due()) runner_.report(engine_.unbalanced_force(), double(k) / double(total_steps_));
-    save_due();
+    watch_burst();
+    save_due(k == total_steps_);
     runner_.end_of_step();
   }
   // The carry before the last tracking sample: a resumed run samples where
@@ -590,6 +630,8 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
   }
 
   if (!(spec.duration > 0)) throw InputError("--duration must be > 0 in coupled mode");
+  if (!(spec.burst_every >= 0) || !(spec.burst_tail >= 0) || !(spec.burst_energy >= 0))
+    throw InputError("--burst-every, --burst-tail and --burst-energy must be >= 0");
   const bool fresh = !s.run_values.count("run_steps");
   if (!fresh && !(carry && carry->valid))
     throw InputError("seep: resumed coupled run without its flow state (/seep_resume missing from the checkpoint)");

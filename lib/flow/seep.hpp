@@ -33,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "dem/measures.hpp"
 #include "dem/runner.hpp"
 #include "flow/pfv_flow.hpp"
 #include "state/state.hpp"
@@ -71,6 +72,16 @@ struct SeepSpec {
   int profile_bins = 20;
   int histogram_bins = 50;
   std::vector<double> save_times;  // s, states saved when the run time reaches them
+  // Dense saving around the bursts of kinetic energy (Fig. 5.9-5.16, which
+  // last milliseconds): a state at every run time k burst_every (k >= 1,
+  // before the last step, whose state is the output) at which the mean
+  // kinetic energy per particle exceeded burst_energy at some step of the
+  // last burst_tail s, that step included. The tail keeps the window whole
+  // when the energy dips below the threshold between two bursts or after
+  // one. 0: no dense saving.
+  double burst_every = 0;                 // s
+  double burst_energy = kBurstEnergy;     // J per particle
+  double burst_tail = 0;                  // s
 };
 
 // Pore pressure profile along the flow (Fig. 3.23): slab means and standard
@@ -139,6 +150,9 @@ struct SeepCarry : SeepCounters {  // the counters and timings so far
   double ev_mesh = 0;      // volumetric strain at the last mesh
   bool transient = false;  // the forces come from the transient solution of `pressure`
   double transient_ratio = 0, eroded_mass = 0;
+  // Run time (s since the flow started) of the last step whose mean kinetic
+  // energy per particle exceeded SeepSpec::burst_energy; -1 before any.
+  double burst_last = -1;
   // The origin of the current mesh, and of the factor in use when adopted
   // from an earlier mesh (FlowNetwork::build; position empty otherwise)
   // with the back-substitutions spent on it.
@@ -167,6 +181,7 @@ struct SeepCarry : SeepCounters {  // the counters and timings so far
     v("@transient", c.transient);
     v("@transient_ratio", c.transient_ratio);
     v("@eroded_mass", c.eroded_mass);
+    v("@burst_last", c.burst_last);
     v("@triangulations", c.triangulations);
     v("@factorizations", c.factorizations);
     v("@solves", c.solves);

@@ -52,6 +52,9 @@ void write_seep_output(H5Writer& w, const SeepSpec& spec, const SeepResult& r) {
   o.put_attr("/flow@time_factorize", r.time_factorize);
   o.put_attr("/flow@time_solve", r.time_solve);
   if (spec.coupled) {
+    o.put_attr("/@burst_every", spec.burst_every);
+    o.put_attr("/@burst_energy", spec.burst_energy);
+    o.put_attr("/@burst_tail", spec.burst_tail);
     const size_t nt = r.track_id.size();
     o.put("/tracking/id", r.track_id, {nt});
     o.put("/tracking/radius", r.track_radius, {nt});
