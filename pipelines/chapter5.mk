@@ -5,8 +5,11 @@
 # (out/chapter4/<scale>/norattlers/eta<v>.h5, built by chapter 4's rules):
 #   loose/flow_<d>.h5            seep coupled, gradient CH5_LOOSE_GRADIENT along d
 #                                (flow-induced collapse, Fig. 5.3-5.10)
-#   loose/chains_<d>.h5          chains over the states before, during (loose/states/) and after the flow
-#                                (Fig. 5.11-5.16)
+#   loose/states/flow_<d>_t<s>.h5  states at CH5_LOOSE_SAVE_TIMES and, every CH5_BURST_EVERY s, inside the
+#                                bursts of kinetic energy (mean per particle above CH5_BURST_ENERGY, and
+#                                CH5_BURST_TAIL s after)
+#   loose/chains_<d>.h5          chains over the states before, during (loose/states/, in time order) and
+#                                after the flow (Fig. 5.9, 5.12, 5.14-5.16)
 # 5.2, a widely graded dense sample:
 #   graded/sample.h5             gen-sample (PSD table or radius ratio), Fig. 5.17
 #   graded/triaxial.h5           drained triaxial to 3 % (Fig. 5.18)
@@ -60,14 +63,22 @@ $(CH5_G)/stable/eta%.h5: $(CH5_G)/states/triaxial_eta%.h5 $(call params,$(CH5_DI
 CH5_RESULTS := $(CH5_G)/triaxial.h5 $(CH5_STABLE)
 
 CH5_LOOSE_IN := $(CH4_DIR)/norattlers/eta$(CH5_LOOSE_ETA).h5
-# states saved during the flow in loose/states/flow_<d>_t<s>.h5
-$(CH5_DIR)/loose/flow_%.h5: $(CH5_LOOSE_IN) $(call params,$(CH5_DIR),CH5_LOOSE_ETA CH5_LOOSE_GRADIENT CH5_LOOSE_DURATION CH5_LOOSE_SAVE_TIMES FLOW_WALLS) $(call uses,seep)
+# States saved during the flow in loose/states/flow_<d>_t<s>.h5: sparse at
+# CH5_LOOSE_SAVE_TIMES, dense inside the bursts (the collapse lasts
+# milliseconds: Fig. 5.9-5.16 need it resolved in time).
+CH5_BURST_P := CH5_BURST_EVERY CH5_BURST_TAIL CH5_BURST_ENERGY
+CH5_BURST_ARGS = $(if $(filter-out 0,$(CH5_BURST_EVERY)),--burst-every $(CH5_BURST_EVERY) \
+  $(if $(CH5_BURST_TAIL),--burst-tail $(CH5_BURST_TAIL)) $(if $(CH5_BURST_ENERGY),--burst-energy $(CH5_BURST_ENERGY)))
+$(CH5_DIR)/loose/flow_%.h5: $(CH5_LOOSE_IN) $(call params,$(CH5_DIR),CH5_LOOSE_ETA CH5_LOOSE_GRADIENT CH5_LOOSE_DURATION CH5_LOOSE_SAVE_TIMES FLOW_WALLS $(CH5_BURST_P)) $(call uses,seep)
 	@mkdir -p $(@D)/states; rm -f $(@D)/states/flow_$*_t*.h5 $(@D)/states/flow_$*_t*.xmf
 	$(call tool,seep) $< --gradient $(CH5_LOOSE_GRADIENT) --direction $* $(FLOW_WALLS) --mode coupled --duration $(CH5_LOOSE_DURATION) \
-	  $(if $(CH5_LOOSE_SAVE_TIMES),--save-times $(call csv,$(CH5_LOOSE_SAVE_TIMES)) --save-prefix $(@D)/states/flow_$*) $(DYN_FLAGS) -o $@
+	  $(if $(CH5_LOOSE_SAVE_TIMES),--save-times $(call csv,$(CH5_LOOSE_SAVE_TIMES))) $(CH5_BURST_ARGS) \
+	  --save-prefix $(@D)/states/flow_$* $(DYN_FLAGS) -o $@
 CH5_RESULTS += $(foreach d,$(CH5_LOOSE_DIRECTIONS),$(CH5_DIR)/loose/flow_$(d).h5)
+# Every state the flow saved, in time order (the file names carry the time).
 $(CH5_DIR)/loose/chains_%.h5: $(CH5_LOOSE_IN) $(CH5_DIR)/loose/flow_%.h5 $(call uses,chains)
-	$(call tool,chains) $< $(foreach t,$(CH5_LOOSE_SAVE_TIMES),$(@D)/states/flow_$*_t$(t).h5) $(word 2,$^) -o $@
+	$(call tool,chains) $< $$(for f in $(@D)/states/flow_$*_t*.h5; do [ -f "$$f" ] && echo "$${f##*_t} $$f"; done | \
+	  sort -g | cut -d' ' -f2) $(word 2,$^) -o $@
 CH5_RESULTS += $(foreach d,$(CH5_LOOSE_DIRECTIONS),$(CH5_DIR)/loose/chains_$(d).h5)
 
 # Flow with extraction of the particles reaching the downstream wall (5.2.3).

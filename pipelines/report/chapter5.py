@@ -9,7 +9,7 @@ import numpy as np
 
 from common import envelope_rows, find, fmt, passing_size, polar_envelopes, psd_axes, triaxial_axes
 from h5util import attr, dataset, files, history, number, run_attr, sorted_by
-from ledger import Context, Registry
+from ledger import Context, Registry, reference
 from thesis import VALUES
 
 FLOW_THETA = {"x": 0.0, "z": 90.0, "-x": 180.0, "-z": 270.0}  # the (e_x, e_z) plane of transport --sweep
@@ -180,19 +180,178 @@ def fig5_10(c, fig):
     ax.set_xlabel("t (s) since the flow started"), ax.set_ylabel("core pore pressure (kPa)"), ax.legend(fontsize=7)
 
 
-@reg.figure("Fig. 5.12")
+def burst_onsets(h, n, threshold):
+    """Run times (s) at which the mean kinetic energy per particle of a seep
+    /history rises above threshold (J), and whether it starts above."""
+    t, e = h["time"] - h["time"][0], np.asarray(h["kinetic_energy"], float) / n
+    up = np.flatnonzero((e[1:] > threshold) & (e[:-1] <= threshold)) + 1
+    return [float(t[k]) for k in up], bool(len(e) and e[0] > threshold)
+
+
+def loose_series(flow, chains):
+    """The chains series of a loose-sample flow over its saved states (run
+    times from the start of the flow), with the burst onsets of the flow's
+    history and its dense-saving settings."""
+    h, a = history(flow)
+    with h5py.File(flow, "r") as f:
+        n = len(f["particles/radius"])
+        t0 = run_attr(f, "seep_start_time")
+    with h5py.File(chains, "r") as f:
+        s = {k: f["series"][k][()] for k in f["series"]}
+    t0 = float(t0) if t0 is not None else float(s["time"][0])
+    threshold = a.get("burst_energy")
+    onsets, above = burst_onsets(h, n, threshold) if threshold is not None and "kinetic_energy" in h else ([], False)
+    return {"t": np.asarray(s["time"], float) - t0, "t0": t0, "s": s, "onsets": onsets, "above": above,
+            "threshold": threshold, "every": a.get("burst_every"), "tail": a.get("burst_tail"),
+            "duration": float(h["time"][-1] - h["time"][0]) if "time" in h and len(h["time"]) else None}
+
+
+def loose_runs(c, what):
+    """(direction, series) of every loose-sample flow with its chains file."""
+    out = []
+    for p in c.need([p for p in sorted(files(c.dir, "loose/chains_*.h5"))
+                     if os.path.exists(c.path("loose", "flow_" + os.path.basename(p)[7:]))], what):
+        d = os.path.basename(p)[7:-3]
+        out.append((d, loose_series(c.path("loose", f"flow_{d}.h5"), p)))
+    return out
+
+
+def onset_lines(ax, run):
+    """The burst onsets of a run as vertical solid lines (drawn whatever the data)."""
+    for t in run["onsets"]:
+        reference(ax.axvline(t, color="k", lw=0.8))
+
+
+def burst_fields(runs):
+    """Caption fields: the saved states and the burst detection of the runs."""
+    def one(d, r):
+        dense = f"every {r['every']:g} s inside the bursts" if r["every"] else "no dense saving"
+        ons = ", ".join(f"{t:.4g}" for t in r["onsets"]) or "none"
+        start = "; above the threshold from the start" if r["above"] else ""
+        return f"flow along {d}: {len(r['t'])} states ({dense}), onsets at t = {ons} s{start}"
+    thr = sorted({f"{r['threshold']:g}" for _, r in runs if r["threshold"] is not None})
+    tails = sorted({f"{r['tail']:g}" for _, r in runs if r["every"] and r["tail"] is not None})
+    return {"burst_note": (
+        "States of the chains series: the state before the flow, the states seep saved (at CH5_LOOSE_SAVE_TIMES, and "
+        f"every CH5_BURST_EVERY s while the mean kinetic energy per particle exceeds {', '.join(thr) or 'n/a'} J or did "
+        f"within {', '.join(tails) or 'n/a'} s: seep --burst-every; thesis E_c* = {VALUES['burst_energy']}) and the "
+        "final state; vertical solid lines: the burst onsets, where the mean kinetic energy per particle of the "
+        "flow's history rises above that threshold. " + "; ".join(one(d, r) for d, r in runs) + ".")}
+
+
+def panels(fig, runs):
+    return [fig.add_subplot(1, len(runs), k + 1) for k in range(len(runs))]
+
+
+@reg.figure("Fig. 5.9", size=(10, 3.6))
+def fig5_9(c, fig):
+    """contacts close to sliding during the collapse
+
+    Fraction of contacts with sliding index I_p > 0.9 (eq. 4.6, the threshold of Sec. 4.2.4) against time for each
+    flow direction. Thesis: the first burst lowers the fraction (a more resilient network), the second raises it
+    before the collapse. {burst_note}"""
+    runs = loose_runs(c, "loose/flow_*.h5 and loose/chains_*.h5 (seep --burst-every, chains)")
+    for ax, (d, r) in zip(panels(fig, runs), runs):
+        ax.plot(r["t"], 100 * r["s"]["sliding_fraction_0_9"], "o-", ms=3)
+        onset_lines(ax, r)
+        ax.set_title(f"flow along {d}", fontsize=9)
+        ax.set_xlabel("t (s) since the flow started"), ax.set_ylabel(r"$N_c(I_p > 0.9) / N_c^{tot}$ (%)")
+    fig.tight_layout()
+    return burst_fields(runs)
+
+
+@reg.figure("Fig. 5.12", size=(10, 3.6))
 def fig5_12(c, fig):
     """N_born and N_died during the collapse
 
-    Chained particles born and died against the state before the flow, for both flow directions."""
-    ax = fig.add_subplot(1, 1, 1)
-    for p in c.need(sorted(files(c.dir, "loose/chains_*.h5")), "loose/chains_*.h5 (seep, chains)"):
-        with h5py.File(p, "r") as f:
-            for w, ls in (("born", "-"), ("died", "--")):
-                k = find(f, w)
-                if k is not None:
-                    ax.plot(f[k][()], ls, marker="o", label=f"{os.path.basename(p)[7:-3]} {w}")
-    ax.set_xlabel("state index"), ax.set_ylabel("chained particles"), ax.legend(fontsize=7)
+    Chained particles born (solid) and died (dashed) against the chained particles of the state before the flow,
+    against time, for each flow direction. Thesis: about {ch5_died_fraction} of the initial chained particles have
+    died after the collapse, N_born and N_died rise together with the bursts, and N_born > N_died in the end. {burst_note}"""
+    runs = loose_runs(c, "loose/flow_*.h5 and loose/chains_*.h5 (seep --burst-every, chains)")
+    for ax, (d, r) in zip(panels(fig, runs), runs):
+        s = r["s"]
+        ax.plot(r["t"], s["n_born"], "o-", ms=3, label=r"$N_{born}$")
+        ax.plot(r["t"], s["n_died"], "o--", ms=3, label=r"$N_{died}$")
+        onset_lines(ax, r)
+        ax.set_title(f"flow along {d}", fontsize=9)
+        ax.set_xlabel("t (s) since the flow started"), ax.set_ylabel("chained particles"), ax.legend(fontsize=7)
+        if len(s["n_chained"]) and s["n_chained"][0] > 0:
+            c.headline(f"initial chained particles died at the end, flow along {d}",
+                       fmt(100 * float(s["n_died"][-1]) / float(s["n_chained"][0]), ".1f") + " %",
+                       "about {ch5_died_fraction}")
+    fig.tight_layout()
+    return burst_fields(runs)
+
+CAUSES = ("contact loss", "relative unloading", "misalignment")
+
+
+@reg.figure("Fig. 5.14", size=(10, 3.6))
+def fig5_14(c, fig):
+    """causes of disappearance of the 3-particle groups
+
+    For the 3-particle groups (straight paths of two links) present at time t that disappear later in the run, the
+    fraction of each primary cause: contact loss (solid), relative unloading (densely dashed: a member's sigma_1
+    below the chain threshold) and misalignment (dashed: a contact beyond theta_max of the principal directions, or
+    folded). Thesis: misalignment and relative unloading dominate, contact loss matters little at first. {burst_note}"""
+    runs = loose_runs(c, "loose/flow_*.h5 and loose/chains_*.h5 (seep --burst-every, chains)")
+    for ax, (d, r) in zip(panels(fig, runs), runs):
+        frac = np.asarray(r["s"]["future_cause_fraction"], float).reshape(len(r["t"]), 3)
+        for k, ls in enumerate(("-", (0, (1, 1)), "--")):
+            ax.plot(r["t"], frac[:, k], linestyle=ls, marker="o", ms=3, label=CAUSES[k])
+        onset_lines(ax, r)
+        ax.set_ylim(-0.02, 1.02)
+        ax.set_title(f"flow along {d}: {int(np.sum(r['s']['disappeared']))} disappearances", fontsize=9)
+        ax.set_xlabel("t (s) since the flow started"), ax.set_ylabel("fraction of the groups that will disappear")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    return burst_fields(runs)
+
+
+@reg.figure("Fig. 5.15", size=(10, 3.6))
+def fig5_15(c, fig):
+    """contacts between chained and non-chained particles during the collapse
+
+    N_cc (chained/chained, densely dashed), N_nn (non-chained/non-chained, dashed) and N_nc (non-chained/chained,
+    solid) over the whole sample against time for each flow direction (the thesis adds two control volumes around
+    the bursts, which we do not). Thesis: the burst before the collapse comes with a drop of N_nc, the
+    deconfinement of the chains. {burst_note}"""
+    runs = loose_runs(c, "loose/flow_*.h5 and loose/chains_*.h5 (seep --burst-every, chains)")
+    for ax, (d, r) in zip(panels(fig, runs), runs):
+        s = r["s"]
+        for k, ls, lab in (("n_cc", (0, (1, 1)), "$N_{cc}$"), ("n_nn", "--", "$N_{nn}$"), ("n_nc", "-", "$N_{nc}$")):
+            ax.plot(r["t"], s[k], linestyle=ls, marker="o", ms=3, label=lab)
+        onset_lines(ax, r)
+        ax.set_title(f"flow along {d}", fontsize=9)
+        ax.set_xlabel("t (s) since the flow started"), ax.set_ylabel("contacts"), ax.legend(fontsize=7)
+    fig.tight_layout()
+    return burst_fields(runs)
+
+
+@reg.figure("Fig. 5.16", size=(10, 3.6))
+def fig5_16(c, fig):
+    """grain detachment events
+
+    Left: the first time t at which grain i (its row in the state before the flow, which has no rattler) has no
+    contact (Z_c = 0), for each flow direction; right: the number of grains detached so far. Detachment is seen
+    only at the saved states, so t is the first saved state without a contact. Thesis: grains detach only after
+    each burst, a consequence of the reorganization of the force chains. {burst_note}"""
+    runs = loose_runs(c, "loose/flow_*.h5 and loose/chains_*.h5 (seep --burst-every, chains)")
+    a1, a2 = fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2)
+    for k, (d, r) in enumerate(runs):
+        td = np.asarray(r["s"]["detachment_time"], float) - r["t0"]
+        i = np.flatnonzero(np.isfinite(td))
+        a1.plot(td[i], i, ".", color=f"C{k}", ms=3, label=f"flow along {d}")
+        a2.step(r["t"], [int(np.sum(td[i] <= t + 1e-12)) for t in r["t"]], where="post", color=f"C{k}",
+                label=f"flow along {d}")
+        for t in r["onsets"]:
+            reference(a1.axvline(t, color=f"C{k}", lw=0.8))
+        c.headline(f"grains detached during the flow along {d}", f"{len(i)} of {len(td)}")
+    a1.set_xlim(0, max([r["duration"] or r["t"][-1] for _, r in runs]))
+    a1.set_ylim(0, max(len(r["s"]["detachment_time"]) for _, r in runs))
+    a1.set_xlabel("t (s) since the flow started"), a1.set_ylabel("grain index i"), a1.legend(fontsize=7)
+    a2.set_xlabel("t (s) since the flow started"), a2.set_ylabel("detached grains"), a2.legend(fontsize=7)
+    fig.tight_layout()
+    return burst_fields(runs)
 
 
 @reg.figure("Fig. 5.17")

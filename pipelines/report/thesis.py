@@ -168,5 +168,6 @@ VALUES = {
     "sweep_radius": "r_min = 0.48 r_mean",
     "sweep_directions": "36",
     "ch5_flow_duration": "1 s",
+    "ch5_died_fraction": "70 %",
     "transport_anisotropy": "about 1 (nearly isotropic)",
 }

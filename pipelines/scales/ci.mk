@@ -88,6 +88,14 @@ CH5_LOOSE_DIRECTIONS := z x
 CH5_LOOSE_DURATION := 0.01
 # states saved during the flow (s from its start) for the chains series
 CH5_LOOSE_SAVE_TIMES := 0.005
+# and one every CH5_BURST_EVERY s while the mean kinetic energy per particle
+# exceeds CH5_BURST_ENERGY (empty: seep's default, the thesis's E_c* = 1e-8 J)
+# or did within CH5_BURST_TAIL s (Fig. 5.9, 5.12, 5.14-5.16); 0: none. At ci
+# the sample, stabilized to F_unb 1e-3 only, starts above E_c* (7e-8 J,
+# falling to 3e-8 J in 0.01 s): a state every ms throughout
+CH5_BURST_EVERY := 1e-3
+CH5_BURST_TAIL := 2e-3
+CH5_BURST_ENERGY :=
 CH5_COUNT := 400
 CH5_PSD :=
 CH5_RADIUS_RATIO := 4

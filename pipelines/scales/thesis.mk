@@ -95,6 +95,11 @@ CH5_LOOSE_DIRECTIONS := z x
 # Fig. 5.3: the collapse happens within about 1 s
 CH5_LOOSE_DURATION := 1.5
 CH5_LOOSE_SAVE_TIMES := 0.25 0.5 0.75 1 1.25
+# the bursts last milliseconds: a state every ms inside them (at most 1,500
+# states of the loose sample, about 1 MB each, if the whole run were a burst)
+CH5_BURST_EVERY := 1e-3
+CH5_BURST_TAIL := 0.01
+CH5_BURST_ENERGY :=
 CH5_COUNT := 5000
 CH5_PSD := pipelines/scales/psd-chapter5.txt
 CH5_RADIUS_RATIO := 10

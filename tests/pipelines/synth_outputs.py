@@ -73,6 +73,38 @@ def chains(state, path, series=1, fraction=0.27):
             f["series/n_died"] = np.arange(series) * 2.0
 
 
+def loose_series(flow, path, states=12):
+    """The chains series of a loose-sample flow over its states saved densely
+    inside a burst (seep --burst-every): a burst of the flow's kinetic energy
+    halfway, with chains dying, groups disappearing and grains detaching after
+    it (Fig. 5.9, 5.12, 5.14-5.16)."""
+    with h5py.File(flow, "r+") as f:
+        t = f["history/time"][()]
+        n = len(f["particles/radius"])
+        ke = np.full(len(t), 1e-10) * n
+        ke[len(t) // 2:len(t) // 2 + 5] = 1e-7 * n  # one burst
+        f["history/kinetic_energy"][...] = ke
+        f.attrs["burst_energy"], f.attrs["burst_every"], f.attrs["burst_tail"] = 1e-8, 1e-3, 1e-2
+    time = np.linspace(t[0], t[-1], states)
+    after = (np.arange(states) >= states // 2).astype(float)
+    with h5py.File(path, "r+") as f:
+        g = f.require_group("series")
+        for k in ("n_born", "n_died"):
+            del g[k]
+        g["time"] = time
+        g["n_chained"] = np.full(states, 60)
+        g["n_born"], g["n_died"] = np.cumsum(after) * 4, np.cumsum(after) * 3
+        g["sliding_fraction_0_9"] = 0.08 - 0.02 * after
+        g["n_cc"], g["n_nc"], g["n_nn"] = 60 + 5 * after, 160 - 30 * after, 450 + 10 * after
+        g["disappeared"] = (np.diff(np.append(0, after)) * 12).astype(np.int64)
+        frac = np.zeros((states, 3))
+        frac[: states // 2] = (0.2, 0.5, 0.3)
+        g["future_cause_fraction"] = frac
+        det = np.full(n, np.nan)
+        det[rng.choice(n, 5, replace=False)] = time[states // 2 + 1]
+        g["detachment_time"] = det
+
+
 def main():
     st = {e: os.path.join(src, "stable", f"eta{e}.h5") for e in ("0.2", "0.3")}
     # ---- chapter 4 (the tiny scale's two states)
@@ -174,6 +206,7 @@ def main():
             f["flow/force_statistics/edges"], f["flow/force_statistics/density"] = edges, dens
             f["flow/force_statistics/mean"], f["flow/force_statistics/stddev"] = mean, np.full(3, 5e-4)
         chains(st["0.3"], os.path.join(d5, "loose", f"chains_{dr}.h5"), series=3)
+        loose_series(p, os.path.join(d5, "loose", f"chains_{dr}.h5"))
     g = os.path.join(d5, "graded")
     cp(os.path.join(src, "sample.h5"), os.path.join(g, "sample.h5"))
     cp(os.path.join(src, "triaxial.h5"), os.path.join(g, "triaxial.h5"))

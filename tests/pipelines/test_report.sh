@@ -9,7 +9,8 @@
 # (tests/pipelines/check_ledger.py): every figure and table function drawn.
 # Broken inputs in a copy of chapter 5: a lookup that finds nothing to plot
 # (no core pressure in the flow files) makes Fig. 5.10 `empty`, an
-# unreadable file makes Fig. 5.12 `failed`; the report still draws the rest
+# unreadable chains file makes the five figures of the loose-sample chains
+# series (5.9, 5.12, 5.14-5.16) `failed`; the report still draws the rest
 # and exits 1. A report whose inputs are missing lists the figures as not
 # computed instead of failing.
 set -euo pipefail
@@ -64,9 +65,10 @@ echo "not an HDF5 file" > "$b/loose/chains_z.h5"
 set +e; msg=$($PY pipelines/report/report.py --chapter 5 --scale broken --dir "$b" 2>"$out/broken.err"); rc=$?; set -e
 echo "$msg"
 [ "$rc" = 1 ] || fail "a report with a failed figure exits $rc, not 1"
-grep -q ' 0 not computed, 1 failed' <<<"$msg" || fail "broken inputs: $msg"
+grep -q ' 0 not computed, 5 failed' <<<"$msg" || fail "broken inputs: $msg"
 grep -q 'fig5_12: OSError' "$out/broken.err" || fail "the failure is not reported on stderr: $(cat "$out/broken.err")"
-$PY tests/pipelines/check_ledger.py "$b" --expect fig5_10=empty --expect fig5_12=failed || fail "ledger with broken inputs"
+$PY tests/pipelines/check_ledger.py "$b" --expect fig5_10=empty --expect fig5_9=failed --expect fig5_12=failed \
+  --expect fig5_14=failed --expect fig5_15=failed --expect fig5_16=failed || fail "ledger with broken inputs"
 grep -q "<div class='error'>could not draw: OSError" "$b/report.html" || fail "no error box for Fig. 5.12"
 grep -q "<div class='empty'>empty: nothing plotted from loose/flow_" "$b/report.html" || fail "no empty box for Fig. 5.10"
 # missing inputs: listed, not failed
