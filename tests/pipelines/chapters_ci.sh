@@ -11,7 +11,10 @@
 # 360 k / N at r = CH5_SWEEP_RADIUS r_mean, and the bounds are positive and
 # ordered (all-particle network <= non-free network in every direction); the
 # report draws the figure; changing CH5_SWEEP_DIRECTIONS reruns the two
-# sweeps per eta and the report only. The reproduction ledger of each report
+# sweeps per eta and the report only. The loose flows' dense states (seep
+# --burst-every): on the grid, present where the history is above the burst
+# threshold, absent where it is below, all in the chains series. The
+# reproduction ledger of each report
 # (tests/pipelines/check_ledger.py): every figure and table function is
 # drawn (none empty, not computed or failed), each thesis figure with one
 # has its status. Prints the wall time of the chapters.
@@ -65,6 +68,42 @@ for e in etas:
     assert np.all(lo <= up), f"eta {e}: lower bound above the upper bound: {lo} {up}"
     print(f"chapter 5: sweep eta = {e}, r = {radius:g} r_mean, {n} directions: mean D_short lower bound "
           f"{lo.min():.3f}-{lo.max():.3f}, upper {up.min():.3f}-{up.max():.3f} r_mean")
+PY
+# the loose flows' states: every dense state on the grid k CH5_BURST_EVERY, one where the
+# (coarse) history is above the threshold over the whole tail, none where it is below over
+# the tail and a history interval; the chains series covers them all
+${PYTHON:-/usr/bin/python3} - "$c5" <<'PY' || fail "chapter 5: dense states of the loose flows (Fig. 5.9-5.16)"
+import glob, os, sys
+import h5py, numpy as np
+d = sys.argv[1]
+for flow in sorted(glob.glob(os.path.join(d, "loose", "flow_*.h5"))):
+    dr = os.path.basename(flow)[5:-3]
+    with h5py.File(flow) as f:
+        every, tail, thr, dt = (float(f.attrs[k]) for k in ("burst_every", "burst_tail", "burst_energy", "timestep"))
+        t0 = float(f["run"].attrs["seep_start_time"])
+        t = f["history/time"][()] - t0
+        e = f["history/kinetic_energy"][()] / len(f["particles/radius"])
+    states = glob.glob(os.path.join(d, "loose", "states", f"flow_{dr}_t*.h5"))
+    times = []
+    for p in states:
+        with h5py.File(p) as f:
+            times.append(float(f.attrs["time"]) - t0)
+    assert every > 0, f"{flow}: no dense saving"
+    grid = np.arange(1, int(t[-1] / every + 1e-9) + 1) * every
+    grid = grid[grid < t[-1] - 0.5 * dt]
+    saved = [g for g in grid if any(abs(v - g) <= dt for v in times)]
+    step = np.max(np.diff(t))
+    for g in grid:
+        win = (t >= g - tail) & (t <= g)
+        if win.any() and (e[win] > thr).all():
+            assert g in saved, f"{flow}: no state at t = {g:g} s inside the burst"
+        if (e[(t >= g - tail - step) & (t <= g + step)] <= thr).all():
+            assert g not in saved, f"{flow}: a state at t = {g:g} s outside the bursts"
+    with h5py.File(os.path.join(d, "loose", f"chains_{dr}.h5")) as f:
+        rows = len(f["series/time"])
+    assert rows == len(states) + 2, f"chains_{dr}.h5: {rows} rows, {len(states)} states"
+    print(f"chapter 5: loose flow along {dr}: {len(saved)} dense states of {len(grid)} grid times, "
+          f"{len(states)} states in the chains series")
 PY
 grep -A1 "<figure id='fig5_25'>" "$c5/report.html" | grep -q "<img src='figures/fig5_25.svg'" \
   && [ -s "$c5/figures/fig5_25.svg" ] || fail "chapter 5: Fig. 5.25 not drawn"
