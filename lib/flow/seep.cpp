@@ -536,7 +536,7 @@ void CoupledRun::run(SeepResult& res) {
   else resume();
   engine_.set_external_force(&fext_);
   if (fresh_) record();
-  else {
+  {  // the save times due at the start: the input's (t = 0) or those of the checkpoint's step
     const double t = s_.time - t_start_;
     while (next_save_ < spec_.save_times.size() && due(t, spec_.save_times[next_save_], dt_)) ++next_save_;
     if (spec_.burst_every > 0)
