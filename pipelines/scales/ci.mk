@@ -61,10 +61,16 @@ CH4_CONFINING := 100e3
 CH4_STRAIN_RATE := 0.05
 CH4_AXIAL_STRAIN := 0.06
 CH4_TRIAX_FUNB := 1e-3
-# the last below the peak: 500 spheres deform in bursts, and this sample's
-# peak moves with any small change of the test (0.69 with the former servo
-# gain 0.3, 0.55 with 0.9, the lateral stress within 0.1 % of sigma_0 in both)
-CH4_ETAS := 0.2 0.35 0.45 0.5
+# The last two below the peak, in the dynamic regime: 500 spheres deform in
+# bursts, and this sample's peak moves with any small change of the test
+# (0.69 with the former servo gain 0.3, 0.55 with 0.9, the lateral stress
+# within 0.1 % of sigma_0 in both; eta first reaches 0.5 at 3.3 %, 0.52 at
+# 3.3 % and stays above them for 8 % and 4 % of the axial stage)
+CH4_ETAS := 0.2 0.35 0.45 0.5 0.52
+# Fig. 4.3 right: the states of CH4_ETAS in the triaxial test's dynamic regime
+# (thesis: eta above 0.45, where eta rises in bursts); this 500-sphere sample
+# bursts from eta about 0.45 on and peaks at 0.55 (2026-12-16)
+CH4_DYNAMIC_ETAS := 0.5 0.52
 CH4_STABILIZE_FUNB := 1e-3
 CH4_THETAS := 0 45 90 135 180 225 270 315
 CH4_PROBE_MAGNITUDE := 5e3
@@ -76,6 +82,9 @@ CH4_SWEEP_MAGNITUDES := 1e3 10e3
 # elastic probes (friction 90 deg) and the elasto-plastic fit
 CH4_ELASTIC_ETAS := 0.45
 CH4_ELASTIC_THETAS := $(CH4_THETAS)
+# Fig. 4.26: the fitted model's envelopes with eps_p times these factors
+# (thesis: eps_p, eps_p/20, eps_p/50, eps_p/100)
+CH4_EPS_P_FACTORS := 1 0.05 0.02 0.01
 # micro-analysis of one probe, intermediate states every K steps
 CH4_MICRO_ETA := 0.45
 CH4_MICRO_THETA := 210.5
@@ -91,6 +100,14 @@ CH5_LOOSE_DIRECTIONS := z x
 CH5_LOOSE_DURATION := 0.01
 # states saved during the flow (s from its start) for the chains series
 CH5_LOOSE_SAVE_TIMES := 0.005
+# and one every CH5_BURST_EVERY s while the mean kinetic energy per particle
+# exceeds CH5_BURST_ENERGY (empty: seep's default, the thesis's E_c* = 1e-8 J)
+# or did within CH5_BURST_TAIL s (Fig. 5.9, 5.12, 5.14-5.16); 0: none. At ci
+# the sample, stabilized to F_unb 1e-3 only, starts above E_c* (7e-8 J,
+# falling to 3e-8 J in 0.01 s): a state every ms throughout
+CH5_BURST_EVERY := 1e-3
+CH5_BURST_TAIL := 2e-3
+CH5_BURST_ENERGY :=
 CH5_COUNT := 400
 CH5_PSD :=
 CH5_RADIUS_RATIO := 4
@@ -122,3 +139,21 @@ CH5_PROBE_FUNB := 1e-3
 # r_max / r_min = 4 give r_min = 2 / (1 + 4) r_mean = 0.4 r_mean)
 CH5_SWEEP_DIRECTIONS := 8
 CH5_SWEEP_RADIUS := 0.4
+
+# ---- Outlook (sec. 6.2.1): a gap-graded sample under a horizontal flow ----
+OUTLOOK_PSD := pipelines/scales/psd-outlook-ci.txt
+OUTLOOK_COUNT := 1000
+OUTLOOK_SEED := 3
+OUTLOOK_CONFINING := 20e3
+# empty: the packing of the radius expansion; a number: densify to it (slow
+# for a gap-graded sample: gen-sample lowers the friction step by step)
+OUTLOOK_VOID_RATIO :=
+OUTLOOK_SAMPLE_FUNB := 2e-2
+OUTLOOK_STABILIZE_FUNB := 1e-2
+OUTLOOK_GRADIENT := 0.1
+OUTLOOK_DURATION := 0.002
+OUTLOOK_SAVE_TIMES := 0.001
+OUTLOOK_THETAS := 0 90 180 270
+OUTLOOK_PROBE_MAGNITUDE := 1e3
+OUTLOOK_PROBE_RATE := 300e3
+OUTLOOK_PROBE_FUNB := 1e-2
