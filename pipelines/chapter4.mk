@@ -12,6 +12,13 @@
 #                                the elasto-plastic fit (4.4, eq. 4.10-4.18)
 #   envelope/sweep_m<M>.h5       probe-size sweep at CH4_SWEEP_ETA (Fig. 4.9)
 #   micro/probe.h5, chains.h5    one unstable probe, states saved in micro/states/ (4.2.3-4.3)
+#   probe/eta<v>/theta<t>.h5     also the transient directions CH4_TRANSIENT_THETAS (Fig. 4.4-4.6)
+#   probe/sweep_m<M>/theta<t>.h5 those directions at every CH4_SLIDING_MAGNITUDES (Fig. 4.9)
+#   stiffness/r<r>.h5, _ramp.h5  k_n scaled to r k_n, then a probe; the state at its start (Fig. 4.10)
+#   stiffness/r<r>/m<M>.h5       probes of the stiffened/softened state (Fig. 4.11)
+#   micro/box.txt                control volume around the burst's initiation (burst_box.py)
+#   micro/m<M>/probe.h5, chains.h5  the micro-analysed probe at CH4_MICRO_MAGNITUDES with the
+#                                control volume, states in micro/m<M>/states/ (Fig. 4.13, 4.15, 4.17, 4.19)
 #   norattlers/eta<v>.h5         erode --remove-rattlers (4.6.1), then probes/envelope
 #   addrattlers/eta<v>.h5        erode --add-rattlers r_th (4.6.2), then probes/envelope
 #   report.html, ledger.json     figures, headline numbers, reproduction ledger
@@ -78,6 +85,48 @@ CH4_RESULTS += $(CH4_DIR)/micro/probe.h5
 $(CH4_DIR)/micro/chains.h5: $(CH4_DIR)/stable/eta$(CH4_MICRO_ETA).h5 $(CH4_DIR)/micro/probe.h5 $(call uses,chains)
 	$(call tool,chains) $< $$(ls $(@D)/states/probe_step*.h5 2>/dev/null) $(word 2,$^) -o $@
 CH4_RESULTS += $(CH4_DIR)/micro/chains.h5
+endif
+
+# Transients and the sliding-index sweep (Fig. 4.4-4.6, 4.9) at
+# CH4_SWEEP_ETA: CH4_TRANSIENT_THETAS at the main magnitude beside the
+# envelope's directions, and at every CH4_SLIDING_MAGNITUDES in
+# probe/sweep_m<M>/ (the sweep's own rule where it has that magnitude).
+CH4_SLIDING_NEW := $(filter-out $(CH4_PROBE_MAGNITUDE) $(CH4_SWEEP_MAGNITUDES),$(CH4_SLIDING_MAGNITUDES))
+$(foreach m,$(CH4_SLIDING_NEW),$(eval $(CH4_DIR)/probe/sweep_m$(m)/theta%.h5: $(CH4_DIR)/stable/eta$(CH4_SWEEP_ETA).h5 $(call params,$(CH4_DIR),CH4_PROBE_RATE CH4_PROBE_FUNB) | $(BINDIR)/probe ; \
+  @mkdir -p $$(@D) && $(call tool,probe) $$< --theta $$* --magnitude $(m) --rate $(CH4_PROBE_RATE) --funb $(CH4_PROBE_FUNB) $(DYN_FLAGS) -o $$@))
+CH4_RESULTS += $(foreach t,$(CH4_TRANSIENT_THETAS),$(CH4_DIR)/probe/eta$(CH4_SWEEP_ETA)/theta$(t).h5 \
+  $(foreach m,$(filter-out $(CH4_PROBE_MAGNITUDE),$(CH4_SLIDING_MAGNITUDES)),$(CH4_DIR)/probe/sweep_m$(m)/theta$(t).h5))
+
+# Stiffening and softening (sec. 4.2.4, Fig. 4.10-4.11): k_n (and k_t) moved
+# to r k_n in stages of CH4_STIFFNESS_STEP, re-stabilized after each, then a
+# probe of the main magnitude along CH4_STIFFNESS_THETA; the state where that
+# ramp starts is the initial state of the probes of CH4_STIFFNESS_MAGNITUDES.
+CH4_STIFF_P := $(CH4_PROBE_P) CH4_SWEEP_ETA CH4_STIFFNESS_THETA CH4_STIFFNESS_STEP
+$(CH4_DIR)/stiffness/r%.h5 $(CH4_DIR)/stiffness/r%_ramp.h5: $(CH4_DIR)/stable/eta$(CH4_SWEEP_ETA).h5 $(call params,$(CH4_DIR),$(CH4_STIFF_P)) $(call uses,probe)
+	@mkdir -p $(@D)
+	$(call tool,probe) $< --theta $(CH4_STIFFNESS_THETA) $(CH4_PROBE_ARGS) --stiffness-scale $* \
+	  --stiffness-step $(CH4_STIFFNESS_STEP) --save-ramp-start --save-prefix $(@D)/r$* $(DYN_FLAGS) -o $(@D)/r$*.h5
+$(foreach r,$(CH4_STIFFNESS_SCALES),$(eval $(CH4_DIR)/stiffness/r$(r)/m%.h5: $(CH4_DIR)/stiffness/r$(r)_ramp.h5 $(call params,$(CH4_DIR),$(CH4_STIFF_P)) | $(BINDIR)/probe ; \
+  @mkdir -p $$(@D) && $(call tool,probe) $$< --theta $(CH4_STIFFNESS_THETA) --magnitude $$* --rate $(CH4_PROBE_RATE) --funb $(CH4_PROBE_FUNB) $(DYN_FLAGS) -o $$@))
+CH4_RESULTS += $(foreach r,$(CH4_STIFFNESS_SCALES),$(CH4_DIR)/stiffness/r$(r).h5 \
+  $(foreach m,$(filter-out $(CH4_PROBE_MAGNITUDE),$(CH4_STIFFNESS_MAGNITUDES)),$(CH4_DIR)/stiffness/r$(r)/m$(m).h5))
+
+# The micro-analysed probe at every CH4_MICRO_MAGNITUDES (Fig. 4.13, 4.15,
+# 4.17, 4.19) with a control volume around the burst's initiation, located
+# in the saved states of micro/probe.h5 (pipelines/burst_box.py): its
+# kinetic energy every 100 steps in the probe's history (--box), its chain
+# statistics over the saved states (chains --box).
+ifneq ($(CH4_MICRO_ETA),)
+$(CH4_DIR)/micro/box.txt: $(CH4_DIR)/micro/probe.h5 pipelines/burst_box.py $(call params,$(CH4_DIR),CH4_MICRO_BOX_HALF)
+	$(PYTHON) pipelines/burst_box.py --half-width $(CH4_MICRO_BOX_HALF) $(CH4_DIR)/stable/eta$(CH4_MICRO_ETA).h5 \
+	  $$(ls $(@D)/states/probe_step*.h5 2>/dev/null) $< -o $@
+$(CH4_DIR)/micro/m%/probe.h5: $(CH4_DIR)/stable/eta$(CH4_MICRO_ETA).h5 $(CH4_DIR)/micro/box.txt $(call params,$(CH4_DIR),CH4_PROBE_RATE CH4_PROBE_FUNB CH4_MICRO_ETA CH4_MICRO_THETA CH4_MICRO_SAVE_EVERY) $(call uses,probe)
+	@rm -rf $(@D)/states; mkdir -p $(@D)/states
+	$(call tool,probe) $< --theta $(CH4_MICRO_THETA) --magnitude $* --rate $(CH4_PROBE_RATE) --funb $(CH4_PROBE_FUNB) \
+	  --box $$(cat $(word 2,$^)) --save-every $(CH4_MICRO_SAVE_EVERY) --save-prefix $(@D)/states/probe $(DYN_FLAGS) -o $@
+$(CH4_DIR)/micro/m%/chains.h5: $(CH4_DIR)/stable/eta$(CH4_MICRO_ETA).h5 $(CH4_DIR)/micro/m%/probe.h5 $(CH4_DIR)/micro/box.txt $(call uses,chains)
+	$(call tool,chains) $< $$(ls $(@D)/states/probe_step*.h5 2>/dev/null) $(word 2,$^) --box $$(cat $(word 3,$^)) -o $@
+CH4_RESULTS += $(foreach m,$(CH4_MICRO_MAGNITUDES),$(CH4_DIR)/micro/m$(m)/probe.h5 $(CH4_DIR)/micro/m$(m)/chains.h5)
 endif
 
 # Rattlers removed and added (4.6): r_th = CH4_RTH_FACTOR r_min, with

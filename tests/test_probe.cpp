@@ -5,6 +5,8 @@
 #include <filesystem>
 
 #include "core/constants.hpp"
+#include "dem/engine.hpp"
+#include "dem/loading.hpp"
 #include "directional/probe_file.hpp"
 #include "directional/stress_probe.hpp"
 #include "io/h5.hpp"
@@ -103,11 +105,16 @@ TEST_F(Probe, RefusesAStateNotAtEquilibriumUnlessForced) {
   EXPECT_EQ(h.attr_int64("/", "converged"), 0);
 }
 
-TEST_F(Probe, StiffnessChangeAndIntermediateStates) {
+TEST_F(Probe, StiffnessChangeIntermediateStatesRampStartAndControlBox) {
+  const State in = read_state(path("stable.h5"));
+  // A control box reaching 1 m past every wall holds every particle centre.
+  std::string box;
+  for (int w = 0; w < 6; ++w)
+    box += (w ? "," : "") + std::to_string(in.walls.position[w] + (w % 2 ? 1.0 : -1.0));
   const auto r = labtest::run(probe("stable.h5", "--theta 120 --stiffness-scale 0.98 --stiffness-step 0.01 "
-                                    "--save-every 5000 --max-steps 60000", "k.h5"));
+                                    "--save-every 5000 --save-ramp-start --box " + box + " --max-steps 60000", "k.h5"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  const State s = read_state(path("k.h5")), in = read_state(path("stable.h5"));
+  const State s = read_state(path("k.h5"));
   H5Reader h(path("k.h5"));
   // Two stages of 0.01 reach k_n^new / k_n = 0.98 before the ramp.
   EXPECT_NEAR(s.material.young / in.material.young, 0.98, 1e-12);
@@ -120,6 +127,59 @@ TEST_F(Probe, StiffnessChangeAndIntermediateStates) {
   EXPECT_TRUE(fs::exists(path("k_step000005000.h5")));
   EXPECT_TRUE(fs::exists(path("k_step000010000.h5")));
   EXPECT_EQ(read_state(path("k_step000010000.h5")).particles.size(), s.particles.size());
+  // The ramp-start state: the softened sample back at equilibrium at the held
+  // stress (F_unb below the tolerance, stresses within 1 % of |ds| = 5 kPa),
+  // where the probe frame starts (the probe's initial_stress).
+  const State ramp = read_state(path("k_ramp.h5"));
+  EXPECT_NEAR(ramp.material.young / in.material.young, 0.98, 1e-12);
+  const auto s0 = wall_stress(in.walls), s1 = wall_stress(ramp.walls);
+  const auto initial = h.attr_doubles("/", "initial_stress");
+  for (int k : {0, 4, 8}) {
+    EXPECT_NEAR(s1[k], s0[k], 0.01 * 5e3) << k;
+    EXPECT_EQ(s1[k], initial[k]) << k;
+  }
+  // Every particle is in the box: the box columns are the whole sample's,
+  // bit for bit (the same terms summed in the same order).
+  const auto ke = h.read_doubles("/history/kinetic_energy"), box_ke = h.read_doubles("/history/box_kinetic_energy");
+  const auto count = h.read_doubles("/history/box_particles");
+  ASSERT_EQ(box_ke.size(), ke.size());
+  for (size_t k = 0; k < ke.size(); ++k) {
+    EXPECT_EQ(box_ke[k], ke[k]) << k;
+    EXPECT_EQ(count[k], static_cast<double>(s.particles.size())) << k;
+  }
+  EXPECT_EQ(labtest::run(probe("stable.h5", "--theta 120 --box 0,1,0,1,1,0", "bad.h5")).exit_code, 2);
+}
+
+// The control-box measure against a direct sum: two complementary boxes split
+// the sample's kinetic energy and particles, an empty box has neither.
+TEST_F(Probe, ControlBoxKineticEnergySplitsTheSample) {
+  State s = read_state(path("stable.h5"));
+  for (size_t p = 0; p < s.particles.size(); ++p) {
+    s.particles.velocity[p] = {1e-3 * std::sin(1.0 * p), 2e-3 * std::cos(3.0 * p), 1e-3};
+    s.particles.angular_velocity[p] = {0.1 * std::cos(2.0 * p), 0.0, 0.05};
+  }
+  Engine engine(s);
+  const double mid = 0.5 * (s.walls.position[0] + s.walls.position[1]);
+  const Vec3 lo{-1, -1, -1}, hi{1, 1, 1};
+  int64_t na = 0, nb = 0, n0 = 0;
+  const double a = engine.kinetic_energy_in(lo, {mid, 1, 1}, na);
+  const double b = engine.kinetic_energy_in({std::nextafter(mid, 2.0), -1, -1}, hi, nb);
+  double direct = 0;
+  int64_t below = 0;
+  for (size_t p = 0; p < s.particles.size(); ++p) {
+    if (s.particles.position[p].x > mid) continue;
+    const double r = s.particles.radius[p], m = s.material.density * 4.0 / 3.0 * kPi * r * r * r;
+    direct += 0.5 * m * norm2(s.particles.velocity[p]) + 0.5 * 0.4 * m * r * r * norm2(s.particles.angular_velocity[p]);
+    ++below;
+  }
+  EXPECT_EQ(na, below);
+  EXPECT_EQ(na + nb, static_cast<int64_t>(s.particles.size()));
+  // sums of a few hundred positive terms in another order: rounding only
+  EXPECT_NEAR(a, direct, 1e-12 * direct);
+  EXPECT_NEAR(a + b, engine.kinetic_energy(), 1e-12 * engine.kinetic_energy());
+  EXPECT_GT(a, 0.2 * engine.kinetic_energy());
+  EXPECT_EQ(engine.kinetic_energy_in({2, 2, 2}, {3, 3, 3}, n0), 0.0);
+  EXPECT_EQ(n0, 0);
 }
 
 TEST_F(Probe, ResumedAfterAPeriodicCheckpointIsExact) {

@@ -46,11 +46,19 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--save-every", spec.save_every, "write an intermediate state every K steps (0: none)")
       ->check(cli::non_negative());
+  app.add_flag("--save-ramp-start", spec.save_ramp_start,
+               "also write the state when the ramp starts (after the stiffness stages) as PREFIX_ramp.h5");
+  app.add_option("--box", spec.box, "control box xmin,xmax,ymin,ymax,zmin,zmax, m: /history adds the kinetic "
+                 "energy (box_kinetic_energy) and count (box_particles) of the particles centred in it")
+      ->delimiter(',')->expected(6);
   app.add_option("--save-prefix", prefix, "path prefix of intermediate states (default: output name without .h5)");
   app.add_flag("--force", force, "accept an input that is not at equilibrium (F_unb > 10 x --funb)");
   cli::add_common(app, c, cli::Kind::Dynamic, false);
 
   return cli::run_tool(app, c, argc, argv, [&]() {
+    for (int ax = 0; ax < 3 && !spec.box.empty(); ++ax)
+      if (!(spec.box[2 * ax] < spec.box[2 * ax + 1]))
+        throw UsageError("--box: each minimum must be below its maximum (xmin,xmax,ymin,ymax,zmin,zmax)");
     prefix = cli::save_prefix(prefix, c.out);
     const std::string fp = cli::fingerprint(argc, argv);
     Provenance prov{"probe", cli::command_line(argc, argv), {input}, cli::thread_count(), std::nullopt};

@@ -573,6 +573,21 @@ double Engine::kinetic_energy() const {
   });
 }
 
+double Engine::kinetic_energy_in(const Vec3& lo, const Vec3& hi, int64_t& count) const {
+  const Particles& P = s_.particles;
+  auto inside = [&](size_t p) {
+    const Vec3& x = P.position[p];
+    return x.x >= lo.x && x.x <= hi.x && x.y >= lo.y && x.y <= hi.y && x.z >= lo.z && x.z <= hi.z;
+  };
+  count = 0;
+  for (size_t p = 0; p < P.size(); ++p) count += inside(p);
+  // zero terms outside: the same summation tree as kinetic_energy()
+  return deterministic_sum(P.size(), [&](size_t p) {
+    if (!inside(p)) return 0.0;
+    return 0.5 * norm2(P.velocity[p]) / inv_mass3_[3 * p] + 0.5 * norm2(P.angular_velocity[p]) / inv_inertia3_[3 * p];
+  });
+}
+
 double Engine::elastic_energy() const {
   const Particles& P = s_.particles;
   const double young = s_.material.young, kt_ratio = s_.material.stiffness_ratio;

@@ -66,6 +66,9 @@ class Engine {
   double unbalanced_force() const;
   double mean_contact_force() const;
   double kinetic_energy() const;     // J, translational + rotational
+  // The same over the particles centred in the closed box [lo, hi] (chains'
+  // --box rule); `count` receives their number.
+  double kinetic_energy_in(const Vec3& lo, const Vec3& hi, int64_t& count) const;
   double elastic_energy() const;     // J, normal and shear springs, walls
   int64_t contact_count() const;     // particle-particle contacts
   int64_t wall_contact_count() const { return wall_contacts_; }

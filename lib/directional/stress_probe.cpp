@@ -95,8 +95,22 @@ bool run_probe(State& s, const ProbeSpec& spec, const RunOptions& options, const
   const double young0 = progress.original_young_modulus.get(), dt0 = progress.original_timestep.get();
   const int stages = static_cast<int>(std::ceil(std::abs(spec.stiffness_scale - 1.0) / spec.stiffness_step - 1e-12));
   const double tol_stress = spec.stress_tolerance * spec.magnitude;
-  if (s.history.columns.empty())
+  const bool boxed = spec.box.size() == 6;
+  const Vec3 box_lo{boxed ? spec.box[0] : 0, boxed ? spec.box[2] : 0, boxed ? spec.box[4] : 0};
+  const Vec3 box_hi{boxed ? spec.box[1] : 0, boxed ? spec.box[3] : 0, boxed ? spec.box[5] : 0};
+  if (s.history.columns.empty()) {
     for (const auto& c : kColumns) s.history.define(c.name, c.unit, c.description);
+    if (boxed) {
+      s.history.define("box_kinetic_energy", "J", "kinetic energy of the particles centred in the control box");
+      s.history.define("box_particles", "1", "particles centred in the control box");
+    }
+  }
+  auto save_ramp = [&]() {
+    if (!spec.save_ramp_start || !save) return;
+    engine.export_contacts();
+    runner.sync();
+    save("ramp", s);
+  };
 
   // Holds the current stress during the stiffness stages; the probe frame is
   // fixed when the ramp starts.
@@ -119,7 +133,10 @@ bool run_probe(State& s, const ProbeSpec& spec, const RunOptions& options, const
     servo_walls(s, {sigma[0], sigma[4], sigma[8]}, spec.max_strain_rate);
     progress.hold_stress = Vec3{sigma[0], sigma[4], sigma[8]};
     if (progress.probe_phase.get() == P::kStiffness) begin_stage(1);
-    else begin_ramp();
+    else {
+      begin_ramp();
+      save_ramp();
+    }
   }
 
   auto add_row = [&](const ProbeFrame* f, const Tensor3& imposed) {
@@ -131,6 +148,11 @@ bool run_probe(State& s, const ProbeSpec& spec, const RunOptions& options, const
                           de[0], de[4], de[8], second_order_work(ds, de), normalized_second_order_work(ds, de),
                           engine.kinetic_energy(), engine.unbalanced_force(), 2.0 * engine.contact_count() / n};
     for (size_t k = 0; k < std::size(kColumns); ++k) s.history.find(kColumns[k].name)->push_back(row[k]);
+    if (boxed) {
+      int64_t count = 0;
+      s.history.find("box_kinetic_energy")->push_back(engine.kinetic_energy_in(box_lo, box_hi, count));
+      s.history.find("box_particles")->push_back(static_cast<double>(count));
+    }
   };
 
   int phase = progress.probe_phase.get();
@@ -153,6 +175,8 @@ bool run_probe(State& s, const ProbeSpec& spec, const RunOptions& options, const
             begin_ramp();
             f = frame(progress, spec);
             phase = P::kRamp;
+            progress.probe_phase = phase;
+            save_ramp();
           }
         }
       }

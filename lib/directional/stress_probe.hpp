@@ -7,6 +7,8 @@
 // gradually to k_n^new / k_n with a re-stabilization after each stage
 // (sec. 4.2.4, Fig. 4.10).
 #pragma once
+#include <vector>
+
 #include "dem/loading.hpp"
 #include "directional/probe_file.hpp"
 
@@ -23,12 +25,18 @@ struct ProbeSpec {
   double stress_tolerance = 0.01;  // of |d sigma|: final stresses within this of the target
   double max_strain_rate = 1.0;    // 1/s, wall servo speed cap
   int64_t save_every = 0;          // steps between intermediate states (0: none)
+  bool save_ramp_start = false;    // also save the state when the ramp starts (label "ramp")
+  // Control volume xmin, xmax, ymin, ymax, zmin, zmax (m; empty: none): the
+  // history adds the kinetic energy and the count of the particles centred in
+  // it (the burst's initiation, sec. 4.3.1, Fig. 4.13, 4.17).
+  std::vector<double> box;
   int64_t history_every = 100;     // steps between history rows
 };
 
 // Runs (or resumes) the probe. Returns true once the second equilibrium is
 // reached; `record` receives the result either way. `save` gets labels
-// "step<run steps>" for the intermediate states.
+// "step<run steps>" for the intermediate states and "ramp" for the state at
+// the start of the ramp (after the stiffness stages) with save_ramp_start.
 bool run_probe(State& state, const ProbeSpec& spec, const RunOptions& options, const SaveState& save,
                ProbeRecord& record);
 

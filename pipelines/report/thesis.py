@@ -143,6 +143,18 @@ VALUES = {
     "micro_theta": "210.5 deg",
     "micro_eta": "0.45",
     "burst_energy": "1e-8 J",
+    # sections 4.2.3-4.3 (transients, probe size, stiffness, micro-analysis)
+    "transient_thetas": "30.5 and 210.5 deg",
+    "stable_strain": "about 1e-5",
+    "unstable_strain": "several %",
+    "w2_vanishing_time": "0.014 s",
+    "sliding_magnitudes": "14",
+    "sliding_threshold": "0.9 kPa",
+    "sliding_plateau": "about 30 %",
+    "stiffening_failure": "1.025",
+    "micro_magnitudes": "1 and 5 kPa",
+    "burst_onset": "about 0.005 s",
+    "controllability_loss": "about 0.008 s",
     "fit_eta": "0.45",  # Table 4.1
     "fit_E_h": "25.2 MPa",
     "fit_E_v": "32.5 MPa",

@@ -77,6 +77,22 @@ CH4_ELASTIC_THETAS := $(CH4_THETAS)
 CH4_MICRO_ETA := 0.45
 CH4_MICRO_THETA := 210.5
 CH4_MICRO_SAVE_EVERY := 2000
+# ... at these magnitudes (thesis 1 and 5 kPa), with a control volume of
+# half-width CH4_MICRO_BOX_HALF r_mean around the burst's initiation
+CH4_MICRO_MAGNITUDES := 1e3 5e3
+CH4_MICRO_BOX_HALF := 3
+# transients of Fig. 4.4-4.6 at CH4_SWEEP_ETA (thesis 30.5 and 210.5 deg),
+# and their contacts near sliding after probes of these magnitudes (Fig. 4.9;
+# thesis 14 magnitudes)
+CH4_TRANSIENT_THETAS := 30.5 210.5
+CH4_SLIDING_MAGNITUDES := 1e3 5e3 10e3
+# stiffening and softening (Fig. 4.10-4.11): k_n^new / k_n in stages of
+# CH4_STIFFNESS_STEP, then probes along CH4_STIFFNESS_THETA of these magnitudes
+# (the thesis's stiffening fails at 1.025; its r and stage size are not stated)
+CH4_STIFFNESS_SCALES := 0.95 1.05
+CH4_STIFFNESS_STEP := 0.01
+CH4_STIFFNESS_THETA := 210.5
+CH4_STIFFNESS_MAGNITUDES := 1e3 5e3
 # rattlers removed and added (r_th = factor x r_min)
 CH4_RATTLER_ETAS := 0.35 0.45
 CH4_RTH_FACTOR := 0.5

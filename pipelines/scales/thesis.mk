@@ -85,6 +85,21 @@ CH4_ELASTIC_THETAS := $(CH4_THETAS)
 CH4_MICRO_ETA := 0.45
 CH4_MICRO_THETA := 210.5
 CH4_MICRO_SAVE_EVERY := 1000
+# the micro-analysed probe at 1 and 5 kPa (Fig. 4.12-4.13, 4.19), control volume
+# of half-width 4 r_mean (about a quarter of the sample's edge, as Fig. 4.12's)
+CH4_MICRO_MAGNITUDES := 1e3 5e3
+CH4_MICRO_BOX_HALF := 4
+# Fig. 4.4-4.6 and 4.9: 30.5 and 210.5 deg, 14 magnitudes (the thesis does not
+# list them: these span Fig. 4.7's range, denser around the 0.9 kPa threshold)
+CH4_TRANSIENT_THETAS := 30.5 210.5
+CH4_SLIDING_MAGNITUDES := 0.1e3 0.2e3 0.3e3 0.5e3 0.7e3 0.8e3 0.9e3 1e3 1.5e3 2e3 2.5e3 5e3 7e3 10e3
+# Fig. 4.10-4.11: softened and stiffened samples (the thesis's stiffening fails
+# at r = 1.025; its r values and stage size are not stated), F_unb < 1e-5
+# after each stage, then the unstable direction at the same magnitudes
+CH4_STIFFNESS_SCALES := 0.95 1.05
+CH4_STIFFNESS_STEP := 0.005
+CH4_STIFFNESS_THETA := 210.5
+CH4_STIFFNESS_MAGNITUDES := $(CH4_SLIDING_MAGNITUDES)
 CH4_RATTLER_ETAS := 0.35 0.45
 CH4_RTH_FACTOR := 0.5
 

@@ -73,6 +73,63 @@ def chains(state, path, series=1, fraction=0.27):
             f["series/n_died"] = np.arange(series) * 2.0
 
 
+def probe_history(path, theta, mag, unstable=False, stages=(), box=False, t0=1.0):
+    """Replaces /history of a probe file with probe's columns (data-schema/README.md, "Probe files"): stiffness
+    stages (probe_time -1) at the scales `stages`, then a 0.035 s ramp and a hold; an unstable probe loses
+    control (the zz stress lags, the strains grow to 1 %, W2_ext < 0) and has a kinetic energy burst."""
+    t_ramp = mag / 142e3
+    t = np.linspace(0, 0.06, 61)
+    f_imp = np.minimum(t / t_ramp, 1.0)
+    inc = np.array([np.cos(np.radians(theta)) / np.sqrt(2), np.cos(np.radians(theta)) / np.sqrt(2),
+                    np.sin(np.radians(theta))]) * mag
+    imposed = f_imp[:, None] * inc[None, :]
+    lag = (0.3 * np.sin(np.pi * np.clip((t - 0.01) / 0.03, 0, 1)))[:, None] if unstable else 0.0
+    ds = imposed * (1 - lag)
+    de = (ds / 80e6) + ((np.array([-0.5, -0.5, 1.0]) * 1e-2 * np.clip((t - 0.012) / 0.03, 0, 1)[:, None])
+                        if unstable else 0.0)
+    w2 = np.sum(ds * de, axis=1)
+    norm = np.linalg.norm(ds, axis=1) * np.linalg.norm(de, axis=1)
+    w2n = np.where(norm > 0, w2 / np.where(norm > 0, norm, 1), 0.0)
+    ke = 1e-7 * (1 + (1e3 * np.exp(-((t - 0.03) / 0.01) ** 2) if unstable else 0.0))
+    n_st = 4 * len(stages)
+    cols = {"time": np.concatenate([t0 - 0.01 * n_st + 0.01 * np.arange(n_st), t0 + t]),
+            "probe_time": np.concatenate([-np.ones(n_st), t]),
+            "stiffness_scale": np.concatenate([np.repeat(stages, 4), np.full(len(t), stages[-1] if stages else 1.0)])}
+    pad = lambda v: np.concatenate([np.zeros(n_st), v])
+    cols["step"] = np.arange(len(cols["time"])) * 100.0
+    for k, comp in enumerate(("xx", "yy", "zz")):
+        cols["imposed_dsigma_" + comp], cols["dsigma_" + comp] = pad(imposed[:, k]), pad(ds[:, k])
+        cols["dstrain_" + comp] = pad(de[:, k])
+    cols["w2_ext"], cols["w2n_ext"] = pad(w2), pad(w2n)
+    cols["kinetic_energy"] = np.concatenate([1e-7 * (1 + 50 * (np.arange(n_st) % 4 == 0) * (np.repeat(stages, 4) > 1.02)),
+                                             ke]) if n_st else ke
+    cols["funb"], cols["coordination"] = np.full(len(cols["time"]), 1e-3), np.full(len(cols["time"]), 4.0)
+    with h5py.File(path, "r+") as f:
+        n = len(f["particles/radius"])
+        if box:
+            cols["box_particles"] = np.full(len(cols["time"]), 40.0)
+            cols["box_kinetic_energy"] = cols["kinetic_energy"] * 40 / n * np.where(cols["probe_time"] < 0.02, 5.0, 1.0)
+        f.attrs["rate"] = 142e3
+        if "history" in f:
+            del f["history"]
+        for k, v in cols.items():
+            f["history/" + k] = v
+
+
+def micro_chains(path, times, fraction=0.27):
+    """A chains series over the states of a micro-analysed probe (lifespan, bending, coordination)."""
+    k = len(times)
+    with h5py.File(path, "w") as f:
+        f["series/time"] = np.asarray(times)
+        f["series/lifespan_pdf"] = np.vstack([np.full(10, np.nan)] + [np.linspace(0.2, 1.8, 10)[::(-1) ** i]
+                                                                    for i in range(1, k)])
+        f["series/life_expectancy_pdf"] = np.vstack([np.linspace(1.8, 0.2, 10)] * k)
+        f["series/mean_bending_rate"] = np.concatenate([[0.0], rng.uniform(0.1, 1.0, k - 1)])
+        f["series/box_mean_bending_rate"] = np.concatenate([[0.0], rng.uniform(0.5, 2.0, k - 1)])
+        f["series/mean_coordination_chained"] = np.linspace(5.5, 4.8, k)
+        f.attrs["chained_fraction"] = fraction
+
+
 def main():
     st = {e: os.path.join(src, "stable", f"eta{e}.h5") for e in ("0.2", "0.3")}
     # ---- chapter 4 (the tiny scale's two states)
@@ -92,6 +149,41 @@ def main():
         for t in THETAS:
             probe(st["0.3"], os.path.join(d4, "probe", f"sweep_m{m}", f"theta{t:g}.h5"), t, float(m))
         envelope(os.path.join(d4, "envelope", f"sweep_m{m}.h5"), 0.3)
+    # transients, probe sizes, stiffness and micro-analysis at the sweep state (Fig. 4.4-4.6, 4.9-4.11,
+    # 4.13, 4.15, 4.17, 4.19); 10 % of the contacts near sliding before the probes
+    with h5py.File(os.path.join(d4, "stable", "eta0.3.h5"), "r+") as f:
+        ip = f["contacts/sliding_index"]
+        ip[...] = np.where(np.arange(len(ip)) % 10 == 0, 0.95, np.minimum(ip[()], 0.85))
+    open(os.path.join(d4, ".params", "CH4_TRANSIENT_THETAS.param"), "w").write("30.5 210.5\n")
+    for t in THETAS + [30.5, 210.5]:
+        p = os.path.join(d4, "probe", "eta0.3", f"theta{t:g}.h5")
+        if not os.path.exists(p):
+            probe(st["0.3"], p, t, 5e3)
+        probe_history(p, t, 5e3, unstable=(180 <= t <= 270))
+    # the fraction near sliding: along 210.5 deg it falls between 1 and 5 kPa
+    near = lambda t, m: (0.9 if t < 180 else 1.1) if m < 2e3 else (0.7 if t < 180 else 0.3)
+    for m in ("1e3", "5e3", "10e3"):
+        for t in (30.5, 210.5):
+            p = os.path.join(d4, "probe", "eta0.3" if m == "5e3" else f"sweep_m{m}", f"theta{t:g}.h5")
+            if m != "5e3":
+                probe(st["0.3"], p, t, float(m))
+            with h5py.File(p, "r+") as f:
+                ip = f["contacts/sliding_index"]
+                ip[...] = np.where(np.arange(len(ip)) % 100 < 10 * near(t, float(m)), 0.95, 0.5)
+    for r in (0.95, 1.05):
+        ramp = cp(st["0.3"], os.path.join(d4, "stiffness", f"r{r:g}_ramp.h5"))
+        stages = list(np.linspace(1, r, 6)[1:])
+        for m, p in ((5e3, os.path.join(d4, "stiffness", f"r{r:g}.h5")),
+                     (1e3, os.path.join(d4, "stiffness", f"r{r:g}", "m1e3.h5"))):
+            probe(ramp, p, 210.5, m)
+            probe_history(p, 210.5, m, unstable=True, stages=stages if m == 5e3 else ())
+            with h5py.File(p, "r+") as f:
+                ip = f["contacts/sliding_index"]
+                ip[...] = np.where(np.arange(len(ip)) % 100 < 10 * (0.4 if m > 2e3 or r < 1 else 1.0), 0.95, 0.5)
+    for m in ("1e3", "5e3"):
+        p = cp(os.path.join(src, "stable", "eta0.3.h5"), os.path.join(d4, "micro", f"m{m}", "probe.h5"))
+        probe_history(p, 210.5, float(m), unstable=True, box=True)
+        micro_chains(os.path.join(d4, "micro", f"m{m}", "chains.h5"), 1.0 + np.linspace(0, 0.06, 7))
     cp(os.path.join(src, "stable", "eta0.3.h5"), os.path.join(d4, "micro", "probe.h5"))
     chains(st["0.3"], os.path.join(d4, "micro", "chains.h5"), series=4)
 
