@@ -313,13 +313,14 @@ def fig4_9(c, fig):
     |d sigma| (thesis: {sliding_magnitudes} magnitudes). Thesis: smooth decrease along 30.5 deg; along 210.5 deg a
     threshold |d sigma*| = {sliding_threshold}, above which the fraction falls to {sliding_plateau}.{ours}"""
     e = c.sweep_eta
-    base = sliding_fraction(c.path("stable", f"eta{e}.h5"))
     dirs = [f"probe/eta{e}"] + [f"probe/{os.path.basename(d)}" for d in files(c.dir, "probe/sweep_m*")]
-    series = []
-    for t in transient_thetas(c):
-        ps = [probe_at(files(c.dir, d + "/theta*.h5"), t) for d in dirs]
-        series.append((t, remaining([p for p in ps if p], base)))
-    c.need([t for t, pts in series if pts], f"probe/eta{e}/, probe/sweep_m*/ at CH4_TRANSIENT_THETAS (probe)")
+    found = [(t, [p for p in (probe_at(files(c.dir, d + "/theta*.h5"), t) for d in dirs) if p])
+             for t in transient_thetas(c)]
+    stable = c.path("stable", f"eta{e}.h5")
+    c.need([t for t, ps in found if ps and os.path.exists(stable)],
+           f"stable/eta{e}.h5 and probe/eta{e}/, probe/sweep_m*/ at CH4_TRANSIENT_THETAS (probe)")
+    base = sliding_fraction(stable)
+    series = [(t, remaining(ps, base)) for t, ps in found]
     ax = fig.add_subplot(1, 1, 1)
     ours = ""
     for k, (t, pts) in enumerate(series):
@@ -344,6 +345,15 @@ def stiffness_runs(c):
     return sorted((number("r{}.h5", p), p) for p in files(c.dir, "stiffness/r*.h5") if not p.endswith("_ramp.h5"))
 
 
+def stage_jump(scale, ke):
+    """(k_n^new / k_n, ratio) of the stiffness stage whose kinetic energy peak is largest against the energy at the
+    end of the stage before it, or None with fewer than two stages."""
+    edges = np.nonzero(np.diff(scale) != 0)[0] + 1
+    bounds = list(zip(edges, list(edges[1:]) + [len(scale)]))
+    jumps = [(float(scale[a]), float(np.max(ke[a:b]) / max(ke[a - 1], 1e-300))) for a, b in bounds]
+    return max(jumps, key=lambda j: j[1]) if jumps else None
+
+
 @reg.figure("Fig. 4.10", size=(10, 3.8))
 def fig4_10(c, fig):
     """stiffening and softening experiments
@@ -365,12 +375,11 @@ def fig4_10(c, fig):
             t = h["time"][st] - h["time"][0]
             l, = ax.semilogy(t, np.maximum(h["kinetic_energy"][st], 1e-30), "-", label=f"E_c, r = {r:g}")
             ax2.plot(t, h["stiffness_scale"][st], "--", color=l.get_color())
-            if r > 1 and st.any():
-                k = int(np.argmax(h["kinetic_energy"][st]))
-                c.headline(f"k_n^new / k_n at the largest E_c of the stiffening to r = {r:g}",
-                           fmt(h["stiffness_scale"][st][k], ".3f") + f" (E_c {h['kinetic_energy'][st][k]:.2g} J, "
-                           f"{h['kinetic_energy'][st][k] / max(h['kinetic_energy'][st][0], 1e-300):.2g} x the first)",
-                           "fails at {stiffening_failure}")
+            jump = stage_jump(h["stiffness_scale"][st], h["kinetic_energy"][st])
+            if jump:
+                c.headline(f"largest E_c jump of a stage towards r = {r:g} (peak over the previous stage's end)",
+                           f"x {jump[1]:.3g} at k_n^new / k_n = {jump[0]:.3f}",
+                           "the stiffening fails at {stiffening_failure}" if r > 1 else "no inertial transition")
         ax.set_title(title, fontsize=9), ax.set_xlabel("t (s)"), ax.set_ylabel("$E_c$ (J)")
         ax2.set_ylabel(r"$k_n^{new} / k_n$"), ax.legend(fontsize=7)
     fig.tight_layout()
@@ -384,9 +393,10 @@ def fig4_11(c, fig):
     re-stabilized at r = k_n^new / k_n (r > 1 red, r = 1 black: Fig. 4.9's, r < 1 blue), each relative to its own
     state before the probe. Thesis: the threshold |d sigma*| depends on k_n."""
     runs = stiffness_runs(c)
-    c.need([p for _, p in runs], "stiffness/r*.h5, stiffness/r*/m*.h5 (probe --stiffness-scale)")
-    ax = fig.add_subplot(1, 1, 1)
     e = c.sweep_eta
+    c.need([p for _, p in runs if os.path.exists(c.path("stable", f"eta{e}.h5"))],
+           f"stable/eta{e}.h5, stiffness/r*.h5, stiffness/r*/m*.h5 (probe --stiffness-scale)")
+    ax = fig.add_subplot(1, 1, 1)
     t_unstable = transient_thetas(c)[-1]
     base = sliding_fraction(c.path("stable", f"eta{e}.h5"))
     dirs = [f"probe/eta{e}"] + [f"probe/{os.path.basename(d)}" for d in files(c.dir, "probe/sweep_m*")]

@@ -90,7 +90,7 @@ def probe_history(path, theta, mag, unstable=False, stages=(), box=False, t0=1.0
     w2 = np.sum(ds * de, axis=1)
     norm = np.linalg.norm(ds, axis=1) * np.linalg.norm(de, axis=1)
     w2n = np.where(norm > 0, w2 / np.where(norm > 0, norm, 1), 0.0)
-    ke = 1e-7 * (1 + (1e3 * np.exp(-((t - 0.03) / 0.01) ** 2) if unstable else 0.0))
+    ke = 1e-7 * (1 + (1e3 * np.exp(-((t - 0.03) / 0.01) ** 2) if unstable else 0.0 * t))
     n_st = 4 * len(stages)
     cols = {"time": np.concatenate([t0 - 0.01 * n_st + 0.01 * np.arange(n_st), t0 + t]),
             "probe_time": np.concatenate([-np.ones(n_st), t]),
