@@ -73,7 +73,7 @@ CH4_RESULTS += $(foreach e,$(CH4_ETAS),$(CH4_DIR)/envelope/eta$(e).h5)
 $(foreach m,$(CH4_SWEEP_MAGNITUDES),$(eval $(call directional,$(CH4_DIR),sweep_m$(m),$(CH4_DIR)/stable/eta$(CH4_SWEEP_ETA).h5,--magnitude $(m) --rate $(CH4_PROBE_RATE) --funb $(CH4_PROBE_FUNB),CH4_PROBE_RATE CH4_PROBE_FUNB CH4_THETAS,$(CH4_THETAS),)))
 CH4_RESULTS += $(foreach m,$(CH4_SWEEP_MAGNITUDES),$(CH4_DIR)/envelope/sweep_m$(m).h5)
 
-# Micro-analysis of one probe (Fig. 4.10-4.17): intermediate states saved
+# Micro-analysis of one probe (Fig. 4.14, 4.18): intermediate states saved
 # (none when CH4_MICRO_ETA is empty).
 ifneq ($(CH4_MICRO_ETA),)
 $(CH4_DIR)/micro/probe.h5: $(CH4_DIR)/stable/eta$(CH4_MICRO_ETA).h5 $(call params,$(CH4_DIR),$(CH4_PROBE_P) CH4_MICRO_ETA CH4_MICRO_THETA CH4_MICRO_SAVE_EVERY) $(call uses,probe)
