@@ -200,6 +200,7 @@ VALUES = {
     "sweep_radius": "r_min = 0.48 r_mean",
     "sweep_directions": "36",
     "ch5_flow_duration": "1 s",
+    "ch5_died_fraction": "70 %",
     "transport_anisotropy": "about 1 (nearly isotropic)",
     # chapter 6 (sec. 6.2.1, the outlook)
     "outlook_particles": "50,000",
