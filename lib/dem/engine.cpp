@@ -1,6 +1,7 @@
 #include "dem/engine.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include <omp.h>
@@ -111,6 +112,7 @@ void Engine::reset() {
 }
 
 void Engine::step() {
+  if (time_phases_) return timed_step();
   integrate();
   move_walls();
   if (needs_rebuild())
@@ -120,6 +122,27 @@ void Engine::step() {
   compute_forces(dt_);
   s_.time += dt_;
   ++s_.step;
+}
+
+void Engine::timed_step() {
+  using clock = std::chrono::steady_clock;
+  auto sec = [](clock::time_point a, clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
+  const auto t0 = clock::now();
+  integrate();
+  move_walls();
+  const auto t1 = clock::now();
+  if (needs_rebuild())
+    rebuild();
+  else if (needs_refilter())
+    refilter();
+  const auto t2 = clock::now();
+  compute_forces(dt_);
+  s_.time += dt_;
+  ++s_.step;
+  const auto t3 = clock::now();
+  phase_.integrate += sec(t0, t1);
+  phase_.neighbors += sec(t1, t2);
+  phase_.forces += sec(t2, t3);
 }
 
 void Engine::integrate() {

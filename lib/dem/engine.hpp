@@ -73,6 +73,14 @@ class Engine {
   std::vector<int32_t> contacts_per_particle() const;
   int64_t rattler_count() const;     // particles with no contact at all
 
+  // Wall time per phase of step(), summed over the steps run since timing
+  // was switched on (benchmarks; off by default: no clock reads per step).
+  struct PhaseTimes {
+    double integrate = 0, neighbors = 0, forces = 0;  // s; neighbors: rebuilds and refreshes
+  };
+  void time_phases(bool on) { time_phases_ = on; phase_ = PhaseTimes{}; }
+  const PhaseTimes& phase_times() const { return phase_; }
+
   double skin() const { return skin_; }
   int64_t rebuild_count() const { return rebuilds_; }
   int64_t filter_count() const { return filters_; }
@@ -149,6 +157,9 @@ class Engine {
   double near_skin_ = 0.0;
   int64_t filters_ = 0;
   int64_t wall_contacts_ = 0;
+  bool time_phases_ = false;
+  PhaseTimes phase_;
+  void timed_step();
   double wall_contact_force_sum_ = 0.0;
   // Scratch for pair-list rebuilds (kept to avoid reallocation).
   PairList old_pairs_;

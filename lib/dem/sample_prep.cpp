@@ -121,6 +121,19 @@ void check_fits_in_memory(int64_t count) {
 
 }  // namespace
 
+std::vector<size_t> morton_order(const std::vector<Vec3>& pos, const Vec3& lo, double edge) {
+  std::vector<uint64_t> key(pos.size());
+  for (size_t p = 0; p < pos.size(); ++p) {
+    auto q = [&](double v) { return static_cast<uint64_t>(std::clamp(v / edge, 0.0, 1.0) * ((1 << 21) - 1)); };
+    const Vec3 u = pos[p] - lo;
+    key[p] = spread_bits(q(u.x)) | spread_bits(q(u.y)) << 1 | spread_bits(q(u.z)) << 2;
+  }
+  std::vector<size_t> order(pos.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return key[a] < key[b]; });
+  return order;
+}
+
 State make_cloud(const SampleSpec& spec) {
   if (spec.count < 2) throw UsageError("--count must be at least 2");
   check_fits_in_memory(spec.count);
@@ -167,15 +180,7 @@ State make_cloud(const SampleSpec& spec) {
     if (!placed) throw InputError("could not place the particles without overlap; lower the initial solid fraction");
   }
 
-  // Morton order: particles close in space are close in memory.
-  std::vector<uint64_t> key(pos.size());
-  for (size_t p = 0; p < pos.size(); ++p) {
-    auto q = [&](double v) { return static_cast<uint64_t>(std::clamp(v / edge, 0.0, 1.0) * ((1 << 21) - 1)); };
-    key[p] = spread_bits(q(pos[p].x)) | spread_bits(q(pos[p].y)) << 1 | spread_bits(q(pos[p].z)) << 2;
-  }
-  std::vector<size_t> order(pos.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return key[a] < key[b]; });
+  const std::vector<size_t> order = morton_order(pos, Vec3{0.0, 0.0, 0.0}, edge);
 
   State s;
   s.material = spec.material;

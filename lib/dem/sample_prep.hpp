@@ -33,6 +33,11 @@ struct SampleSpec {
 // order so that neighbours are close in memory.
 State make_cloud(const SampleSpec& spec);
 
+// The particle order along a Morton (Z-order) curve of the box [lo, lo +
+// edge]^3, 21 bits per axis (ties keep their order): renumbering by it puts
+// particles close in space close in memory.
+std::vector<size_t> morton_order(const std::vector<Vec3>& position, const Vec3& lo, double edge);
+
 // Runs (or resumes, from SampleProgress::phase) the expansion,
 // densification and final equilibrium; then rescales to the mean radius.
 // Returns true when the targets were met (false when the step budget ran out).

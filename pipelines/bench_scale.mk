@@ -1,0 +1,94 @@
+# Cost curves against the number of particles: `make bench-scale`.
+#
+#   make bench-scale   -> out/bench-scale/scale.txt (one line per packing and
+#                         measure), scale-table.md and scale.svg
+#
+# Packings: a jammed 2,000-sphere packing (gen-sample at 20 kPa, F_unb < 1e-3)
+# of each kind, loose (r_max = 3.5 r_min) and widely graded (r_max = 10 r_min),
+# mirror-tiled n x n x n for n = 2, 3, 5, 8 (16k, 54k, 250k and 1.02M spheres),
+# renumbered in Morton order and relaxed SCALE_RELAX steps with the walls
+# fixed (tests/bench/scale_pack.cpp): a cost benchmark's packing, far cheaper
+# than a radius expansion of a million spheres. Each packing is built once
+# and kept (delete the file to rebuild it).
+#
+# On each packing (tests/bench/scale_bench.cpp): DEM steps at 1 and 2 threads
+# (us per particle-step, pair-list refresh share, resident memory per
+# particle), the state file written and read, porenet's triangulation, pores
+# and constrictions, and the PFV flow (triangulation, assembly, CHOLMOD
+# analysis and factorization, one solve, one coupled step). The flow runs at a
+# size only while its peak memory and its analysis + factorization time,
+# predicted by power laws through the two sizes below it, fit SCALE_FLOW_GB
+# and SCALE_FLOW_S seconds; otherwise a line says why it was skipped.
+#
+# Variables: SCALE_TILES (default "1 2 3 5 8"; SCALE_QUICK=1: "1 2 3"),
+# SCALE_KINDS (default "loose graded"), SCALE_RELAX (default 200),
+# SCALE_THREADS (default "1,2"), SCALE_FLOW_GB (default 16), SCALE_FLOW_S
+# (default 600), SCALE_DIR.
+# The machine's load (uptime) is recorded with every line: timings taken on a
+# shared machine are noisy.
+
+SCALE_DIR ?= out/bench-scale
+ifeq ($(SCALE_QUICK),1)
+SCALE_TILES ?= 1 2 3
+else
+SCALE_TILES ?= 1 2 3 5 8
+endif
+SCALE_KINDS ?= loose graded
+SCALE_RELAX ?= 200
+SCALE_THREADS ?= 1,2
+SCALE_FLOW_GB ?= 16
+SCALE_FLOW_S ?= 600
+SCALE_PACK_BIN := $(OBJDIR)/bench/scale-pack
+SCALE_BENCH_BIN := $(OBJDIR)/bench/scale-bench
+SCALE_OBJ := $(OBJDIR)/tests/bench/scale_pack.o $(OBJDIR)/tests/bench/scale_bench.o
+SCALE_RADIUS_RATIO_loose := 3.5
+SCALE_RADIUS_RATIO_graded := 10
+
+.PHONY: bench-scale
+
+$(SCALE_PACK_BIN): $(OBJDIR)/tests/bench/scale_pack.o $(OBJDIR)/liblab.a
+	@mkdir -p $(@D)
+	$(CXX) $(LDFLAGS) $^ $(LDLIBS) -o $@
+
+$(SCALE_BENCH_BIN): $(OBJDIR)/tests/bench/scale_bench.o $(OBJDIR)/liblab.a
+	@mkdir -p $(@D)
+	$(CXX) $(LDFLAGS) $^ $(LDLIBS) -o $@
+
+# The base packings (a cache: not rebuilt when gen-sample changes).
+$(SCALE_DIR)/loose-t1.h5 $(SCALE_DIR)/graded-t1.h5: $(SCALE_DIR)/%-t1.h5: | $(BINDIR)/gen-sample
+	@mkdir -p $(@D)
+	$(BINDIR)/gen-sample --count 2000 --radius-ratio $(SCALE_RADIUS_RATIO_$*) --stress 20e3 --funb 1e-3 --seed 1 \
+	  --threads 1 --quiet -o $@
+
+# Tilings of the base packing: <kind>-t<n>.h5.
+$(SCALE_DIR)/loose-t%.h5: | $(SCALE_DIR)/loose-t1.h5 $(SCALE_PACK_BIN)
+	$(SCALE_PACK_BIN) $(SCALE_DIR)/loose-t1.h5 --tile $* --relax $(SCALE_RELAX) -o $@
+$(SCALE_DIR)/graded-t%.h5: | $(SCALE_DIR)/graded-t1.h5 $(SCALE_PACK_BIN)
+	$(SCALE_PACK_BIN) $(SCALE_DIR)/graded-t1.h5 --tile $* --relax $(SCALE_RELAX) -o $@
+
+SCALE_PACKINGS := $(foreach k,$(SCALE_KINDS),$(foreach t,$(SCALE_TILES),$(SCALE_DIR)/$(k)-t$(t).h5))
+
+# One process per packing and measure, so that the resident memory of each
+# measure is its own. The DEM, state file and porenet measures run on every
+# packing; the flow on the loose ones while scale_table.py predicts it fits.
+bench-scale: $(SCALE_BENCH_BIN) $(SCALE_PACKINGS)
+	@mkdir -p $(SCALE_DIR)
+	@out=$(SCALE_DIR)/scale.txt; rm -f $$out; \
+	echo "# make bench-scale $$(git describe --always --dirty 2>/dev/null) $$(date -u +%FT%TZ) $$(nproc) processors" > $$out; \
+	for k in $(SCALE_KINDS); do for t in $(SCALE_TILES); do f=$(SCALE_DIR)/$$k-t$$t.h5; \
+	  for m in dem io porenet; do \
+	    echo "load=$$(cut -d' ' -f1 /proc/loadavg) $$(date -u +%T) $$k t$$t --$$m" >&2; \
+	    $(SCALE_BENCH_BIN) $$f --label $$k --$$m --threads $(SCALE_THREADS) --out $$out.tmp >/dev/null || exit 1; \
+	    echo "$$(tail -n1 $$out.tmp) load=$$(cut -d' ' -f1 /proc/loadavg) measure=$$m" >> $$out; \
+	  done; \
+	  if [ $$k = loose ]; then \
+	    if why=$$($(BENCH_PYTHON) tests/bench/scale_table.py --fits $$f --results $$out --budget-gb $(SCALE_FLOW_GB) --budget-s $(SCALE_FLOW_S)); then \
+	      echo "load=$$(cut -d' ' -f1 /proc/loadavg) $$(date -u +%T) $$k t$$t --flow" >&2; \
+	      $(SCALE_BENCH_BIN) $$f --label $$k --flow --threads $(SCALE_THREADS) --out $$out.tmp >/dev/null || exit 1; \
+	      echo "$$(tail -n1 $$out.tmp) load=$$(cut -d' ' -f1 /proc/loadavg) measure=flow" >> $$out; \
+	    else echo "# flow skipped on $$f: $$why" | tee -a $$out; fi; \
+	  fi; \
+	done; done; rm -f $$out.tmp; \
+	$(BENCH_PYTHON) tests/bench/scale_table.py $$out --table $(SCALE_DIR)/scale-table.md --plot $(SCALE_DIR)/scale.svg
+
+-include $(SCALE_OBJ:.o=.d)
