@@ -38,12 +38,24 @@ State agitated_lattice() {
   return s;
 }
 
-State run_with_threads(int threads, int steps) {
+// blocked_min: particles from which one thread runs the law and the sums in
+// blocks (Engine::set_blocked_min_particles; 0: always, default: never here).
+State run_with_threads(int threads, int steps, int64_t blocked_min = Engine::kBlockedMinParticles,
+                       bool time_phases = false) {
   const int saved = omp_get_max_threads();
   omp_set_num_threads(threads);
   State s = agitated_lattice();
   Engine e(s);
+  e.set_blocked_min_particles(blocked_min);
+  e.time_phases(time_phases);
   e.run(steps);
+  if (time_phases) {
+    const Engine::PhaseTimes& t = e.phase_times();
+    EXPECT_GT(t.forces, 0.0);
+    EXPECT_GT(t.integrate, 0.0);
+    EXPECT_GT(t.neighbors, 0.0);  // the agitated lattice refreshes its list within 300 steps
+    EXPECT_GT(e.filter_count(), 1);
+  }
   e.export_contacts();
   omp_set_num_threads(saved);
   return s;
@@ -63,4 +75,27 @@ TEST(Determinism, OneAndTwoThreadsGiveIdenticalBits) {
   ASSERT_EQ(a.contacts.size(), b.contacts.size());
   for (size_t c = 0; c < a.contacts.size(); ++c)
     for (int k = 0; k < 3; ++k) ASSERT_EQ(a.contacts.shear_force[c][k], b.contacts.shear_force[c][k]);
+}
+
+// The blocked single-thread path (the law and the sums in cache-sized blocks
+// of pairs, used past the caches) sums the same values in the same order as
+// the two-pass path and as two threads: the same bits. Timing the phases
+// changes nothing either.
+TEST(Determinism, BlockedSumsGiveIdenticalBits) {
+  const State a = run_with_threads(1, 300), b = run_with_threads(1, 300, 0, true), c = run_with_threads(2, 300, 0);
+  ASSERT_GT(a.contacts.size(), 4096u);
+  for (const State* o : {&b, &c}) {
+    for (size_t p = 0; p < a.particles.size(); ++p)
+      for (int k = 0; k < 3; ++k) {
+        ASSERT_EQ(a.particles.position[p][k], o->particles.position[p][k]) << p;
+        ASSERT_EQ(a.particles.velocity[p][k], o->particles.velocity[p][k]) << p;
+        ASSERT_EQ(a.particles.angular_velocity[p][k], o->particles.angular_velocity[p][k]) << p;
+        ASSERT_EQ(a.particles.force[p][k], o->particles.force[p][k]) << p;
+        ASSERT_EQ(a.particles.torque[p][k], o->particles.torque[p][k]) << p;
+      }
+    for (int w = 0; w < 6; ++w) EXPECT_EQ(a.walls.position[w], o->walls.position[w]);
+    ASSERT_EQ(a.contacts.size(), o->contacts.size());
+    for (size_t k = 0; k < a.contacts.size(); ++k)
+      for (int q = 0; q < 3; ++q) ASSERT_EQ(a.contacts.shear_force[k][q], o->contacts.shear_force[k][q]);
+  }
 }

@@ -305,7 +305,8 @@ struct PairResults {
 // so that its Vec3 locals are not locals of the simd loop: GCC keeps those
 // whose address is taken (by the operators) in per-lane arrays, and then
 // does not vectorise the loop.
-LAB_FORCE_INLINE void evaluate_pair(const ContactLaw& L, const PairResults& out, int64_t c, int32_t i, int32_t j) {
+LAB_FORCE_INLINE void evaluate_pair(const ContactLaw& L, const PairResults& out, int64_t c, int64_t o, int32_t i,
+                                    int32_t j) {
   const double* x = flat(L.x);
   const double* v = flat(L.v);
   const double* w = flat(L.w);
@@ -332,12 +333,12 @@ LAB_FORCE_INLINE void evaluate_pair(const ContactLaw& L, const PairResults& out,
   // -0 for pairs that do not touch: x + (-0) = x exactly for every x, so
   // the sums can add every listed pair without a test (and F - (-0) = F for
   // the reaction on j).
-  out.fx[c] = touches ? f.force.x : -0.0;
-  out.fy[c] = touches ? f.force.y : -0.0;
-  out.fz[c] = touches ? f.force.z : -0.0;
-  out.ax[c] = touches ? f.arm.x : -0.0;
-  out.ay[c] = touches ? f.arm.y : -0.0;
-  out.az[c] = touches ? f.arm.z : -0.0;
+  out.fx[o] = touches ? f.force.x : -0.0;
+  out.fy[o] = touches ? f.force.y : -0.0;
+  out.fz[o] = touches ? f.force.z : -0.0;
+  out.ax[o] = touches ? f.arm.x : -0.0;
+  out.ay[o] = touches ? f.arm.y : -0.0;
+  out.az[o] = touches ? f.arm.z : -0.0;
 }
 
 // The contact law on the pairs [c0, c1), in SIMD lanes.
@@ -348,7 +349,16 @@ void evaluate_pairs(const ContactLaw& L, const int32_t* pi, const int32_t* pj, i
   const ContactLaw law = L;
   const PairResults res = out;
 #pragma omp simd
-  for (int64_t c = c0; c < c1; ++c) evaluate_pair(law, res, c, pi[c], pj[c]);
+  for (int64_t c = c0; c < c1; ++c) evaluate_pair(law, res, c, c, pi[c], pj[c]);
+}
+
+// The same with the results of pair c at c - c0 (a block buffer).
+void evaluate_block(const ContactLaw& L, const int32_t* pi, const int32_t* pj, int64_t c0, int64_t c1,
+                    const PairResults& out) {
+  const ContactLaw law = L;
+  const PairResults res = out;
+#pragma omp simd
+  for (int64_t c = c0; c < c1; ++c) evaluate_pair(law, res, c, c - c0, pi[c], pj[c]);
 }
 
 }  // namespace
@@ -455,7 +465,45 @@ void Engine::compute_forces(double shear_dt) {
     }
   };
 
-  if (threads == 1) {
+  if (threads == 1 && n >= blocked_min_particles_) {
+    // Past the caches, the law and the sums in blocks of about kBlock pairs
+    // (whole particles): the results of a block stay in L1 between the two
+    // instead of a round trip through memory (96 bytes per pair). Same
+    // values in the same order as sum_range(0): the same bits.
+    constexpr int32_t kBlock = 256;
+    for (int64_t p = 0; p < n; ++p) {
+      F[p] = Vec3{};
+      T[p] = Vec3{};
+    }
+    for (int32_t i = 0; i < n;) {
+      const int32_t i0 = i, c0 = first[i0];
+      while (i < n && first[i] - c0 < kBlock) ++i;
+      const int32_t c1 = first[i];
+      if (block_.x.size() < size_t(c1 - c0)) {  // grows to the largest block once, then never again
+        block_.resize(c1 - c0);
+        block_arm_.resize(c1 - c0);
+      }
+      const PairResults b{block_.x.data(), block_.y.data(), block_.z.data(),
+                          block_arm_.x.data(), block_arm_.y.data(), block_arm_.z.data()};
+      evaluate_block(law, pi, pj, c0, c1, b);
+      for (int32_t q = i0; q < i; ++q) {
+        Vec3 fi = F[q], ti = T[q];
+        for (int32_t c = first[q]; c < first[q + 1]; ++c) {
+          const int32_t o = c - c0;
+          const Vec3 fc{b.fx[o], b.fy[o], b.fz[o]}, ac{b.ax[o], b.ay[o], b.az[o]};
+          fi += fc;
+          ti += ac;
+          const int32_t j = pj[c];
+          F[j] -= fc;  // the reaction: the same bits as adding -F
+          T[j] += ac;
+        }
+        if (ext) fi += ext[q];
+        F[q] = fi;
+        T[q] = ti * r[q];
+      }
+    }
+    wall_springs(0, static_cast<int32_t>(n), F);
+  } else if (threads == 1) {
     evaluate_pairs(law, pi, pj, 0, np, res);
     sum_range(0);
     wall_springs(0, static_cast<int32_t>(n), F);

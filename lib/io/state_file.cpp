@@ -107,14 +107,15 @@ void check_physical(const H5Reader& r, const State& s) {
   const double edge = std::min({w.length(0), w.length(1), w.length(2)});
   const Particles& p = s.particles;
   for (size_t i = 0; i < p.size(); ++i) {
-    const std::string who = "particle " + std::to_string(i) + " (id " + std::to_string(p.id[i]) + ")";
+    // Built only for a message: a string per particle costs more than the read.
+    auto who = [&] { return "particle " + std::to_string(i) + " (id " + std::to_string(p.id[i]) + ")"; };
     if (2 * p.radius[i] > edge)
-      r.fail("/particles/radius", who + " has a diameter " + shortest(2 * p.radius[i]) +
+      r.fail("/particles/radius", who() + " has a diameter " + shortest(2 * p.radius[i]) +
                                       " m larger than the box (smallest edge " + shortest(edge) + " m)");
     for (int ax = 0; ax < 3; ++ax) {
       const double x = p.position[i][ax];
       if (!(x >= w.position[2 * ax] && x <= w.position[2 * ax + 1]))
-        r.fail("/particles/position", who + " lies outside the walls (" + "xyz"[ax] + " = " + shortest(x) +
+        r.fail("/particles/position", who() + " lies outside the walls (" + "xyz"[ax] + " = " + shortest(x) +
                                           " m, walls at " + shortest(w.position[2 * ax]) + " and " +
                                           shortest(w.position[2 * ax + 1]) + " m)");
     }

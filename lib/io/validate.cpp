@@ -228,6 +228,11 @@ class Validator {
           return std::lexicographical_compare(v.begin() + a * width, v.begin() + (a + 1) * width,
                                               v.begin() + b * width, v.begin() + (b + 1) * width);
         };
+        // Rows already in strictly increasing order (ids, contact pairs as
+        // written) are unique: one pass instead of a sort.
+        bool increasing = true;
+        for (size_t k = 1; k < rows && increasing; ++k) increasing = less(k - 1, k);
+        if (increasing) continue;
         std::vector<size_t> order(rows);
         for (size_t i = 0; i < rows; ++i) order[i] = i;
         std::stable_sort(order.begin(), order.end(), less);

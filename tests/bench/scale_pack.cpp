@@ -98,7 +98,7 @@ int main(int argc, char** argv) {
     for (auto& v : s.particles.angular_velocity) v = lab::Vec3{};
     s.time = 0.0;
     s.step = 0;
-    lab::write_state(out, s, lab::Provenance{"scale-pack", input + " --tile " + std::to_string(tile), {input}, threads, std::nullopt});
+    lab::write_state(out, s, lab::Provenance{"scale-pack", input + " --tile " + std::to_string(tile), {input}, omp_get_max_threads(), std::nullopt});
     std::printf("%s: %zu particles (%s tiled %dx%dx%d, %s order, relaxed %lld steps, %zu contacts)\n", out.c_str(), n,
                 input.c_str(), tile, tile, tile, shuffle >= 0 ? "shuffled" : "Morton", static_cast<long long>(relax),
                 s.contacts.size());
