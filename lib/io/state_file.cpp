@@ -122,6 +122,24 @@ void check_physical(const H5Reader& r, const State& s) {
   }
 }
 
+// An {n, 3} float dataset read straight into Vec3 storage (three contiguous
+// doubles), without the intermediate buffer and copy of unflatten3: a
+// million-particle state reads five such arrays. validate_state has checked
+// the type and shape; the extent is checked again here.
+std::vector<Vec3> read_vec3(const H5Reader& r, const std::string& path, int64_t n) {
+  H5Id ds(H5Dopen2(r.file(), path.c_str(), H5P_DEFAULT));
+  if (!ds.valid()) r.fail(path, "cannot open dataset");
+  H5Id space(H5Dget_space(ds.get()));
+  hsize_t dims[2] = {0, 0};
+  if (H5Sget_simple_extent_ndims(space.get()) != 2 || H5Sget_simple_extent_dims(space.get(), dims, nullptr) != 2 ||
+      dims[0] != static_cast<hsize_t>(n) || dims[1] != 3)
+    r.fail(path, "shape is not (" + std::to_string(n) + ",3)");
+  std::vector<Vec3> v(static_cast<size_t>(n));
+  if (n > 0 && H5Dread(ds.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, flat(v.data())) < 0)
+    r.fail(path, "cannot read values");
+  return v;
+}
+
 }  // namespace
 
 const Schema& state_schema(const std::string& tool) {
@@ -290,11 +308,11 @@ State read_state(const std::string& path) {
   p.id = r.read_int64("/particles/id", {-1});
   const int64_t n = static_cast<int64_t>(p.id.size());
   p.radius = r.read_doubles("/particles/radius", {n});
-  p.position = unflatten3(r.read_doubles("/particles/position", {n, 3}));
-  p.velocity = unflatten3(r.read_doubles("/particles/velocity", {n, 3}));
-  p.angular_velocity = unflatten3(r.read_doubles("/particles/angular_velocity", {n, 3}));
-  p.force = unflatten3(r.read_doubles("/particles/force", {n, 3}));
-  p.torque = unflatten3(r.read_doubles("/particles/torque", {n, 3}));
+  p.position = read_vec3(r, "/particles/position", n);
+  p.velocity = read_vec3(r, "/particles/velocity", n);
+  p.angular_velocity = read_vec3(r, "/particles/angular_velocity", n);
+  p.force = read_vec3(r, "/particles/force", n);
+  p.torque = read_vec3(r, "/particles/torque", n);
 
   Walls& w = s.walls;
   std::vector<double> pos = r.read_doubles("/walls/position", {6});
@@ -317,9 +335,9 @@ State read_state(const std::string& path) {
   const int64_t nc = static_cast<int64_t>(pair.size() / 2);
   c.pair.resize(nc);
   for (int64_t k = 0; k < nc; ++k) c.pair[k] = {pair[2 * k], pair[2 * k + 1]};
-  c.shear_displacement = unflatten3(r.read_doubles("/contacts/shear_displacement", {nc, 3}));
-  c.normal_force = unflatten3(r.read_doubles("/contacts/normal_force", {nc, 3}));
-  c.shear_force = unflatten3(r.read_doubles("/contacts/shear_force", {nc, 3}));
+  c.shear_displacement = read_vec3(r, "/contacts/shear_displacement", nc);
+  c.normal_force = read_vec3(r, "/contacts/normal_force", nc);
+  c.shear_force = read_vec3(r, "/contacts/shear_force", nc);
 
   for (const auto& name : r.attr_strings("/history", "columns")) {
     const std::string ds = "/history/" + name;

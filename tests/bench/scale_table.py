@@ -158,11 +158,11 @@ def table(rows, notes):
     return '\n'.join(out) + '\n'
 
 
-COSTS = [('dem', 't1_step'), ('dem', 't2_step'), ('porenet', 'pn_triangulation_s'),
+COSTS = [('dem', 't1_step'), ('dem', 't1_cpu_step'), ('dem', 't2_step'), ('porenet', 'pn_triangulation_s'),
          ('porenet', 'pn_pores_constrictions_s'), ('flow', 'pfv_triangulation_s'), ('flow', 'pfv_assembly_s'),
          ('flow', 'pfv_analysis_s'), ('flow', 'pfv_factorization_s'), ('flow', 'pfv_solve_s'),
          ('flow', 'pfv_coupled_step_s')]
-NAMES = {'t1_step': 'DEM step, 1 thread', 't2_step': 'DEM step, 2 threads',
+NAMES = {'t1_step': 'DEM step, 1 thread', 't1_cpu_step': 'DEM step, 1 thread, CPU time', 't2_step': 'DEM step, 2 threads',
          'pn_triangulation_s': 'porenet triangulation', 'pn_pores_constrictions_s': 'porenet pores + constrictions',
          'pfv_triangulation_s': 'PFV triangulation', 'pfv_assembly_s': 'PFV assembly',
          'pfv_analysis_s': 'CHOLMOD analysis', 'pfv_factorization_s': 'CHOLMOD factorization',
@@ -170,8 +170,8 @@ NAMES = {'t1_step': 'DEM step, 1 thread', 't2_step': 'DEM step, 2 threads',
 
 
 def cost_of(r, key):
-    if key in ('t1_step', 't2_step'):
-        us = r.get(key[:2] + '_us')
+    if key in ('t1_step', 't2_step', 't1_cpu_step'):
+        us = r.get('t1_cpu_us' if key == 't1_cpu_step' else key[:2] + '_us')
         return us * 1e-6 * r['n'] if us else None
     return r.get(key)
 
