@@ -71,6 +71,8 @@ CH4_STRAIN_RATE := 0.01
 CH4_AXIAL_STRAIN := 0.06
 CH4_TRIAX_FUNB := 1e-5
 CH4_ETAS := 0.01 0.2 0.3 0.35 0.45 0.5 0.55 0.6 0.65
+# Fig. 4.3 right: the dynamic regime of the triaxial test (eta above 0.45)
+CH4_DYNAMIC_ETAS := 0.5 0.55 0.6 0.65
 CH4_STABILIZE_FUNB := 1e-5
 # 36 directions 10 deg apart, through 30.5 and 210.5 deg (Fig. 4.4-4.5)
 CH4_THETAS := 0.5 10.5 20.5 30.5 40.5 50.5 60.5 70.5 80.5 90.5 100.5 110.5 120.5 130.5 140.5 150.5 160.5 170.5 \
@@ -82,6 +84,8 @@ CH4_SWEEP_ETA := 0.45
 CH4_SWEEP_MAGNITUDES := 0.5e3 1e3 2.5e3 7e3 10e3
 CH4_ELASTIC_ETAS := 0.45
 CH4_ELASTIC_THETAS := $(CH4_THETAS)
+# Fig. 4.26: eps_p, eps_p/20, eps_p/50, eps_p/100
+CH4_EPS_P_FACTORS := 1 0.05 0.02 0.01
 CH4_MICRO_ETA := 0.45
 CH4_MICRO_THETA := 210.5
 CH4_MICRO_SAVE_EVERY := 1000
@@ -95,6 +99,11 @@ CH5_LOOSE_DIRECTIONS := z x
 # Fig. 5.3: the collapse happens within about 1 s
 CH5_LOOSE_DURATION := 1.5
 CH5_LOOSE_SAVE_TIMES := 0.25 0.5 0.75 1 1.25
+# the bursts last milliseconds: a state every ms inside them (at most 1,500
+# states of the loose sample, about 1 MB each, if the whole run were a burst)
+CH5_BURST_EVERY := 1e-3
+CH5_BURST_TAIL := 0.01
+CH5_BURST_ENERGY :=
 CH5_COUNT := 5000
 CH5_PSD := pipelines/scales/psd-chapter5.txt
 CH5_RADIUS_RATIO := 10
@@ -122,3 +131,22 @@ CH5_PROBE_FUNB := 1e-5
 # at r = r_min = 0.48 r_mean
 CH5_SWEEP_DIRECTIONS := 36
 CH5_SWEEP_RADIUS := 0.48
+
+# ---- Outlook (sec. 6.2.1): 50,000 gap-graded particles, I = 0.1 along x at
+# 20 kPa. The thesis gives neither the gradation (pipelines/scales/psd-outlook.txt
+# is an example with about 25 % fines) nor the flow's duration: 1 s, as the
+# flows of chapter 5.
+OUTLOOK_PSD := pipelines/scales/psd-outlook.txt
+OUTLOOK_COUNT := 50000
+OUTLOOK_SEED := 3
+OUTLOOK_CONFINING := 20e3
+OUTLOOK_VOID_RATIO :=
+OUTLOOK_SAMPLE_FUNB := 1.5e-2
+OUTLOOK_STABILIZE_FUNB := 1e-4
+OUTLOOK_GRADIENT := 0.1
+OUTLOOK_DURATION := 1.0
+OUTLOOK_SAVE_TIMES := 0.25 0.5 0.75
+OUTLOOK_THETAS := $(CH4_THETAS)
+OUTLOOK_PROBE_MAGNITUDE := 1e3
+OUTLOOK_PROBE_RATE := 300e3
+OUTLOOK_PROBE_FUNB := 1e-4
