@@ -12,6 +12,8 @@
 #   transport/pfv_I<I>.h5          transport in the PFV pressure field (Fig. 3.22)
 #   seep/coupled_I<I>.h5           DEM-PFV run: measured transport (Fig. 3.19-3.21)
 #   sensitivity/<flag>_<v>.h5      chains with one threshold changed (Fig. 3.4)
+#   chains/coupled_I<I>.h5         chains of the coupled run's end state (Z_c, Fig. 3.19)
+#   pictures/fig3_<n>.png          ParaView pictures (Fig. 3.1, 3.5, 3.13, 3.19)
 #   report.html, ledger.json    the report and its reproduction ledger
 #
 
@@ -88,6 +90,27 @@ $(CH3_DIR)/transport/pfv_I%.h5: $(CH3_DIR)/porenet/e$(CH3_DENSE)_strain$(firstwo
 	@mkdir -p $(@D)
 	$(call tool,transport) $< --pressure $(word 2,$^) $(CH3_TRANSPORT_ARGS) -o $@
 CH3_RESULTS += $(foreach i,$(CH3_FLOW_GRADIENTS),$(CH3_DIR)/transport/pfv_I$(i).h5)
+
+# The ParaView pictures (pipelines/common.mk, render): the dense sample
+# (Fig. 3.1), its force chains as tubes and its constrictions at the first and
+# last strain (Fig. 3.5, 3.13), its particles by Z_c before and after the
+# coupled flow at the first gradient (Fig. 3.19; chains of the flow's end
+# state give Z_c).
+CH3_FIRST := e$(CH3_DENSE)_strain$(firstword $(CH3_STRAINS))
+CH3_LAST := e$(CH3_DENSE)_strain$(lastword $(CH3_STRAINS))
+CH3_FLOW_I := $(firstword $(CH3_FLOW_GRADIENTS))
+$(CH3_DIR)/chains/coupled_I%.h5: $(CH3_DIR)/seep/coupled_I%.h5 $(call uses,chains)
+	@mkdir -p $(@D)
+	$(call tool,chains) $< -o $@
+$(CH3_DIR)/pictures/fig3_1.png: $(CH3_DIR)/sample_e$(CH3_DENSE).h5 $(RENDER_PY)
+	$(call render,radius,$(<:.h5=.xmf)='e = $(CH3_DENSE)')
+$(CH3_DIR)/pictures/fig3_5.png: $(CH3_DIR)/chains/$(CH3_FIRST).h5 $(CH3_DIR)/chains/$(CH3_LAST).h5 $(RENDER_PY)
+	$(call render,chains,$(CH3_DIR)/chains/$(CH3_FIRST).xmf='(a) eps_zz = 0' $(CH3_DIR)/chains/$(CH3_LAST).xmf='(b) eps_zz = $(lastword $(CH3_STRAINS))')
+$(CH3_DIR)/pictures/fig3_13.png: $(CH3_DIR)/porenet/$(CH3_FIRST).h5 $(CH3_DIR)/porenet/$(CH3_LAST).h5 $(RENDER_PY)
+	$(call render,constrictions,$(CH3_DIR)/porenet/$(CH3_FIRST).xmf='(a)' $(CH3_DIR)/porenet/$(CH3_LAST).xmf='(b)')
+$(CH3_DIR)/pictures/fig3_19.png: $(CH3_DIR)/chains/$(CH3_FIRST).h5 $(CH3_DIR)/chains/coupled_I$(CH3_FLOW_I).h5 $(RENDER_PY)
+	$(call render,coordination,$(CH3_DIR)/chains/$(CH3_FIRST).xmf='(a) before' $(CH3_DIR)/chains/coupled_I$(CH3_FLOW_I).xmf='(b) after I = $(CH3_FLOW_I)')
+CH3_RESULTS += $(call pictures,$(foreach f,3_1 3_5 3_13 3_19,$(CH3_DIR)/pictures/fig$(f).png))
 
 $(CH3_DIR)/report.html: $(CH3_RESULTS) $(REPORT_PY) | deps
 	$(call report,3,$(CH3_DIR))

@@ -14,6 +14,7 @@
 #   micro/probe.h5, chains.h5    one unstable probe, states saved in micro/states/ (4.2.3-4.3)
 #   norattlers/eta<v>.h5         erode --remove-rattlers (4.6.1), then probes/envelope
 #   addrattlers/eta<v>.h5        erode --add-rattlers r_th (4.6.2), then probes/envelope
+#   pictures/fig4_<n>.png        ParaView pictures (Fig. 4.12, 4.30, 4.32)
 #   report.html, ledger.json     figures, headline numbers, reproduction ledger
 #
 
@@ -91,6 +92,20 @@ $(CH4_DIR)/addrattlers/eta%.h5: $(CH4_DIR)/stable/eta%.h5 $(call params,$(CH4_DI
 	$(call tool,erode) $< --add-rattlers $(CH4_RTH) -o $@
 $(foreach v,norattlers addrattlers,$(foreach e,$(CH4_RATTLER_ETAS),$(eval $(call directional,$(CH4_DIR),$(v)_eta$(e),$(CH4_DIR)/$(v)/eta$(e).h5,$(CH4_PROBE_ARGS),$(CH4_PROBE_P) CH4_THETAS,$(CH4_THETAS),))))
 CH4_RESULTS += $(foreach v,norattlers addrattlers,$(foreach e,$(CH4_RATTLER_ETAS),$(CH4_DIR)/$(v)/eta$(e).h5 $(CH4_DIR)/envelope/$(v)_eta$(e).h5))
+
+# The ParaView pictures (pipelines/common.mk, render): the particles by
+# kinetic energy during the micro-analysed probe (Fig. 4.12), the rattlers
+# (Z_c = 0) that erode removes and the particles it adds at the last of
+# CH4_RATTLER_ETAS (Fig. 4.30, 4.32).
+CH4_PIC_ETA := $(lastword $(CH4_RATTLER_ETAS))
+$(CH4_DIR)/pictures/fig4_12.png: $(CH4_DIR)/micro/chains.h5 $(RENDER_PY)
+	$(call render,kinetic,$(<:.h5=.xmf)@spread)
+$(CH4_DIR)/pictures/fig4_30.png: $(CH4_DIR)/chains/eta$(CH4_PIC_ETA).h5 $(CH4_DIR)/norattlers/eta$(CH4_PIC_ETA).h5 $(RENDER_PY)
+	$(call render,rattlers,$(<:.h5=.xmf)='(a) eta = $(CH4_PIC_ETA)' radius:$(word 2,$(^:.h5=.xmf))='(b) rattlers removed')
+$(CH4_DIR)/pictures/fig4_32.png: $(CH4_DIR)/chains/eta$(CH4_PIC_ETA).h5 $(CH4_DIR)/addrattlers/eta$(CH4_PIC_ETA).h5 $(CH4_DIR)/stable/eta$(CH4_PIC_ETA).h5 $(RENDER_PY)
+	$(call render,rattlers,$(<:.h5=.xmf)='(a) eta = $(CH4_PIC_ETA)' added:$(word 2,$(^:.h5=.xmf))='(b) rattlers added' --reference $(word 3,$^))
+CH4_RESULTS += $(call pictures,$(if $(CH4_MICRO_ETA),$(CH4_DIR)/pictures/fig4_12.png) \
+  $(if $(CH4_PIC_ETA),$(CH4_DIR)/pictures/fig4_30.png $(CH4_DIR)/pictures/fig4_32.png))
 
 $(CH4_DIR)/report.html: $(CH4_RESULTS) $(REPORT_PY) | deps
 	$(call report,4,$(CH4_DIR))

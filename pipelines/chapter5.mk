@@ -20,6 +20,7 @@
 #   sweep/eta<v>_all.h5          transport --sweep CH5_SWEEP_DIRECTIONS at r = CH5_SWEEP_RADIUS r_mean,
 #                                linear pressure: lower bound of the mean D_short per direction (Fig. 5.25)
 #   sweep/eta<v>_nonfree.h5      the same on the non-free network: upper bound (Fig. 5.25)
+#   pictures/fig5_<n>.png        ParaView pictures (Fig. 5.4, 5.8, 5.13, 5.17, 5.23)
 #   report.html, ledger.json    the report and its reproduction ledger
 
 include $(dir $(lastword $(MAKEFILE_LIST)))common.mk
@@ -103,6 +104,26 @@ $(CH5_DIR)/sweep/eta%.h5: $(CH5_DIR)/porenet/eta%.h5 $(call params,$(CH5_DIR),CH
 	@mkdir -p $(@D)
 	$(call tool,transport) $< --radii $(CH5_SWEEP_RADIUS) --sweep $(CH5_SWEEP_DIRECTIONS) -o $@
 CH5_RESULTS += $(foreach e,$(CH5_FLOW_ETAS),$(foreach n,all nonfree,$(CH5_DIR)/porenet/eta$(e)_$(n).h5 $(CH5_DIR)/sweep/eta$(e)_$(n).h5))
+
+# The ParaView pictures (pipelines/common.mk, render): the loose sample by
+# Z_c before and after each flow (Fig. 5.4), by kinetic energy over each flow
+# (Fig. 5.8), its force chains before the first flow (Fig. 5.13); the graded
+# sample (Fig. 5.17); the pore networks of all and of the non-free particles
+# at the first of CH5_FLOW_ETAS (Fig. 5.23).
+CH5_LOOSE_CHAINS := $(foreach d,$(CH5_LOOSE_DIRECTIONS),$(CH5_DIR)/loose/chains_$(d).h5)
+CH5_PIC_ETA := $(firstword $(CH5_FLOW_ETAS))
+$(CH5_DIR)/pictures/fig5_4.png: $(CH5_LOOSE_CHAINS) $(RENDER_PY)
+	$(call render,coordination,$(<:.h5=.xmf)@0='before' $(foreach d,$(CH5_LOOSE_DIRECTIONS),$(CH5_DIR)/loose/chains_$(d).xmf@-1='after flow along $(d)'))
+$(CH5_DIR)/pictures/fig5_8.png: $(CH5_LOOSE_CHAINS) $(RENDER_PY)
+	$(call render,kinetic,$(foreach d,$(CH5_LOOSE_DIRECTIONS),$(CH5_DIR)/loose/chains_$(d).xmf@spread='$(d)'))
+$(CH5_DIR)/pictures/fig5_13.png: $(firstword $(CH5_LOOSE_CHAINS)) $(RENDER_PY)
+	$(call render,chains,$(<:.h5=.xmf)@0='before the flow')
+$(CH5_DIR)/pictures/fig5_17.png: $(CH5_G)/sample.h5 $(RENDER_PY)
+	$(call render,radius,$(<:.h5=.xmf))
+$(CH5_DIR)/pictures/fig5_23.png: $(CH5_DIR)/porenet/eta$(CH5_PIC_ETA)_all.h5 $(CH5_DIR)/porenet/eta$(CH5_PIC_ETA)_nonfree.h5 $(RENDER_PY)
+	$(call render,constrictions,$(<:.h5=.xmf)='(a, b) all particles' $(word 2,$(^:.h5=.xmf))='(c) non-free particles' --thresholds 0)
+CH5_RESULTS += $(call pictures,$(if $(CH5_LOOSE_DIRECTIONS),$(foreach f,5_4 5_8 5_13,$(CH5_DIR)/pictures/fig$(f).png)) \
+  $(CH5_DIR)/pictures/fig5_17.png $(if $(CH5_PIC_ETA),$(CH5_DIR)/pictures/fig5_23.png))
 
 # Fig. 5.1 draws chapter 4's triaxial test and its state at CH5_LOOSE_ETA.
 $(CH5_DIR)/report.html: $(CH5_RESULTS) $(CH4_DIR)/triaxial.h5 $(REPORT_PY) | deps

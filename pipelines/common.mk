@@ -82,6 +82,26 @@ endef
 REPORT_PY := $(wildcard pipelines/report/*.py)
 report = $(PYTHON) pipelines/report/report.py --chapter $(1) --scale $(SCALE) --dir $(2)
 
+# The 3D pictures of the reports: ParaView (pvbatch, headless under
+# xvfb-run; Debian packages paraview and xvfb) renders them from the .xmf
+# files with pipelines/report/render.py, one picture per figure in
+# DIR/pictures/. Without pvbatch or xvfb-run no picture is a target and the
+# report lists them as not rendered (PVBATCH= turns rendering off).
+PVBATCH ?= $(shell command -v pvbatch 2>/dev/null)
+XVFB_RUN ?= $(shell command -v xvfb-run 2>/dev/null)
+export PVBATCH XVFB_RUN
+RENDER_PY := pipelines/report/render.py
+# $(call pictures,PNG...): the pictures, when they can be rendered.
+pictures = $(if $(and $(PVBATCH),$(XVFB_RUN)),$(1))
+# $(call render,VIEW,PANEL... [FLAGS]): renders the target $@. Two
+# `xvfb-run -a` started together pick the same display and one renders
+# against the other's server (refused: "bad X server connection"), so each
+# starts its search at a display number of its own (from the shell's pid),
+# with up to three attempts.
+render = @mkdir -p $(@D); echo "render.py $(1) $@"; for i in 1 2 3; do \
+  $(XVFB_RUN) -a -n $$((100 + ($$$$ * 7 + i * 131) % 5000)) -s '-screen 0 1280x1024x24' $(PVBATCH) --force-offscreen-rendering $(RENDER_PY) $(1) $@ $(2) > $@.log 2>&1 \
+  && [ -s $@ ] && { rm -f $@.log; exit 0; }; done; cat $@.log >&2; rm -f $@.log; exit 1
+
 
 .PHONY: all-chapters test-pipelines test-chapters test-slurm
 all-chapters: chapter3 chapter4 chapter5

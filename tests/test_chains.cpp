@@ -16,6 +16,7 @@
 #include "dem/sample_prep.hpp"
 #include "io/h5.hpp"
 #include "io/state_file.hpp"
+#include "io/xdmf.hpp"
 #include "micro/chain_series.hpp"
 #include "micro/chain_snapshot.hpp"
 #include "micro/chains_file.hpp"
@@ -180,6 +181,48 @@ TEST(ChainsPeters, BendingBeyondThetaMaxSplitsTheColumn) {
   ASSERT_EQ(c.chain_count, 2);
   EXPECT_NE(c.chains.chain_id[2], c.chains.chain_id[4]);
   EXPECT_EQ(c.chains.chained_count(), 7u);
+}
+
+// The chains file draws the chains as tubes: /chains/links holds the
+// consecutive members of each chain (the 60 deg kink at theta_max = 25 gives
+// the two chains 0-1-2 and 4-5-6, four segments), /chains/link_chain their
+// chain, and the .xmf has a second temporal collection with one 2-node
+// Polyline grid on the particle centres referencing them.
+TEST(ChainsFile, ChainsAreWrittenAsPolylineSegments) {
+  const State s = kinked_column(7, 3, 60, 14);
+  SnapshotOptions o;
+  o.chains.theta_max_deg = 25;
+  const Snapshot a = analyze_snapshot(s, o);
+  ASSERT_EQ(a.chain_count, 2);
+  const std::string path = labtest::temp_path("chains-links", "c.h5");
+  write_chains(path, {"in.h5"}, {s}, {a}, analyze_series({s}, {a}, o), o, Provenance{"chains", "chains in.h5", {}, 1, {}});
+  std::set<std::pair<int64_t, int64_t>> got;
+  std::vector<int64_t> pair, chain;
+  {
+    H5Reader r(path);
+    pair = r.read_int64("/chains/links");
+    chain = r.read_int64("/chains/link_chain");
+  }
+  ASSERT_EQ(pair.size(), 8u);
+  ASSERT_EQ(chain.size(), 4u);
+  for (size_t k = 0; k < 4; ++k) {
+    const int64_t i = std::min(pair[2 * k], pair[2 * k + 1]), j = std::max(pair[2 * k], pair[2 * k + 1]);
+    got.insert({i, j});
+    EXPECT_EQ(chain[k], a.chains.chain_id[i]) << k;  // the segment's chain is its members'
+    EXPECT_EQ(chain[k], a.chains.chain_id[j]) << k;
+  }
+  EXPECT_EQ(got, (std::set<std::pair<int64_t, int64_t>>{{0, 1}, {1, 2}, {4, 5}, {5, 6}}));
+  std::stringstream xmf;
+  xmf << std::ifstream(xdmf_path(path)).rdbuf();
+  const std::string t = xmf.str();
+  EXPECT_NE(t.find("<Grid Name=\"chain_links\" GridType=\"Collection\" CollectionType=\"Temporal\">"), std::string::npos) << t;
+  EXPECT_NE(t.find("<Topology TopologyType=\"Polyline\" NumberOfElements=\"4\" NodesPerElement=\"2\">\n"
+                   "          <DataItem Dimensions=\"4 2\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">"
+                   "chains-links-" + std::to_string(getpid()) + "-c.h5:/chains/links</DataItem>"),
+            std::string::npos) << t;
+  EXPECT_NE(t.find("<Attribute Name=\"chain_id\" AttributeType=\"Scalar\" Center=\"Cell\">"), std::string::npos) << t;
+  fs::remove(path);
+  fs::remove(xdmf_path(path));
 }
 
 // Y-shaped cluster: trunk 0-1-2 along z, two branches 2-3-5 and 2-4-6 at

@@ -99,6 +99,9 @@ void write_snapshot(Out& o, const std::string& source, const State& s, const Sna
   o.put("/chains/length", snap.chains.length, {snap.chains.length.size()});
   o.put("/chains/offset", snap.chains.offset, {snap.chains.offset.size()});
   o.put("/chains/members", snap.chains.members, {snap.chains.members.size()});
+  const ChainSegments seg = chain_segments(snap.chains);
+  o.put("/chains/links", seg.pair, {seg.chain.size(), 2});
+  o.put("/chains/link_chain", seg.chain, {seg.chain.size()});
   o.put("/statistics/radius_edges", edges(snap.radius_lo, snap.radius_hi, snap.radius_pdf_all.size()),
         {snap.radius_pdf_all.size() + 1});
   o.put("/statistics/radius_pdf_chained", snap.radius_pdf_chained, {snap.radius_pdf_chained.size()});
@@ -196,6 +199,34 @@ std::string xdmf_text(const std::string& h5_name, const std::vector<Snapshot>& s
     attr("sliding_index", "Scalar", {n}, "Float", 8);
     attr("coordination", "Scalar", {n}, "Int", 8);
     attr("kinetic_energy", "Scalar", {n}, "Float", 8);
+    x.end_grid();
+  }
+  x.end_grid();
+  // The force chains as tubes (ParaView: Tube on this block): each chain a
+  // run of 2-node polylines between consecutive members, on the particle
+  // centres of the same snapshot, with the particles' point data and the
+  // chain index as cell data. A snapshot without chains has no grid here
+  // (an empty topology is not readable).
+  auto link_count = [](const Snapshot& s) { return s.chains.members.size() - s.chains.length.size(); };
+  bool any = false;
+  for (const Snapshot& s : snaps) any = any || link_count(s) > 0;
+  if (!any) return x.text();
+  x.begin_temporal_collection("chain_links");
+  for (size_t k = 0; k < snaps.size(); ++k) {
+    const size_t links = link_count(snaps[k]);
+    if (links == 0) continue;
+    const std::string g = k == 0 ? "" : snapshot_group(k);
+    const size_t n = states[k].particles.size();
+    char time[32];
+    std::snprintf(time, sizeof time, "%.17g", snaps[k].time);
+    x.begin_grid("links" + std::to_string(k));
+    x.time(time);
+    const XdmfData pair{g + "/chains/links", {links, 2}, "Int", 8};
+    x.topology("Polyline", links, 2, &pair);
+    x.geometry_xyz({g + "/particles/position", {n, 3}, "Float", 8});
+    x.attribute("radius", "Scalar", "Node", {g + "/particles/radius", {n}, "Float", 8});
+    x.attribute("principal_stress", "Vector", "Node", {g + "/particles/principal_stress", {n, 3}, "Float", 8});
+    x.attribute("chain_id", "Scalar", "Cell", {g + "/chains/link_chain", {links}, "Int", 8});
     x.end_grid();
   }
   x.end_grid();

@@ -49,6 +49,17 @@ double alignment(const Vec3& xp, const Vec3& xq, const Vec3& major_p) {
 
 size_t ChainResult::chained_count() const { return static_cast<size_t>(std::count(chained.begin(), chained.end(), 1)); }
 
+ChainSegments chain_segments(const ChainResult& c) {
+  ChainSegments out;
+  for (size_t k = 0; k < c.length.size(); ++k)
+    for (int64_t m = c.offset[k]; m + 1 < c.offset[k + 1]; ++m) {
+      out.pair.push_back(c.members[m]);
+      out.pair.push_back(c.members[m + 1]);
+      out.chain.push_back(static_cast<int64_t>(k));
+    }
+  return out;
+}
+
 ChainLinks chain_links(const State& s, const Adjacency& adj, const ParticleStress& ps,
                        const std::vector<uint8_t>& cand, double theta_max_deg) {
   // A hair of slack so that theta_max = 45 deg accepts an exact 45 deg contact.

@@ -55,6 +55,14 @@ struct ChainResult {
   size_t chained_count() const;
 };
 
+// The chains as segments between consecutive members (what the chains
+// XDMF draws as tubes): pair holds (members[i], members[i+1]) flattened,
+// chain the chain of each segment; sum over chains of (length - 1) rows.
+struct ChainSegments {
+  std::vector<int64_t> pair, chain;
+};
+ChainSegments chain_segments(const ChainResult& c);
+
 // A "link" is a contact p-q between two candidates aligned within theta_max
 // with the major direction of p and with that of q. A path of links is
 // straight when, at each interior particle, the incoming and outgoing links

@@ -362,3 +362,65 @@ def fig3_23(c, fig):
     for v in (0.2, 0.8):
         reference(ax.axvline(v, ls="--", color="k", lw=0.8))
     ax.set_xlabel(r"$x / \ell_x$"), ax.set_ylabel(r"$(\bar p(x) - p_{macro}) / p_0$"), ax.legend()
+
+
+# ParaView pictures (pipelines/report/render.py, rendered by chapter3.mk into
+# pictures/): each shows the XDMF files named in its caption, as ParaView
+# opens them.
+
+def _dense_pair(c, kind):
+    """The dense sample's files of `kind` (chains, porenet) at the first and last strain."""
+    if c.dense_e is None:
+        return []
+    st = sorted_by(files(c.dir, f"{kind}/e{c.dense_e:g}_strain*.h5"), "_strain{}.h5")
+    return [st[0], st[-1]] if st else []
+
+
+@reg.picture("Fig. 3.1")
+def fig3_1_picture(c):
+    """the dense sample (ParaView)
+
+    The densest sample after preparation, spheres coloured by r / r_mean: sample_e<e>.xmf in ParaView (Glyph:
+    sphere, scale by radius, factor 2)."""
+    c.need(sorted_by(files(c.dir, "sample_e*.h5"), "sample_e{}.h5"), "sample_e*.h5 (gen-sample)")
+    return c.rendered("pictures/fig3_1.png", "render.py radius")
+
+
+@reg.picture("Fig. 3.5")
+def fig3_5(c):
+    """force chains of the dense sample as tubes (ParaView)
+
+    The force chains (one pass of the Peters et al. algorithm, thresholds {chain_thresholds}) of the densest sample
+    at the isotropic state (a) and at the end of the triaxial test (b), as tubes through the centres of consecutive
+    members coloured by the major principal stress sigma_1 of the particles; the particles transparent. ParaView:
+    chains/e<e>_strain<s>.xmf, block chain_links, Tube. Thesis: chains isotropic at first, aligned with the axial
+    direction z at the end."""
+    c.need(_dense_pair(c, "chains"), "chains/e*_strain*.h5 (chains)")
+    return c.rendered("pictures/fig3_5.png", "render.py chains")
+
+
+@reg.picture("Fig. 3.13")
+def fig3_13(c):
+    """constrictions of the dense sample's pore network (ParaView)
+
+    The constrictions of the densest sample's pore network at the isotropic state (a) and at the end of the test
+    (b), as cylinders between the pore centres (radius half the constriction's), lighter for larger; left to right
+    all constrictions, those wider than 0.3 r_mean and than 0.5 r_mean (the count in each title). ParaView:
+    porenet/e<e>_strain<s>.xmf, grid constrictions, Threshold on radius, Tube. Thesis: constrictions above
+    0.3 r_mean still connected, above 0.5 r_mean isolated; more large constrictions at the end of the test
+    (dilation)."""
+    c.need(_dense_pair(c, "porenet"), "porenet/e*_strain*.h5 (porenet)")
+    return c.rendered("pictures/fig3_13.png", "render.py constrictions")
+
+
+@reg.picture("Fig. 3.19")
+def fig3_19(c):
+    """the dense sample by coordination number before and after the coupled flow (ParaView)
+
+    Particles of the densest sample at eps_zz = 0 coloured by their coordination number Z_c (walls included)
+    before (a) and after (b) the coupled DEM-PFV flow at the first gradient of the scale (thesis: I = 1 along e_x):
+    blue Z_c < 3 (transportable), white Z_c = 3 (clogged), red Z_c > 3 (blocked), as in the thesis. ParaView:
+    chains/e<e>_strain0.xmf and chains/coupled_I<I>.xmf (chains of the flow's end state), colour by coordination."""
+    c.need(_dense_pair(c, "chains")[:1], "chains/e*_strain0.h5 (chains)")
+    c.need(files(c.dir, "chains/coupled_I*.h5"), "chains/coupled_I*.h5 (seep, chains)")
+    return c.rendered("pictures/fig3_19.png", "render.py coordination")

@@ -330,3 +330,62 @@ def fig4_31(c, fig):
                 e, a = envelope(k[kind])
                 c.headline(f"cone at eta = {v:g}, {kind.split('_')[0]}", cone_text(cones_of(e, a)),
                            "{cone_without_rattlers}" if kind.startswith("no") else "{cone_with_added_rattlers}")
+
+
+# ParaView pictures (pipelines/report/render.py, rendered by chapter4.mk into
+# pictures/).
+
+def _picture_eta(c):
+    """The last stress ratio with both erode outputs (chapter4.mk's CH4_PIC_ETA)."""
+    both = [number("eta{}.h5", p) for p in files(c.dir, "norattlers/eta*.h5")
+            if os.path.exists(c.path("addrattlers", os.path.basename(p)))]
+    return max(both) if both else None
+
+
+@reg.picture("Fig. 4.12")
+def fig4_12(c):
+    """the particles by kinetic energy during the micro-analysed probe (ParaView)
+
+    Particles coloured by their kinetic energy (log scale) at up to six states of the probe of micro/ (first, last
+    and evenly spaced saved states, time from the state before the probe), those with E_c above
+    E_c* = 1e-8 J opaque (their count in each title), the others transparent. ParaView: micro/chains.xmf, colour by
+    kinetic_energy (log), Threshold kinetic_energy >= 1e-8. Thesis: at eta = 0.45, theta = 210.5 deg a local
+    burst of kinetic energy that spreads to the whole sample."""
+    c.need([p for p in [c.path("micro", "chains.h5")] if os.path.exists(p)], "micro/chains.h5 (probe, chains)")
+    return c.rendered("pictures/fig4_12.png", "render.py kinetic")
+
+
+@reg.picture("Fig. 4.30")
+def fig4_30(c):
+    """the rattlers removed (ParaView)
+
+    The state at eta = {eta} (a) with its {removed} rattlers (Z_c = 0, walls included: what erode --remove-rattlers
+    removes) in white, the others coloured by Z_c, and the sample without them (b, coloured by radius).
+    ParaView: chains/eta<v>.xmf, colour by coordination; norattlers/eta<v>.xmf. Thesis: 3,480 of 10,000
+    particles removed at eta = 0.45."""
+    e = _picture_eta(c)
+    c.need([c.path(f"norattlers/eta{e:g}.h5")] if e is not None else [], "norattlers/eta*.h5 (erode)")
+    with h5py.File(c.path(f"norattlers/eta{e:g}.h5"), "r") as f:
+        removed = int(f.attrs["removed"])
+    with h5py.File(c.path(f"chains/eta{e:g}.h5"), "r") as f:
+        rattlers = int(np.sum(f["particles/coordination"][()] == 0))
+        n = int(f.attrs["particle_count"])
+    if rattlers != removed:  # the white particles must be the removed ones
+        raise ValueError(f"eta {e:g}: {rattlers} particles with Z_c = 0 but erode removed {removed}")
+    png = c.rendered("pictures/fig4_30.png", "render.py rattlers")
+    return png, {"eta": f"{e:g}", "removed": f"{removed} of {n}"}
+
+
+@reg.picture("Fig. 4.32")
+def fig4_32(c):
+    """the rattlers added (ParaView)
+
+    The state at eta = {eta} (a) with its rattlers (Z_c = 0) in white, and the sample with the {added} particles
+    erode --add-rattlers put in its voids (b, blue: ids above the input's largest). ParaView: chains/eta<v>.xmf;
+    addrattlers/eta<v>.xmf, Threshold id. Thesis: 12,805 particles added to 10,000 at eta = 0.45."""
+    e = _picture_eta(c)
+    c.need([c.path(f"addrattlers/eta{e:g}.h5")] if e is not None else [], "addrattlers/eta*.h5 (erode)")
+    with h5py.File(c.path(f"addrattlers/eta{e:g}.h5"), "r") as f:
+        added, n = int(f.attrs["added"]), len(f["particles/id"])
+    png = c.rendered("pictures/fig4_32.png", "render.py added")
+    return png, {"eta": f"{e:g}", "added": f"{added} (of {n} after)"}

@@ -342,3 +342,67 @@ def fig5_26(c, fig):
             curves.append(("before " + key.split("_")[0], before))
         curves.append(("after " + key, p))
     polar_envelopes(fig, curves)
+
+
+# ParaView pictures (pipelines/report/render.py, rendered by chapter5.mk into
+# pictures/).
+
+def _loose_chains(c):
+    return files(c.dir, "loose/chains_*.h5")
+
+
+@reg.picture("Fig. 5.4")
+def fig5_4(c):
+    """the loose sample by coordination number before and after the flows (ParaView)
+
+    Particles of the loose sample without rattlers coloured by their coordination number Z_c (walls included)
+    before the flow and at the end of each coupled flow (blue Z_c < 3, white Z_c = 3, red Z_c > 3, as Fig. 3.19).
+    ParaView: loose/chains_<d>.xmf, first and last time step, colour by coordination. Thesis: the sample
+    collapses along z whatever the flow direction."""
+    c.need(_loose_chains(c), "loose/chains_*.h5 (seep, chains)")
+    return c.rendered("pictures/fig5_4.png", "render.py coordination")
+
+
+@reg.picture("Fig. 5.8")
+def fig5_8(c):
+    """the particles by kinetic energy over each flow (ParaView)
+
+    Particles coloured by their kinetic energy (log scale) at up to six saved states of each coupled flow (one row
+    per flow direction, time from the flow's start), those above E_c* = 1e-8 J opaque (their count in each
+    title). ParaView: loose/chains_<d>.xmf, colour by kinetic_energy (log), Threshold kinetic_energy >= 1e-8.
+    Thesis: two bursts of kinetic energy before the collapse (E_c* = 1e-6 J for the second, vertical burst)."""
+    c.need(_loose_chains(c), "loose/chains_*.h5 (seep, chains)")
+    return c.rendered("pictures/fig5_8.png", "render.py kinetic")
+
+
+@reg.picture("Fig. 5.13")
+def fig5_13(c):
+    """force chains before the collapse (ParaView)
+
+    The force chains of the loose sample before the flow as tubes through the centres of consecutive members,
+    coloured by sigma_1; the other particles transparent. ParaView: loose/chains_<d>.xmf, block chain_links,
+    Tube."""
+    c.need(_loose_chains(c), "loose/chains_*.h5 (seep, chains)")
+    return c.rendered("pictures/fig5_13.png", "render.py chains")
+
+
+@reg.picture("Fig. 5.17")
+def fig5_17_picture(c):
+    """the graded sample (ParaView)
+
+    The widely graded sample after preparation, spheres coloured by r / r_mean. ParaView: graded/sample.xmf."""
+    c.need([p for p in [c.path("graded", "sample.h5")] if os.path.exists(p)], "graded/sample.h5 (gen-sample)")
+    return c.rendered("pictures/fig5_17.png", "render.py radius")
+
+
+@reg.picture("Fig. 5.23")
+def fig5_23(c):
+    """the pore networks of all and of the non-free particles (ParaView)
+
+    The constrictions of the pore network built from all particles (thesis (a) with the PFV pressure map, (b) with
+    the linear map: the same network) and from the non-free particles only (c), as cylinders between the pore
+    centres (radius half the constriction's), lighter for larger, at the first stress ratio of the flows; the
+    pressure maps are not drawn. ParaView: porenet/eta<v>_all.xmf and porenet/eta<v>_nonfree.xmf, grid
+    constrictions, Tube. Thesis: without the free particles, fewer and larger pores and constrictions."""
+    c.need(files(c.dir, "porenet/eta*_nonfree.h5"), "porenet/eta*_nonfree.h5 (porenet --exclude-free)")
+    return c.rendered("pictures/fig5_23.png", "render.py constrictions")

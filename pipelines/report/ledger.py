@@ -13,9 +13,16 @@ inputs and c.headline(...) for the numbers the report puts beside the
 thesis's. Status of a function: drawn, empty (nothing plotted, or no row),
 not computed (an input absent) or failed (an exception); of a thesis figure
 without one: schematic or not reproduced yet; a figure of kind external adds
-that it needs external data."""
+that it needs external data.
+
+A picture function `def fig3_19(c)` (registered with reg.picture) returns
+the PNG that ParaView rendered from the XDMF files (render.py, a make
+target of the chapter), found with c.rendered(path, what); the ledger copies
+it to figures/<name>.png. Without pvbatch and xvfb-run the picture is `not
+rendered` (how to install them in the note), which is no failure."""
 import inspect
 import os
+import shutil
 import sys
 import traceback
 import weakref
@@ -27,10 +34,23 @@ import thesis
 
 DRAWN, EMPTY, NOT_COMPUTED, FAILED = "drawn", "empty", "not computed", "failed"
 SCHEMATIC, NOT_REPRODUCED = "schematic", "not reproduced yet"
+NOT_RENDERED, RENDER_HINT = "not rendered", "apt-get install paraview xvfb"
+
+
+def can_render():
+    """pvbatch and xvfb-run are installed (PVBATCH= in the environment, as
+    the chapter makefiles read it, says they are not)."""
+    pv = os.environ["PVBATCH"] if "PVBATCH" in os.environ else shutil.which("pvbatch")
+    xv = os.environ["XVFB_RUN"] if "XVFB_RUN" in os.environ else shutil.which("xvfb-run")
+    return bool(pv) and bool(xv)
 
 
 class NotComputed(Exception):
     """An input of a figure is absent (a tool not in the tree, a part not in the scale)."""
+
+
+class NotRendered(Exception):
+    """A picture is absent because ParaView (pvbatch, xvfb-run) is not installed."""
 
 
 _REFERENCES = weakref.WeakSet()
@@ -100,8 +120,9 @@ def text(template, fields):
 class Artifact:
     """One registered figure or table function."""
 
-    def __init__(self, fn, ids, kind, size=None, header=None, notes=None):
+    def __init__(self, fn, ids, kind, size=None, header=None, notes=None, picture=False):
         self.fn, self.ids, self.kind, self.size, self.header = fn, ids, kind, size, header
+        self.picture = picture  # a PNG rendered by ParaView, not a matplotlib figure
         self.key = fn.__name__
         self.notes = notes or {}  # thesis id -> how ours differs from that figure
         doc = inspect.cleandoc(fn.__doc__ or "")
@@ -130,6 +151,9 @@ class Registry:
     def figure(self, *ids, size=(6.4, 4.2), notes=None):
         return lambda fn: self._add(Artifact(fn, ids, "figure", size=size, notes=notes))
 
+    def picture(self, *ids, notes=None):
+        return lambda fn: self._add(Artifact(fn, ids, "figure", notes=notes, picture=True))
+
     def table(self, *ids, header=None):
         return lambda fn: self._add(Artifact(fn, ids, "table", header=header))
 
@@ -154,6 +178,17 @@ class Context:
         self._inputs.append(what)
         return paths
 
+    def rendered(self, rel, what):
+        """The path of a picture rendered by the pipeline (rel: under the
+        chapter's directory); absent: not rendered without ParaView, else not
+        computed, naming what makes it."""
+        p = self.path(rel)
+        if os.path.isfile(p):
+            return p
+        if not can_render():
+            raise NotRendered(RENDER_HINT)
+        raise NotComputed(f"{rel} ({what})")
+
     def headline(self, quantity, ours, thesis_says=None, ref=None):
         """A headline number of this run; thesis_says a template of
         thesis.VALUES fields; ref: the thesis figure it belongs to (default
@@ -162,8 +197,8 @@ class Context:
 
 
 class Result:
-    def __init__(self, artifact, status, detail="", svg=None, rows=None, header=None, heads=(), caption=""):
-        self.artifact, self.status, self.detail, self.svg = artifact, status, detail, svg
+    def __init__(self, artifact, status, detail="", picture=None, rows=None, header=None, heads=(), caption=""):
+        self.artifact, self.status, self.detail, self.picture = artifact, status, detail, picture
         self.rows, self.header, self.heads, self.caption = rows, header, list(heads), caption
 
 
@@ -200,6 +235,8 @@ class Ledger:
                 bad = [self.title(r.artifact) for r in res if r.status == FAILED and r.artifact is not main]
                 if bad:
                     note = "; ".join(filter(None, [note, "failed: " + ", ".join(bad)]))
+            if status == NOT_RENDERED:
+                note = "; ".join(filter(None, [RENDER_HINT, note]))
             if item.kind == thesis.EXTERNAL:
                 note = "; ".join(filter(None, [note, f"needs external data ({item.source})"]))
             self.rows.append((item, status, res, note))
@@ -207,18 +244,30 @@ class Ledger:
     def _run(self, a, c, plt):
         c._inputs, c._heads = [], []
         fields = dict(thesis.VALUES)
-        fig = plt.figure(figsize=a.size) if a.kind == "figure" else None
-        svg = os.path.join(self.figdir, a.key + ".svg")
+        fig = plt.figure(figsize=a.size) if a.kind == "figure" and not a.picture else None
+        image = os.path.join(self.figdir, a.key + (".png" if a.picture else ".svg"))
         try:
-            if fig is not None:
+            if a.picture:
+                out = a.fn(c)
+                png, more = out if isinstance(out, tuple) else (out, {})
+                fields.update(more or {})
+                caption = text(a.caption, fields)
+                img = plt.imread(png)
+                if not np.ptp(img[..., :3]) > 0:  # one colour: the render showed nothing
+                    r = Result(a, EMPTY, "nothing rendered in " + os.path.relpath(png, self.dir), caption=caption)
+                else:
+                    shutil.copyfile(png, image + ".tmp")
+                    os.replace(image + ".tmp", image)
+                    r = Result(a, DRAWN, picture=os.path.relpath(image, self.dir), heads=c._heads, caption=caption)
+            elif fig is not None:
                 fields.update(a.fn(c, fig) or {})
                 caption = text(a.caption, fields)
                 if not plotted(fig):
                     r = Result(a, EMPTY, "nothing plotted from " + "; ".join(c._inputs), caption=caption)
                 else:
-                    fig.savefig(svg + ".tmp", format="svg", bbox_inches="tight", metadata={"Date": None})
-                    os.replace(svg + ".tmp", svg)
-                    r = Result(a, DRAWN, svg=os.path.relpath(svg, self.dir), heads=c._heads, caption=caption)
+                    fig.savefig(image + ".tmp", format="svg", bbox_inches="tight", metadata={"Date": None})
+                    os.replace(image + ".tmp", image)
+                    r = Result(a, DRAWN, picture=os.path.relpath(image, self.dir), heads=c._heads, caption=caption)
             else:
                 rows = a.fn(c)
                 header = a.header
@@ -229,6 +278,12 @@ class Ledger:
                      else Result(a, EMPTY, "no row from " + "; ".join(c._inputs), caption=caption))
         except NotComputed as e:
             r = Result(a, NOT_COMPUTED, "needs " + str(e))
+        except NotRendered as e:
+            try:
+                caption = text(a.caption, fields)
+            except KeyError:  # a field of the run that the picture would have given
+                caption = ""
+            r = Result(a, NOT_RENDERED, str(e), caption=caption)
         except Exception as e:  # shown in the report and counted as a failure
             r = Result(a, FAILED, f"{type(e).__name__}: {e}")
             print(f"report: chapter {self.reg.chapter}: {a.key}: {r.detail}", file=sys.stderr)
@@ -236,8 +291,8 @@ class Ledger:
         finally:
             if fig is not None:
                 plt.close(fig)
-        if r.status != DRAWN and os.path.exists(svg):
-            os.remove(svg)  # a figure that did not draw this time leaves no old picture behind
+        if r.status != DRAWN and os.path.exists(image):
+            os.remove(image)  # a figure that did not draw this time leaves no old picture behind
         return r
 
     def title(self, a):

@@ -8,7 +8,7 @@ the HDF5 files under out/<chapter>/<scale>/, and the XDMF files for ParaView.
 
   report.py --chapter 4 --scale ci --dir out/chapter4/ci
 
-Writes report.html, figures/*.svg and ledger.json (the ledger's rows and each
+Writes report.html, figures/*.svg (*.png: ParaView pictures) and ledger.json (the ledger's rows and each
 figure function's status, for tests and scripts). A figure whose inputs do
 not exist (a tool not yet built, a part not in the scale) is "not computed"
 with the file it needs; one whose lookup finds nothing to plot is "empty";
@@ -51,7 +51,7 @@ def table_html(header, rows, attrs=""):
 
 
 def status_text(status, note):
-    return status + (f"; {note}" if note else "")
+    return status + (f"{': ' if status == lg.NOT_RENDERED else '; '}{note}" if note else "")
 
 
 def write(chapter, scale, directory, led):
@@ -98,11 +98,13 @@ def write(chapter, scale, directory, led):
             continue
         h.append(f"<figure id='{key}'>")
         if r.status == lg.DRAWN:
-            h.append(f"<img src='{e(r.svg)}' alt='{title}'>")
+            h.append(f"<img src='{e(r.picture)}' alt='{title}'>")
         elif r.status == lg.FAILED:
             h.append(f"<div class='error'>could not draw: {e(r.detail)}</div>")
         elif r.status == lg.EMPTY:
             h.append(f"<div class='empty'>empty: {e(r.detail)}</div>")
+        elif r.status == lg.NOT_RENDERED:
+            h.append(f"<div class='missing'>not rendered: {e(r.detail)}</div>")
         else:
             h.append(f"<div class='missing'>not computed: {e(r.detail)}</div>")
         h.append(f"<figcaption><b>{title}.</b> {e(r.caption)}</figcaption></figure>")
@@ -153,7 +155,7 @@ def main():
     n = led.counts()
     figs = sum(r.status == lg.DRAWN and r.artifact.kind == "figure" for r in led.results.values())
     print(f"{out}: {figs} figures, {n.get(lg.DRAWN, 0) - figs} tables, {n.get(lg.EMPTY, 0)} empty, "
-          f"{n.get(lg.NOT_COMPUTED, 0)} not computed, {failed} failed; ledger: {drawn} of {ndata} data figures and "
+          f"{n.get(lg.NOT_COMPUTED, 0)} not computed, {failed} failed, {n.get(lg.NOT_RENDERED, 0)} not rendered; ledger: {drawn} of {ndata} data figures and "
           f"tables of the thesis chapter drawn")
     return 1 if failed else 0
 
