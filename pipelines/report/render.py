@@ -138,6 +138,7 @@ def colour(d, view, array, preset, rng, title, log=False, points=None, associati
     lut = GetColorTransferFunction(array)
     if points is not None:
         lut.RGBPoints = points
+        lut.ColorSpace = "RGB"  # the default (Diverging) passes through white between the given colours
     else:
         lut.ApplyPreset(preset, True)
     lut.UseLogScale = 1 if log else 0
@@ -278,8 +279,8 @@ def view_rattlers(path, k, lab, a):
     src, t = read(path, k, "particles")
     v = new_view()
     g, d = spheres(src, v, t)
-    # Z_c = 0 white, then blue to red
-    pts = [0, 1, 1, 1, 0.5, 1, 1, 1, 0.5, 0.23, 0.30, 0.75, 8, 0.80, 0.10, 0.10]
+    # Z_c = 0 white, then dark purple through teal to yellow (no white)
+    pts = [0, 1, 1, 1, 0.5, 1, 1, 1, 0.5, 0.27, 0.0, 0.33, 4, 0.13, 0.57, 0.55, 8, 0.99, 0.91, 0.14]
     colour(d, v, "coordination", None, (0, 8), "Z_c (0: rattler)", points=pts, labels=Z_LABELS)
     return [(v, g, t, lab)]
 
@@ -292,7 +293,7 @@ def view_added(path, k, lab, a):
     calc.UpdatePipeline(t)
     v = new_view()
     g, d = spheres(calc, v, t)
-    colour(d, v, "added", None, (0, 1), "added", points=[0, 0.7, 0.7, 0.7, 0.5, 0.7, 0.7, 0.7, 0.5, 0.15, 0.35, 1.0,
+    colour(d, v, "added", None, (0, 1), "added", labels=[0, 1], points=[0, 0.7, 0.7, 0.7, 0.5, 0.7, 0.7, 0.7, 0.5, 0.15, 0.35, 1.0,
                                                              1, 0.15, 0.35, 1.0])
     return [(v, g, t, lab)]
 

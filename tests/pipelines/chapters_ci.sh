@@ -14,12 +14,22 @@
 # sweeps per eta and the report only. The reproduction ledger of each report
 # (tests/pipelines/check_ledger.py): every figure and table function is
 # drawn (none empty, not computed or failed), each thesis figure with one
-# has its status. Prints the wall time of the chapters.
+# has its status. The 3D pictures: paraview and xvfb are installed when
+# missing (pvbatch renders the pictures headless under xvfb-run), and each
+# chapter draws at least one. Prints the wall time of the chapters.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 out=$(mktemp -d "${TMPDIR:-/tmp}/lab-chapters.XXXXXX")
 [ "${KEEP_OUT:-0}" = 1 ] || trap 'rm -rf "$out"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
+
+# ParaView renders the reports' 3D pictures (pipelines/report/render.py)
+SUDO=$([ "$(id -u)" = 0 ] || echo sudo)
+missing=$(for p in paraview xvfb; do dpkg-query -W -f='${Status}' $p 2>/dev/null | grep -q 'install ok installed' || echo $p; done)
+if [ -n "$missing" ]; then
+  echo "installing Debian packages:" $missing
+  $SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq $missing
+fi
 
 start=$(date +%s)
 make --no-print-directory all-chapters SCALE=ci OUT_ROOT="$out" THREADS=1 -j"${JOBS:-2}" > "$out/log" 2>&1 \
@@ -27,6 +37,21 @@ make --no-print-directory all-chapters SCALE=ci OUT_ROOT="$out" THREADS=1 -j"${J
 echo "all-chapters SCALE=ci: $(( $(date +%s) - start )) s wall (-j${JOBS:-2}, THREADS=1)"
 grep -E 'report.html:' "$out/log" || true
 ${PYTHON:-/usr/bin/python3} tests/pipelines/check_ledger.py "$out"/chapter{3,4,5}/ci || fail "ledger: not every figure function drawn at SCALE=ci"
+
+# every chapter shows at least one ParaView picture, drawn (a PNG that is
+# not one colour, its figure in the ledger drawn)
+${PYTHON:-/usr/bin/python3} - "$out"/chapter{3,4,5}/ci <<'PY' || fail "ParaView pictures"
+import json, os, sys
+import matplotlib.image as mpimg
+import numpy as np
+for d in sys.argv[1:]:
+    led = json.load(open(os.path.join(d, "ledger.json")))
+    pics = [f for f in led["functions"] if os.path.exists(os.path.join(d, "figures", f["name"] + ".png"))]
+    drawn = [f["name"] for f in pics if f["status"] == "drawn"
+             and np.ptp(mpimg.imread(os.path.join(d, "figures", f["name"] + ".png"))[..., :3]) > 0]
+    assert drawn, f"{d}: no ParaView picture drawn"
+    print(f"chapter {led['chapter']}: ParaView pictures drawn: {', '.join(drawn)}")
+PY
 
 c5="$out/chapter5/ci"
 # CH5_FLOW_ETAS of the ci scale (no command uses it alone, so it has no stamp)

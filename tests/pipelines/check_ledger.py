@@ -10,7 +10,8 @@ figure or table function has the status `drawn` (or the one --expect gives
 it), and every thesis figure with a function takes the status of the
 function that reproduces it; the page's ledger table has one row per item
 with that status, a drawn figure's link leads to its picture on disk, and a
-figure that did not draw has no picture on disk. Prints one line per
+figure that did not draw has no picture on disk (SVG, or PNG for a ParaView
+picture); a picture `not rendered` says how to install ParaView. Prints one line per
 chapter: how many data figures are drawn, how many are schematic."""
 import html
 import json
@@ -61,12 +62,16 @@ def check(d, expect):
     for name, f in funcs.items():
         if f["kind"] != "figure":
             continue
-        svg = os.path.join(d, "figures", name + ".svg")
-        shown = f"<figure id='{name}'>\n<img src='figures/{name}.svg'" in page
-        if f["status"] == "drawn" and not (shown and os.path.getsize(svg) > 0):
+        # an SVG of matplotlib or a PNG rendered by ParaView
+        pics = [os.path.join(d, "figures", name + ext) for ext in (".svg", ".png")]
+        shown = any(f"<figure id='{name}'>\n<img src='figures/{name}{ext}'" in page for ext in (".svg", ".png"))
+        on_disk = [p for p in pics if os.path.exists(p)]
+        if f["status"] == "drawn" and not (shown and len(on_disk) == 1 and os.path.getsize(on_disk[0]) > 0):
             fail(f"{d}: {name} drawn but not shown, or no picture")
-        if f["status"] != "drawn" and (shown or os.path.exists(svg)):
+        if f["status"] != "drawn" and (shown or on_disk):
             fail(f"{d}: {name} is {f['status']!r} but a picture is shown or on disk")
+        if f["status"] == "not rendered" and "not rendered: apt-get install paraview xvfb" not in page:
+            fail(f"{d}: {name} is not rendered but the page does not say how to install ParaView")
     data = [i for i in items if i["kind"] != "schematic"]
     counts = ", ".join(f"{sum(f['status'] == s for f in funcs.values())} {s}" for s in sorted({f["status"] for f in funcs.values()}))
     print(f"chapter {ch} ledger: {sum(i['status'] == 'drawn' for i in data)} of {len(data)} data figures and tables "

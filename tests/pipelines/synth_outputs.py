@@ -203,4 +203,44 @@ def main():
     envelope(os.path.join(d5, "envelope", f"after_{key}.h5"), 0.5)
 
 
+
+# The ParaView pictures (pipelines/report/render.py) and the files their
+# figure functions look for; a picture is a PNG that is not one colour.
+PICTURES = {3: ("fig3_1", "fig3_5", "fig3_13", "fig3_19"), 4: ("fig4_12", "fig4_30", "fig4_32"),
+            5: ("fig5_4", "fig5_8", "fig5_13", "fig5_17", "fig5_23")}
+
+
+def picture(path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.image as mpimg
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    y, x = np.mgrid[0:60, 0:80]
+    mpimg.imsave(path, np.sin(x / 7.0) * np.cos(y / 5.0), cmap="viridis")
+
+
+def pictures():
+    st = {e: os.path.join(src, "stable", f"eta{e}.h5") for e in ("0.2", "0.3")}
+    d3, d4, d5 = (os.path.join(root, f"chapter{k}", "synth") for k in (3, 4, 5))
+    chains(st["0.2"], os.path.join(d3, "chains", "coupled_I1.h5"))
+    # erode's outputs at eta = 0.3, the rattlers (Z_c = 0) of the chains file the removed ones
+    with h5py.File(os.path.join(d4, "chains", "eta0.3.h5"), "r+") as f:
+        z = rng.integers(1, 9, size=int(f.attrs["particle_count"]))
+        z[:5] = 0
+        f["particles/coordination"] = z
+    for kind, key, v in (("norattlers", "removed", 5), ("addrattlers", "added", 40)):
+        p = cp(st["0.3"], os.path.join(d4, kind, "eta0.3.h5"))
+        with h5py.File(p, "r+") as f:
+            f.attrs["removed"], f.attrs["added"] = (v, 0) if key == "removed" else (0, v)
+    for net in ("all", "nonfree"):
+        p = os.path.join(d5, "porenet", f"eta0.3_{net}.h5")
+        os.makedirs(os.path.dirname(p), exist_ok=True)
+        with h5py.File(p, "w") as f:
+            f["constrictions/radius"] = rng.gamma(5, 1e-4, 90)
+    for ch, names in PICTURES.items():
+        for n in names:
+            picture(os.path.join(root, f"chapter{ch}", "synth", "pictures", n + ".png"))
+
+
 main()
+pictures()

@@ -11,7 +11,9 @@
 # (no core pressure in the flow files) makes Fig. 5.10 `empty`, an
 # unreadable file makes Fig. 5.12 `failed`; the report still draws the rest
 # and exits 1. A report whose inputs are missing lists the figures as not
-# computed instead of failing.
+# computed instead of failing. Without ParaView (PVBATCH=) and its pictures,
+# the picture functions are `not rendered`, with how to install it, and the
+# report does not fail.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 out=$(mktemp -d "${TMPDIR:-/tmp}/lab-report.XXXXXX")
@@ -29,7 +31,7 @@ for ch in 3 4 5; do
   echo "$msg"
   grep -q ' 0 empty, 0 not computed, 0 failed' <<<"$msg" || fail "chapter $ch: not every figure drawn: $msg"
   n=$(grep -c "<img " "$d/report.html")
-  [ "$n" = "$(ls "$d/figures" | grep -c '\.svg$')" ] || fail "chapter $ch: figures on disk and in the page differ"
+  [ "$n" = "$(ls "$d/figures" | grep -c '\.\(svg\|png\)$')" ] || fail "chapter $ch: figures on disk and in the page differ"
   $PY tests/pipelines/check_ledger.py "$d" || fail "chapter $ch: ledger"
 done
 grep -q "<tr class='drawn' data-status='drawn'><td>Fig. 3.10</td>" "$out/chapter3/synth/report.html" \
@@ -69,6 +71,19 @@ grep -q 'fig5_12: OSError' "$out/broken.err" || fail "the failure is not reporte
 $PY tests/pipelines/check_ledger.py "$b" --expect fig5_10=empty --expect fig5_12=failed || fail "ledger with broken inputs"
 grep -q "<div class='error'>could not draw: OSError" "$b/report.html" || fail "no error box for Fig. 5.12"
 grep -q "<div class='empty'>empty: nothing plotted from loose/flow_" "$b/report.html" || fail "no empty box for Fig. 5.10"
+# without ParaView: the pictures are `not rendered` (saying how to install
+# it), no failure; the other figures drawn
+nr="$out/chapter3/norender"
+cp -r "$out/chapter3/synth" "$nr"
+rm -r "$nr/pictures"
+msg=$(PVBATCH= $PY pipelines/report/report.py --chapter 3 --scale norender --dir "$nr") || fail "a report without pictures failed: $msg"
+echo "$msg"
+grep -q ' 0 empty, 0 not computed, 0 failed, 4 not rendered' <<<"$msg" || fail "without ParaView: $msg"
+$PY tests/pipelines/check_ledger.py "$nr" --expect fig3_1_picture="not rendered" --expect fig3_5="not rendered" \
+  --expect fig3_13="not rendered" --expect fig3_19="not rendered" || fail "ledger without ParaView"
+grep -q "data-status='not rendered'><td>Fig. 3.19</td><td>[^<]*</td><td>not rendered: apt-get install paraview xvfb" "$nr/report.html" \
+  || fail "the ledger does not say Fig. 3.19 is not rendered and how to install ParaView"
+grep -q "<img src='figures/fig3_19.png'" "$out/chapter3/synth/report.html" || fail "chapter 3: the picture of Fig. 3.19 is not shown"
 # missing inputs: listed, not failed
 mkdir -p "$out/empty"
 msg=$($PY pipelines/report/report.py --chapter 4 --scale x --dir "$out/empty") || fail "report of an empty directory failed"
