@@ -133,7 +133,14 @@ def spheres(src, view, t, opacity=1.0):
     return g, d
 
 
+# array -> the union of its panels' ranges: one colour map per array is
+# shared by all views, so every panel gets the same scale
+RANGES = {}
+
+
 def colour(d, view, array, preset, rng, title, log=False, points=None, association="POINTS", labels=None):
+    lo, hi = RANGES.get(array, rng)
+    RANGES[array] = (min(lo, rng[0]), max(hi, rng[1]))
     ColorBy(d, (association, array))
     lut = GetColorTransferFunction(array)
     if points is not None:
@@ -336,6 +343,9 @@ def main():
                 print(f"error: {path}: no such file", file=sys.stderr)
                 return 1
             panels += VIEWS[view](os.path.abspath(path), k, lab, a)
+    for array, rng in RANGES.items():
+        GetColorTransferFunction(array).RescaleTransferFunction(*rng)
+        GetOpacityTransferFunction(array).RescaleTransferFunction(*rng)
     images = []
     with tempfile.TemporaryDirectory() as tmp:
         for i, (v, src, t, lab) in enumerate(panels):
