@@ -20,6 +20,9 @@ CH4_SAMPLE_FUNB := 1e-4
 CH4_STRAIN_RATE := 0.02
 CH4_TRIAX_FUNB := 1e-4
 CH4_ETAS := 0.2 0.35 0.45 0.55 0.6
+# the states above the thesis's quasi-static limit (eta 0.45) that the
+# 2,000-sphere sample reaches (Fig. 4.3 right)
+CH4_DYNAMIC_ETAS := 0.55 0.6
 CH4_STABILIZE_FUNB := 1e-4
 CH4_THETAS := 0.5 30.5 60.5 90.5 120.5 150.5 180.5 210.5 240.5 270.5 300.5 330.5
 CH4_PROBE_FUNB := 1e-4
@@ -29,6 +32,7 @@ CH4_MICRO_SAVE_EVERY := 1000
 
 CH5_LOOSE_DURATION := 0.1
 CH5_LOOSE_SAVE_TIMES := 0.025 0.05 0.075
+CH5_BURST_TAIL := 5e-3
 CH5_COUNT := 1000
 CH5_RADIUS_RATIO := 5
 CH5_VOID_RATIO := 0.7
@@ -47,3 +51,11 @@ CH5_PROBE_FUNB := 1e-4
 # (radius ratio 5 uniform by number: r_min = 2 / (1 + 5) r_mean)
 CH5_SWEEP_DIRECTIONS := 12
 CH5_SWEEP_RADIUS := 0.333
+
+# outlook: 10,000 particles of psd-outlook-ci.txt (about 1,700 coarse grains), a 0.02 s flow
+OUTLOOK_COUNT := 10000
+OUTLOOK_STABILIZE_FUNB := 1e-3
+OUTLOOK_DURATION := 0.02
+OUTLOOK_SAVE_TIMES := 0.005 0.01 0.015
+OUTLOOK_THETAS := $(CH4_THETAS)
+OUTLOOK_PROBE_FUNB := 1e-3

@@ -2,7 +2,7 @@
 """Builds, from the state files of a tiny chapter 4 run, files with the
 output contracts of the tools that may not be in the tree yet (probe, w2env,
 chains, autocorr, porenet, transport, seep, erode: their --help and issues
-3-6), laid out as chapter{3,4,5}.mk lay them out, so that every figure of
+3-6), laid out as chapter{3,4,5}.mk and outlook.mk lay them out, so that every figure of
 the reports is drawn in a test. The W2 envelopes have a known cone.
 
   synth_outputs.py TINY_CHAPTER4_DIR OUT_ROOT
@@ -47,6 +47,58 @@ def envelope(path, eta, elastic=False):
                 f.attrs[k] = v
 
 
+def model(path, eta, reference=None, phi=110.0, dphi=30.0, eps_p=1e-3):
+    """w2env with a fitted model (--elastic --eps-p-factors) or a refit (--reference):
+    the model of eq. 4.10 and 4.18 sampled at the probe directions and on the 0.5 deg grid."""
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    eh, ev, nu, s = 80e6, 95e6, 0.2, 5e3
+    a, b, c = (1 - nu) / eh, np.sqrt(2) * nu / eh, 1 / ev
+
+    def strains(theta):
+        t = np.radians(theta)
+        el = np.stack([s * (a * np.cos(t) - b * np.sin(t)), s * (-b * np.cos(t) + c * np.sin(t))], axis=1)
+        g = np.maximum(0, np.cos(t - np.radians(phi + dphi)))
+        pl = np.stack([g * np.cos(np.radians(phi)), g * np.sin(np.radians(phi))], axis=1)
+        return el, pl
+
+    def w2n(theta, el, pl, scale=1.0):
+        t = np.radians(theta)
+        tot = el + scale * eps_p * pl
+        return (np.cos(t) * tot[:, 0] + np.sin(t) * tot[:, 1]) / np.hypot(tot[:, 0], tot[:, 1])
+
+    th, grid = np.array(THETAS), np.arange(0, 360, 0.5)
+    el, pl = strains(th)
+    gel, gpl = strains(grid)
+    with h5py.File(path, "w") as f:
+        f["envelope/theta"], f["envelope/strain_rendulic"] = th, el + eps_p * pl
+        f["envelope/w2_normalized"] = w2n(th, el, pl)
+        f["split/elastic_strain_rendulic"], f["split/plastic_strain_rendulic"] = el, eps_p * pl
+        f["model/theta"], f["model/w2_normalized"] = grid, w2n(grid, gel, gpl)
+        f["model/strain_rendulic"] = gel + eps_p * gpl
+        f["model/elastic_strain_rendulic"], f["model/plastic_strain_rendulic"] = gel, eps_p * gpl
+        r = 10 ** np.linspace(-1, 1, 201)
+        f["admissibility/ev_over_eh"] = r
+        f["admissibility/nu_min"] = (-1 - np.sqrt(1 + 8 * r)) / (4 * r)
+        f["admissibility/nu_max"] = (-1 + np.sqrt(1 + 8 * r)) / (4 * r)
+        sc = np.array([1, 0.05, 0.02, 0.01])
+        f["scan/eps_p_factor"], f["scan/cone_width"] = sc, np.array([40.0, 10.0, 0.0, 0.0])
+        f["scan/w2_normalized"] = np.array([w2n(grid, gel, gpl, k) for k in sc])
+        for k, v in dict(E_h=eh, E_v=ev, nu=nu, phi_deg=phi, dphi_deg=dphi, eps_p=eps_p, magnitude=s,
+                         plastic_rms=1e-5, tilt_theta_deg=-52.0, material_friction_deg=8.0, plastic_range_start=45.0,
+                         plastic_range_end=225.0, material_friction_printed_deg=25.0,
+                         plastic_range_printed_start=62.0, plastic_range_printed_end=242.0,
+                         plastic_fit_range_start=(phi + dphi - 90) % 360, plastic_fit_range_end=(phi + dphi + 90) % 360,
+                         nu_admissible_min=-0.9, nu_admissible_max=0.47, elastically_admissible=1,
+                         stress_ratio=eta).items():
+            f.attrs[k] = v
+        if reference is not None:
+            f.attrs["elastic_from_reference"] = 1
+            for k, v in reference.items():
+                f.attrs["reference_" + k] = v
+            f.attrs["eps_p_fixed_flow"] = 0.9 * eps_p
+            f["model/w2_normalized_fixed_flow"] = w2n(grid, gel, gpl, 0.9)
+
+
 def probe(state, path, theta, mag):
     cp(state, path)
     with h5py.File(path, "r+") as f:
@@ -73,6 +125,38 @@ def chains(state, path, series=1, fraction=0.27):
             f["series/n_died"] = np.arange(series) * 2.0
 
 
+def loose_series(flow, path, states=12):
+    """The chains series of a loose-sample flow over its states saved densely
+    inside a burst (seep --burst-every): a burst of the flow's kinetic energy
+    halfway, with chains dying, groups disappearing and grains detaching after
+    it (Fig. 5.9, 5.12, 5.14-5.16)."""
+    with h5py.File(flow, "r+") as f:
+        t = f["history/time"][()]
+        n = len(f["particles/radius"])
+        ke = np.full(len(t), 1e-10) * n
+        ke[len(t) // 2:len(t) // 2 + 5] = 1e-7 * n  # one burst
+        f["history/kinetic_energy"][...] = ke
+        f.attrs["burst_energy"], f.attrs["burst_every"], f.attrs["burst_tail"] = 1e-8, 1e-3, 1e-2
+    time = np.linspace(t[0], t[-1], states)
+    after = (np.arange(states) >= states // 2).astype(float)
+    with h5py.File(path, "r+") as f:
+        g = f.require_group("series")
+        for k in ("n_born", "n_died"):
+            del g[k]
+        g["time"] = time
+        g["n_chained"] = np.full(states, 60)
+        g["n_born"], g["n_died"] = np.cumsum(after) * 4, np.cumsum(after) * 3
+        g["sliding_fraction_0_9"] = 0.08 - 0.02 * after
+        g["n_cc"], g["n_nc"], g["n_nn"] = 60 + 5 * after, 160 - 30 * after, 450 + 10 * after
+        g["disappeared"] = (np.diff(np.append(0, after)) * 12).astype(np.int64)
+        frac = np.zeros((states, 3))
+        frac[: states // 2] = (0.2, 0.5, 0.3)
+        g["future_cause_fraction"] = frac
+        det = np.full(n, np.nan)
+        det[rng.choice(n, 5, replace=False)] = time[states // 2 + 1]
+        g["detachment_time"] = det
+
+
 def main():
     st = {e: os.path.join(src, "stable", f"eta{e}.h5") for e in ("0.2", "0.3")}
     # ---- chapter 4 (the tiny scale's two states)
@@ -88,6 +172,13 @@ def main():
         envelope(os.path.join(d4, "envelope", f"eta{e}.h5"), float(e), elastic=(e == "0.3"))
         for kind in ("norattlers", "addrattlers"):
             envelope(os.path.join(d4, "envelope", f"{kind}_eta{e}.h5"), float(e) + (0.1 if kind == "norattlers" else -0.2))
+    # the fitted model at eta = 0.3 and its refits (Fig. 4.21-4.26, 4.34-4.35, Table 4.2); 0.3 is the
+    # dynamic regime here (Fig. 4.3 right)
+    model(os.path.join(d4, "model", "eta0.3.h5"), 0.3)
+    ref = dict(phi_deg=110.0, dphi_deg=30.0, eps_p=1e-3)
+    model(os.path.join(d4, "model", "norattlers_eta0.3.h5"), 0.3, ref, phi=100.0, dphi=40.0, eps_p=5e-3)
+    model(os.path.join(d4, "model", "addrattlers_eta0.3.h5"), 0.3, ref, phi=113.0, dphi=27.0, eps_p=2e-4)
+    open(os.path.join(d4, ".params", "CH4_DYNAMIC_ETAS.param"), "w").write("0.3\n")
     for m in ("1e3", "10e3"):
         for t in THETAS:
             probe(st["0.3"], os.path.join(d4, "probe", f"sweep_m{m}", f"theta{t:g}.h5"), t, float(m))
@@ -174,6 +265,7 @@ def main():
             f["flow/force_statistics/edges"], f["flow/force_statistics/density"] = edges, dens
             f["flow/force_statistics/mean"], f["flow/force_statistics/stddev"] = mean, np.full(3, 5e-4)
         chains(st["0.3"], os.path.join(d5, "loose", f"chains_{dr}.h5"), series=3)
+        loose_series(p, os.path.join(d5, "loose", f"chains_{dr}.h5"))
     g = os.path.join(d5, "graded")
     cp(os.path.join(src, "sample.h5"), os.path.join(g, "sample.h5"))
     cp(os.path.join(src, "triaxial.h5"), os.path.join(g, "triaxial.h5"))
@@ -201,6 +293,21 @@ def main():
             f["sweep/d_true"] = 1.1 * f["sweep/d_short"][()]
     cp(st["0.3"], os.path.join(g, "after", key + ".h5"))
     envelope(os.path.join(d5, "envelope", f"after_{key}.h5"), 0.5)
+
+    # ---- outlook (sec. 6.2.1): the state before, one during and the end of a
+    # flow that took the smallest tenth of the particles, then the envelope
+    do = os.path.join(root, "outlook", "synth")
+    cp(st["0.3"], os.path.join(do, "stable.h5"))
+    for name, kept in (("states/flow_t0.001.h5", 0.95), ("flow.h5", 0.9)):
+        p = cp(st["0.3"], os.path.join(do, name))
+        with h5py.File(p, "r+") as f:
+            r = np.sort(f["particles/radius"][()])
+            del f["particles/radius"]
+            f["particles/radius"] = r[len(r) - int(kept * len(r)):]
+            if name == "flow.h5":
+                f["history/eroded_mass"] = np.linspace(0, 2e-6, len(f["history/time"]))
+    cp(st["0.3"], os.path.join(do, "after.h5"))
+    envelope(os.path.join(do, "envelope", "after.h5"), 0.3)
 
 
 
