@@ -66,12 +66,30 @@ class Engine {
   double unbalanced_force() const;
   double mean_contact_force() const;
   double kinetic_energy() const;     // J, translational + rotational
+  // The same over the particles centred in the closed box [lo, hi] (chains'
+  // --box rule); `count` receives their number.
+  double kinetic_energy_in(const Vec3& lo, const Vec3& hi, int64_t& count) const;
   double elastic_energy() const;     // J, normal and shear springs, walls
   int64_t contact_count() const;     // particle-particle contacts
   int64_t wall_contact_count() const { return wall_contacts_; }
   // Per-particle number of contacts (particles and walls).
   std::vector<int32_t> contacts_per_particle() const;
   int64_t rattler_count() const;     // particles with no contact at all
+
+  // Wall time per phase of step(), summed over the steps run since timing
+  // was switched on (benchmarks; off by default: no clock reads per step).
+  struct PhaseTimes {
+    double integrate = 0, neighbors = 0, forces = 0;  // s; neighbors: rebuilds and refreshes
+  };
+  void time_phases(bool on) { time_phases_ = on; phase_ = PhaseTimes{}; }
+  const PhaseTimes& phase_times() const { return phase_; }
+
+  // At one thread and from this many particles on, the contact law and the
+  // per-particle sums run in cache-sized blocks of pairs (see
+  // compute_forces); the results are the same bits either way. Below it, the
+  // two passes are faster (the pair results stay in the caches).
+  void set_blocked_min_particles(int64_t n) { blocked_min_particles_ = n; }
+  static constexpr int64_t kBlockedMinParticles = 100000;
 
   double skin() const { return skin_; }
   int64_t rebuild_count() const { return rebuilds_; }
@@ -118,6 +136,8 @@ class Engine {
   // on j is its opposite) and n x F (the torque per unit radius, the same for
   // both members); -0 for pairs that do not touch.
   Soa3 pair_force_, pair_arm_;
+  Soa3 block_, block_arm_;  // the blocked path's results of one block (force, n x F)
+  int64_t blocked_min_particles_ = kBlockedMinParticles;
   struct PairOut {
     Vec3 force, arm;
   };
@@ -149,6 +169,9 @@ class Engine {
   double near_skin_ = 0.0;
   int64_t filters_ = 0;
   int64_t wall_contacts_ = 0;
+  bool time_phases_ = false;
+  PhaseTimes phase_;
+  void timed_step();
   double wall_contact_force_sum_ = 0.0;
   // Scratch for pair-list rebuilds (kept to avoid reallocation).
   PairList old_pairs_;
