@@ -13,7 +13,9 @@
 # unreadable chains file makes the five figures of the loose-sample chains
 # series (5.9, 5.12, 5.14-5.16) `failed`; the report still draws the rest
 # and exits 1. A report whose inputs are missing lists the figures as not
-# computed instead of failing.
+# computed instead of failing. Without ParaView (PVBATCH=) and its pictures,
+# the picture functions are `not rendered`, with how to install it, and the
+# report does not fail.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 out=$(mktemp -d "${TMPDIR:-/tmp}/lab-report.XXXXXX")
@@ -32,7 +34,7 @@ for ch in 3 4 5 6; do
   echo "$msg"
   grep -q ' 0 empty, 0 not computed, 0 failed' <<<"$msg" || fail "chapter $ch: not every figure drawn: $msg"
   n=$(grep -c "<img " "$d/report.html")
-  [ "$n" = "$(ls "$d/figures" | grep -c '\.svg$')" ] || fail "chapter $ch: figures on disk and in the page differ"
+  [ "$n" = "$(ls "$d/figures" | grep -c '\.\(svg\|png\)$')" ] || fail "chapter $ch: figures on disk and in the page differ"
   $PY tests/pipelines/check_ledger.py "$d" || fail "chapter $ch: ledger"
 done
 grep -q "<tr class='drawn' data-status='drawn'><td>Fig. 3.10</td>" "$out/chapter3/synth/report.html" \
@@ -89,6 +91,19 @@ $PY tests/pipelines/check_ledger.py "$b" --expect fig5_10=empty --expect fig5_9=
   --expect fig5_14=failed --expect fig5_15=failed --expect fig5_16=failed || fail "ledger with broken inputs"
 grep -q "<div class='error'>could not draw: OSError" "$b/report.html" || fail "no error box for Fig. 5.12"
 grep -q "<div class='empty'>empty: nothing plotted from loose/flow_" "$b/report.html" || fail "no empty box for Fig. 5.10"
+# without ParaView: the pictures are `not rendered` (saying how to install
+# it), no failure; the other figures drawn
+nr="$out/chapter3/norender"
+cp -r "$out/chapter3/synth" "$nr"
+rm -r "$nr/pictures"
+msg=$(PVBATCH= $PY pipelines/report/report.py --chapter 3 --scale norender --dir "$nr") || fail "a report without pictures failed: $msg"
+echo "$msg"
+grep -q ' 0 empty, 0 not computed, 0 failed, 4 not rendered' <<<"$msg" || fail "without ParaView: $msg"
+$PY tests/pipelines/check_ledger.py "$nr" --expect fig3_1_picture="not rendered" --expect fig3_5="not rendered" \
+  --expect fig3_13="not rendered" --expect fig3_19="not rendered" || fail "ledger without ParaView"
+grep -q "data-status='not rendered'><td>Fig. 3.19</td><td>[^<]*</td><td>not rendered: apt-get install paraview xvfb" "$nr/report.html" \
+  || fail "the ledger does not say Fig. 3.19 is not rendered and how to install ParaView"
+grep -q "<img src='figures/fig3_19.png'" "$out/chapter3/synth/report.html" || fail "chapter 3: the picture of Fig. 3.19 is not shown"
 # missing inputs: listed, not failed
 mkdir -p "$out/empty"
 msg=$($PY pipelines/report/report.py --chapter 4 --scale x --dir "$out/empty") || fail "report of an empty directory failed"
