@@ -160,6 +160,7 @@ VALUES = {
     "ch5_size_ratio": "10",
     "ch5_cu": "1.98",
     "ch5_void_ratio": "0.55",
+    "ch5_sample_edge": "43.7, 43.7, 43.5 r_mean",
     "ch5_axial_strain": "3 %",
     "ch5_probe_rate": "1,558 kPa/s",
     "ch5_probe_steps": "10,000",

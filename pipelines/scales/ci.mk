@@ -9,8 +9,11 @@
 # What ci changes against the thesis (thesis.mk): far fewer spheres, F_unb
 # tolerances of 1e-3 instead of 1e-5, faster strain rates at the same inertial
 # number range (I = rate d sqrt(rho/p) < 1e-3, still quasi-static), radius
-# ratio 4 instead of 10 (r_min sets the time step), void ratios that a
-# 400-sphere box can reach (walls limit densification), short flow durations.
+# ratio 4 instead of 10 for chapters 3 and 4 (r_min sets the time step), void
+# ratios that a 400-sphere box can reach (walls limit densification), short
+# flow durations. Chapter 5's graded sample takes the thesis PSD (range 10,
+# r_min = 0.48 r_mean: a larger time step than radius ratio 4 uniform by
+# number) at r_mean = 1 mm.
 
 # Wall condition of every seep run (chapters 3 and 5): --slip-walls is YADE
 # FlowEngine's default (slipBoundary), which the thesis's YADE runs most
@@ -89,11 +92,15 @@ CH5_LOOSE_DURATION := 0.01
 # states saved during the flow (s from its start) for the chains series
 CH5_LOOSE_SAVE_TIMES := 0.005
 CH5_COUNT := 400
-CH5_PSD :=
-CH5_RADIUS_RATIO := 4
+# the thesis PSD (pipelines/scales/psd-chapter5.txt); the largest spheres,
+# 4.8 r_mean, are a quarter of the 400-sphere box (43.7 (400/5000)^(1/3) =
+# 19 r_mean): few, but a strong wall effect at this scale
+CH5_PSD := pipelines/scales/psd-chapter5.txt
+CH5_RADIUS_RATIO := 10
 # 1 mm instead of the thesis 0.2 mm: 5x the time step, a ci-sized run
 CH5_MEAN_RADIUS := 1e-3
-CH5_VOID_RATIO := 0.74
+# as deposited with 35 deg friction, as in the thesis (e = 0.55 at 5,000)
+CH5_VOID_RATIO :=
 CH5_SEED := 5
 CH5_SAMPLE_STRESS := 20e3
 CH5_SAMPLE_FUNB := 1e-2
@@ -115,7 +122,6 @@ CH5_PROBE_FUNB := 1e-3
 # directional analysis of transport (Fig. 5.25) on the stabilized states at
 # CH5_FLOW_ETAS: transport --sweep N, theta = 360 k / N (8: 45 deg apart,
 # with 0 = x and 90 = z, the flow directions, among them); particle radius
-# r = r_min in r_mean (thesis 0.48 for its PSD; radii uniform by number with
-# r_max / r_min = 4 give r_min = 2 / (1 + 4) r_mean = 0.4 r_mean)
+# r = r_min in r_mean (0.48, the thesis's, which the PSD table meets)
 CH5_SWEEP_DIRECTIONS := 8
-CH5_SWEEP_RADIUS := 0.4
+CH5_SWEEP_RADIUS := 0.48

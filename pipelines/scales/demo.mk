@@ -1,8 +1,8 @@
 # SCALE=demo: the three chapters on a laptop in under an hour (2 cores):
 # 1,000-2,000 spheres, 12 probe directions, F_unb 1e-4, shorter flows.
 # Sizes follow the thesis scale (see thesis.mk for the time steps), except
-# chapter 5's graded sample (uniform radii, ratio 5, r_mean 1 mm: a 5x
-# larger time step than the PSD at 0.2 mm).
+# chapter 5's graded sample (the thesis PSD at r_mean 1 mm: a 5x larger time
+# step than at 0.2 mm).
 include pipelines/scales/ci.mk
 
 CH3_COUNT := 1000
@@ -30,8 +30,6 @@ CH4_MICRO_SAVE_EVERY := 1000
 CH5_LOOSE_DURATION := 0.1
 CH5_LOOSE_SAVE_TIMES := 0.025 0.05 0.075
 CH5_COUNT := 1000
-CH5_RADIUS_RATIO := 5
-CH5_VOID_RATIO := 0.7
 CH5_SAMPLE_FUNB := 1e-2
 CH5_STRAIN_RATE := 0.05
 CH5_TRIAX_FUNB := 1e-4
@@ -44,6 +42,4 @@ CH5_FLOW_DURATION := 0.05
 CH5_THETAS := $(CH4_THETAS)
 CH5_PROBE_FUNB := 1e-4
 # transport sweep (Fig. 5.25): 12 directions 30 deg apart, at r = r_min
-# (radius ratio 5 uniform by number: r_min = 2 / (1 + 5) r_mean)
 CH5_SWEEP_DIRECTIONS := 12
-CH5_SWEEP_RADIUS := 0.333

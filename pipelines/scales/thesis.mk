@@ -14,17 +14,16 @@ DYN_FLAGS := --checkpoint-every 200000 --resume
 # - Chapter 3 states r_mean = 1 mm for its coupled runs; with r_max = 10 r_min,
 #   r_min = 0.182 mm and dt = 3.17e-7 s. It is used for the whole chapter
 #   (the dry results depend on the size only through dt).
-# - Chapter 5.2 states r_mean = 0.2 mm and a ramp of 5 kPa at 1,558 kPa/s in
-#   10,000 steps (dt = 3.2e-7 s, i.e. r_min = 0.184 mm). Both cannot hold
-#   with a PSD of range 10 and Cu = 1.98: the number-mean radius of such a
-#   PSD is about 2.14 r_min (pipelines/scales/psd-chapter5.txt, mass spread
-#   uniformly in r within each segment), so r_mean = 0.2 mm gives
-#   r_min = 0.093 mm and dt = 1.62e-7 s. We keep the
-#   stated r_mean (fluid forces scale with r^2 against contact forces with r,
-#   so the flow results depend on it) and keep the ramp at 10,000 steps by
-#   raising the stress rate in proportion: 1,558 kPa/s x 3.21e-7/1.62e-7 =
-#   3,090 kPa/s. To match dt instead, set CH5_MEAN_RADIUS := 3.95e-4 and
-#   CH5_PROBE_RATE := 1558e3.
+# - Chapter 5.2 states r_mean = 0.2 mm and r_min = 0.48 r_mean = 0.096 mm
+#   (the PSD table, pipelines/scales/psd-chapter5.txt, meets both), so our
+#   step is dt = 1.67e-7 s. Its probe ramp, 5 kPa at 1,558 kPa/s "in 10,000
+#   steps", implies a thesis step of 3.21e-7 s = 1.15 r_min sqrt(rho/E)
+#   (YADE's step, not ours: about twice our 0.6 factor; chapter 4's ramp
+#   fits the same factor for r_min = 1.05 mm). We keep the physical loading,
+#   1,558 kPa/s, a 3.2 ms ramp that takes 19,200 of our steps: the probe's
+#   response depends on the loading rate against the sample's inertia, not
+#   on the step count. (The former invented PSD had r_min = 0.47 r_mean
+#   too, and the rate was raised to 3,090 kPa/s to keep 10,000 steps.)
 # - Probe magnitudes and rates of chapter 4 are the thesis values.
 
 # Wall condition of every seep run: YADE FlowEngine's default, slip
@@ -116,9 +115,9 @@ CH5_FLOW_DIRECTIONS := z x
 CH5_FLOW_DURATION := 1.0
 CH5_THETAS := $(CH4_THETAS)
 CH5_PROBE_MAGNITUDE := 5e3
-CH5_PROBE_RATE := 3090e3
+CH5_PROBE_RATE := 1558e3
 CH5_PROBE_FUNB := 1e-5
 # transport sweep (Fig. 5.25): 36 directions 10 deg apart, theta in [0, 360),
-# at r = r_min = 0.48 r_mean
+# at r = r_min = 0.48 r_mean (the PSD table's r_min)
 CH5_SWEEP_DIRECTIONS := 36
 CH5_SWEEP_RADIUS := 0.48
