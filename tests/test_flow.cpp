@@ -1006,6 +1006,56 @@ TEST(Seep, ToolCoupledResumeIsExact) {
   fs::remove_all(dir);
 }
 
+// Fig. 5.11: a coupled run with --save-times writes the pore pressure profile
+// along the flow at each save (/flow/profile_series), and a run stopped
+// between the two saves and resumed writes the same series (the profiles of
+// the saves before the checkpoint travel in /seep_resume). Without
+// --save-times there is no series.
+TEST(Seep, ToolProfileAtEachSaveSurvivesResume) {
+  namespace fs = std::filesystem;
+  const std::string dir = fs::temp_directory_path() / ("lab-seep-tprof-" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string in = dir + "/in.h5", one = dir + "/one.h5", two = dir + "/two.h5", none = dir + "/none.h5";
+  write_state(in, packing(), Provenance{"test", "test", {}, 1, std::nullopt});
+  const double dt = packing().timestep, t1 = 300 * dt, t2 = 1000 * dt;
+  char times[128];
+  std::snprintf(times, sizeof times, " --save-times %.17g,%.17g", t1, t2);
+  const std::string args = " --gradient 5 --direction x --mode coupled --duration " + std::to_string(1200 * dt) +
+                           " --retriangulate-every 500 --solve-tolerance 0 --threads 1 --quiet -o ";
+  auto run = [](const std::string& cmd) {
+    const int st = std::system((cmd + " > /dev/null 2>&1").c_str());
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  };
+  ASSERT_EQ(run(labtest::bin("seep") + " " + in + times + args + one), 0);
+  ASSERT_EQ(run(labtest::bin("seep") + " " + in + times + args + two + " --max-steps 700 --checkpoint-every 300"), 0);
+  ASSERT_EQ(run(labtest::bin("seep") + " " + in + times + args + two + " --resume"), 0);
+  ASSERT_EQ(run(labtest::bin("seep") + " " + in + args + none), 0);
+  H5Reader a(one), b(two), c(none);
+  EXPECT_FALSE(c.has("/flow/profile_series"));
+  ASSERT_TRUE(a.has("/flow/profile_series/mean"));
+  EXPECT_EQ(a.read_doubles("/flow/profile_series/time"), (std::vector<double>{t1, t2}));
+  const auto shape = a.shape("/flow/profile_series/mean");
+  const size_t nb = a.shape("/flow/profile/mean")[0];
+  ASSERT_EQ(shape, (std::vector<size_t>{2, nb}));
+  const double p0 = a.attr_double("/", "upstream_pressure");
+  const auto mean = a.read_doubles("/flow/profile_series/mean");
+  const auto linear = a.read_doubles("/flow/profile/linear");
+  for (int k = 0; k < 2; ++k) {
+    // the pressure falls from p0 upstream to 0 downstream along a packing
+    // at rest: slab means within the range and near the linear profile
+    EXPECT_GT(mean[k * nb], mean[k * nb + nb - 1]) << k;
+    for (size_t j = 0; j < nb; ++j) {
+      EXPECT_GE(mean[k * nb + j], -0.05 * p0) << k << " " << j;
+      EXPECT_LE(mean[k * nb + j], 1.05 * p0) << k << " " << j;
+      EXPECT_NEAR(mean[k * nb + j], linear[j], 0.3 * p0) << k << " " << j;
+    }
+  }
+  for (const char* d : {"/flow/profile_series/time", "/flow/profile_series/position", "/flow/profile_series/mean",
+                        "/flow/profile_series/stddev"})
+    EXPECT_EQ(a.read_doubles(d), b.read_doubles(d)) << d;
+  fs::remove_all(dir);
+}
+
 // The counters of a run stopped twice by --max-steps and resumed are those of
 // the run as a whole: /run (solves, triangulations, run_steps, ...), /flow
 // and the summary line equal the uninterrupted run's, and so does /history.

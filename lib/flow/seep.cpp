@@ -189,6 +189,7 @@ class CoupledRun {
   void track() { track(c_.d_true, c_.d_short, c_.x_last); }
   void record();
   void save_due();
+  void record_profile(double t);
   void snapshot();
   bool moved_since_mesh() const;
   State at_origin(const MeshOrigin& o) const {
@@ -484,6 +485,16 @@ void CoupledRun::update_fluid() {
   }
 }
 
+// The pressure profile along the flow at a save (Fig. 5.11): the pressures of
+// the last fluid update, transient part included.
+void CoupledRun::record_profile(double t) {
+  const PressureProfile pr = pressure_profile(flow_.net, s_, spec_, fs_.upstream_pressure);
+  c_.profile_time.push_back(t);
+  c_.profile_position.insert(c_.profile_position.end(), pr.position.begin(), pr.position.end());
+  c_.profile_mean.insert(c_.profile_mean.end(), pr.mean.begin(), pr.mean.end());
+  c_.profile_stddev.insert(c_.profile_stddev.end(), pr.stddev.begin(), pr.stddev.end());
+}
+
 // The states of --save-times reached by this step.
 void CoupledRun::save_due() {
   while (next_save_ < spec_.save_times.size() && s_.time - t_start_ >= spec_.save_times[next_save_] - 0.5 * dt_) {
@@ -492,6 +503,7 @@ void CoupledRun::save_due() {
     char label[64];
     std::snprintf(label, sizeof label, "t%g", spec_.save_times[next_save_]);
     if (save_) save_(label, s_);
+    record_profile(spec_.save_times[next_save_]);
     ++next_save_;
   }
 }
@@ -542,6 +554,10 @@ void CoupledRun::run(SeepResult& res) {
   res.steps = runner_.run_steps();
   res.eroded_mass = c_.eroded_mass;
   res.force_stats = c_.force_stats;
+  res.profile_time = c_.profile_time;
+  res.profile_position = c_.profile_position;
+  res.profile_mean = c_.profile_mean;
+  res.profile_stddev = c_.profile_stddev;
   static_cast<SeepCounters&>(res) = c_;
   res.time_total = total_before_ + (now() - start_);
 }

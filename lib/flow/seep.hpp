@@ -108,6 +108,8 @@ struct SeepResult : SeepCounters {
   std::array<Vec3, 6> wall_force{};
   double upstream_pressure = 0, permeability = 0, flux_in = 0, flux_out = 0;
   PressureProfile profile;
+  // Coupled: the profile at each of --save-times (Fig. 5.11), S x B flattened.
+  std::vector<double> profile_time, profile_position, profile_mean, profile_stddev;
   ForceStatistics force_stats;  // at the first solve (t = 0)
   // Tracking (eq. 3.18), one row per particle present at the start.
   std::vector<int64_t> track_id;
@@ -153,6 +155,7 @@ struct SeepCarry : SeepCounters {  // the counters and timings so far
   std::vector<int32_t> extracted;
   std::vector<int64_t> candidates, marked;  // extraction: particle ids, marked sorted
   ForceStatistics force_stats;          // at t = 0
+  std::vector<double> profile_time, profile_position, profile_mean, profile_stddev;  // at the saves so far
 
   // Every saved member once with its name in /seep_resume ("@name" an
   // attribute, "/name" a dataset): the checkpoint writer and reader visit
@@ -200,6 +203,10 @@ struct SeepCarry : SeepCounters {  // the counters and timings so far
     v("/fs_stddev", c.force_stats.stddev);
     v("/fs_edges", c.force_stats.edges);
     v("/fs_density", c.force_stats.density);
+    v("/profile_time", c.profile_time);
+    v("/profile_position", c.profile_position);
+    v("/profile_mean", c.profile_mean);
+    v("/profile_stddev", c.profile_stddev);
   }
   template <class Origin, class V>
   static void origin(Origin& o, const std::string& prefix, V& v) {

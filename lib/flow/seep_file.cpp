@@ -40,6 +40,13 @@ void write_seep_output(H5Writer& w, const SeepSpec& spec, const SeepResult& r) {
   o.put("/flow/profile/stddev", pr.stddev, {nb});
   o.put("/flow/profile/linear", pr.linear, {nb});
   o.put("/flow/profile/count", pr.count, {nb});
+  if (!r.profile_time.empty()) {
+    const size_t ns = r.profile_time.size();
+    o.put("/flow/profile_series/time", r.profile_time, {ns});
+    o.put("/flow/profile_series/position", r.profile_position, {ns, nb});
+    o.put("/flow/profile_series/mean", r.profile_mean, {ns, nb});
+    o.put("/flow/profile_series/stddev", r.profile_stddev, {ns, nb});
+  }
   const ForceStatistics& fs = r.force_stats;
   o.put("/flow/force_statistics/mean", std::vector<double>(fs.mean.begin(), fs.mean.end()), {3});
   o.put("/flow/force_statistics/stddev", std::vector<double>(fs.stddev.begin(), fs.stddev.end()), {3});
