@@ -20,6 +20,10 @@
 #   sweep/eta<v>_all.h5          transport --sweep CH5_SWEEP_DIRECTIONS at r = CH5_SWEEP_RADIUS r_mean,
 #                                linear pressure: lower bound of the mean D_short per direction (Fig. 5.25)
 #   sweep/eta<v>_nonfree.h5      the same on the non-free network: upper bound (Fig. 5.25)
+#   travel/oneway_<d>.h5         seep one-way on the stabilized state at CH5_TRAVEL_ETA, I = CH5_TRAVEL_GRADIENT
+#   travel/pfv_<d>.h5            transport on porenet/eta<v>_all.h5 in that PFV pressure map (Fig. 5.22, 5.23a)
+#   travel/linear_<d>_all.h5     transport, linear pressure along d, all particles (Fig. 5.22, 5.23b)
+#   travel/linear_<d>_nonfree.h5 the same on the non-free network (Fig. 5.22, 5.23c)
 #   report.html, ledger.json    the report and its reproduction ledger
 
 include $(dir $(lastword $(MAKEFILE_LIST)))common.mk
@@ -103,6 +107,29 @@ $(CH5_DIR)/sweep/eta%.h5: $(CH5_DIR)/porenet/eta%.h5 $(call params,$(CH5_DIR),CH
 	@mkdir -p $(@D)
 	$(call tool,transport) $< --radii $(CH5_SWEEP_RADIUS) --sweep $(CH5_SWEEP_DIRECTIONS) -o $@
 CH5_RESULTS += $(foreach e,$(CH5_FLOW_ETAS),$(foreach n,all nonfree,$(CH5_DIR)/porenet/eta$(e)_$(n).h5 $(CH5_DIR)/sweep/eta$(e)_$(n).h5))
+
+# Fig. 5.22: the travel distances of the particles in the coupled runs of the
+# CH5_TRAVEL_ETA sample at I = CH5_TRAVEL_GRADIENT (graded/flow/, /tracking)
+# against the transport model (3.3.3) on the three networks of Fig. 5.23,
+# for each flow direction: PFV pressure (seep one-way on the stabilized state)
+# or linear pressure, on the network of all or of the non-free particles.
+CH5_TRAVEL_ETA ?= $(lastword $(CH5_FLOW_ETAS))
+CH5_TRAVEL_GRADIENT ?= $(firstword $(CH5_FLOW_GRADIENTS))
+CH5_TRAVEL_RADII ?=
+CH5_TRAVEL_ARGS = $(if $(CH5_TRAVEL_RADII),--radii $(call csv,$(CH5_TRAVEL_RADII)))
+ch5_theta = $(if $(filter x,$(1)),0,$(if $(filter z,$(1)),90,$(error CH5_FLOW_DIRECTIONS: $(1) is not x or z (the (x, z) plane of transport))))
+define ch5_travel
+$(CH5_DIR)/travel/oneway_$(1).h5: $(CH5_G)/stable/eta$(CH5_TRAVEL_ETA).h5 $(call params,$(CH5_DIR),CH5_TRAVEL_ETA CH5_TRAVEL_GRADIENT FLOW_WALLS) $(call uses,seep)
+	@mkdir -p $$(@D)
+	$(call tool,seep) $$< --gradient $(CH5_TRAVEL_GRADIENT) --direction $(1) $(FLOW_WALLS) --mode one-way -o $$@
+$(CH5_DIR)/travel/pfv_$(1).h5: $(CH5_DIR)/porenet/eta$(CH5_TRAVEL_ETA)_all.h5 $(CH5_DIR)/travel/oneway_$(1).h5 $(call params,$(CH5_DIR),CH5_TRAVEL_RADII) $(call uses,transport)
+	$(call tool,transport) $$< --pressure $$(word 2,$$^) $(CH5_TRAVEL_ARGS) -o $$@
+$(CH5_DIR)/travel/linear_$(1)_%.h5: $(CH5_DIR)/porenet/eta$(CH5_TRAVEL_ETA)_%.h5 $(call params,$(CH5_DIR),CH5_TRAVEL_ETA CH5_TRAVEL_RADII) $(call uses,transport)
+	@mkdir -p $$(@D)
+	$(call tool,transport) $$< --theta $(call ch5_theta,$(1)) $(CH5_TRAVEL_ARGS) -o $$@
+endef
+$(foreach d,$(CH5_FLOW_DIRECTIONS),$(eval $(call ch5_travel,$(d))))
+CH5_RESULTS += $(foreach d,$(CH5_FLOW_DIRECTIONS),$(CH5_DIR)/travel/pfv_$(d).h5 $(CH5_DIR)/travel/linear_$(d)_all.h5 $(CH5_DIR)/travel/linear_$(d)_nonfree.h5)
 
 # Fig. 5.1 draws chapter 4's triaxial test and its state at CH5_LOOSE_ETA.
 $(CH5_DIR)/report.html: $(CH5_RESULTS) $(CH4_DIR)/triaxial.h5 $(REPORT_PY) | deps

@@ -90,7 +90,7 @@ CH5_LOOSE_GRADIENT := 0.1
 CH5_LOOSE_DIRECTIONS := z x
 CH5_LOOSE_DURATION := 0.01
 # states saved during the flow (s from its start) for the chains series
-CH5_LOOSE_SAVE_TIMES := 0.005
+CH5_LOOSE_SAVE_TIMES := 0.0025 0.005 0.0075
 CH5_COUNT := 400
 # the thesis PSD (pipelines/scales/psd-chapter5.txt); the largest spheres,
 # 4.8 r_mean, are a quarter of the 400-sphere box (43.7 (400/5000)^(1/3) =
