@@ -6,7 +6,7 @@ from functools import cached_property
 import h5py
 import numpy as np
 
-from common import fmt, find, last, mean_radius, triaxial_axes, psd_axes
+from common import fmt, find, last, mean_radius, profile_deviation, triaxial_axes, psd_axes
 from h5util import attr, files, history, number, sorted_by
 from ledger import Context, Registry, reference
 
@@ -344,8 +344,8 @@ def fig3_23(c, fig):
             if "flow/profile/mean" in f:  # seep's slab averages along the flow
                 x, m, s = (f[f"flow/profile/{k}"][()] for k in ("position", "mean", "stddev"))
                 lin, p0 = f["flow/profile/linear"][()], attr(f, "upstream_pressure") or float(np.max(f["flow/profile/linear"][()]))
-                ax.errorbar((x - x.min()) / (x.max() - x.min()), (m - lin) / p0, yerr=s / p0, capsize=2,
-                            label=f"I = {number('oneway_I{}.h5', p):g}")
+                xi, dev, sd = profile_deviation(lin, m, s, p0)
+                ax.errorbar(xi, dev, yerr=sd, capsize=2, label=f"I = {number('oneway_I{}.h5', p):g}")
                 continue
             pp, pc = f["flow/pore_pressure"][()], f["flow/pore_center"][()]
         axis = {"x": 0, "y": 1, "z": 2}.get(os.environ.get("CH3_FLOW_DIRECTION", "x"), 0)

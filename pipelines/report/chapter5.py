@@ -7,8 +7,10 @@ from functools import cached_property
 import h5py
 import numpy as np
 
-from common import envelope_rows, find, fmt, passing_size, polar_envelopes, psd_axes, triaxial_axes
-from h5util import attr, dataset, files, history, number, run_attr, sorted_by
+from common import (cone_text, envelope_rows, find, fmt, passing_size, polar_envelopes, profile_deviation, psd_axes,
+                    triaxial_axes)
+from h5util import attr, cones_of, dataset, envelope, files, history, number, run_attr, sorted_by
+from ledger import reference
 from ledger import Context, Registry
 from thesis import VALUES
 
@@ -55,6 +57,23 @@ class Chapter5(Context):
     def loose_eta(self):
         p = self.path(".params", "CH5_LOOSE_ETA.param")
         return open(p).read().strip() if os.path.exists(p) else VALUES["ch5_flow_eta"]
+
+    def param(self, name, default):
+        """A scale parameter of the run (its stamp in .params/), else `default`."""
+        p = self.path(".params", name + ".param")
+        return open(p).read().strip() if os.path.exists(p) else default
+
+    @cached_property
+    def flows(self):
+        """The coupled runs with extraction: [(eta, I, direction, path)] by eta, I, direction."""
+        out = []
+        for p in files(self.graded, "flow/eta*_I*_*.h5"):
+            e, i, d = os.path.basename(p)[:-3].split("_", 2)
+            try:
+                out.append((float(e[3:]), float(i[1:]), d, p))
+            except ValueError:
+                continue
+        return sorted(out, key=lambda r: (r[0], r[1], {"z": 0, "x": 1}.get(r[2], 2), r[2]))
 
     @cached_property
     def loose(self):
@@ -165,6 +184,65 @@ def fig5_5(c, fig):
     fig.tight_layout()
 
 
+@reg.figure("Fig. 5.6", size=(6.4, 4.2))
+def fig5_6(c, fig):
+    """normalized fluid force pdfs of the horizontal flow (our half)
+
+    F_x / <F_x> (along the flow) and F_z / <F_x> (across it) on the grains at the first solve of the horizontal flow
+    through the loose sample (I = {ch5_loose_gradient}): the forces rescaled by the mean force along the flow, as the
+    thesis rescales them to compare with the velocity pdfs v / <v> of Beguin et al. (2012), which are not drawn (not in
+    the thesis's data)."""
+    ax = fig.add_subplot(1, 1, 1)
+    loose = [p for p in c.loose if os.path.basename(p) == "flow_x.h5"]
+    for p in c.need(loose, "loose/flow_x.h5 (seep, horizontal flow)"):
+        with h5py.File(p, "r") as f:
+            edges, dens = dataset(f, "flow/force_statistics/edges"), dataset(f, "flow/force_statistics/density")
+            mean = dataset(f, "flow/force_statistics/mean")
+        if edges is None or dens is None or mean is None or not mean[0]:
+            continue
+        scale = abs(float(mean[0]))
+        mid = 0.5 * (edges[1:] + edges[:-1]) / scale
+        for k, ls in ((0, "-"), (2, "--")):
+            ax.plot(mid, dens[:, k] * scale, ls, color="C2", label=f"F_{'xz'[k // 2]} / <F_x>, horizontal flow")
+    ax.set_xlabel("F / <F_x>"), ax.set_ylabel("pdf"), ax.legend(fontsize=7)
+
+
+@reg.figure("Fig. 5.11", size=(10, 3.8))
+def fig5_11(c, fig):
+    """pore pressure against the linear profile during the loose sample's collapse
+
+    Slab-averaged pore pressure of the coupled run (planes normal to the flow; the pressures of the last fluid
+    update, transient part included) minus the linear p_macro = p0 (1 - x / l), over p0, with the slab standard
+    deviations, at each saved time of the flows through the loose sample (seep --save-times: {times}); vertical flow
+    left, horizontal right. Thesis: during the rise of the core pressure (Fig. 5.10) the pressure exceeds the linear
+    profile in the core, less near the faces where it is imposed, its maximum further downstream for the vertical
+    flow and further upstream for the horizontal one."""
+    flows = []
+    for p in c.loose:
+        with h5py.File(p, "r") as f:
+            if "flow/profile_series/mean" in f:
+                flows.append(p)
+    c.need(flows, "loose/flow_*.h5 with /flow/profile_series (seep --save-times)")
+    order = sorted(flows, key=lambda p: {"flow_z.h5": 0, "flow_x.h5": 1}.get(os.path.basename(p), 2))
+    times = set()
+    for k, p in enumerate(order):
+        ax = fig.add_subplot(1, len(order), k + 1)
+        with h5py.File(p, "r") as f:
+            t, m, sd = (f[f"flow/profile_series/{n}"][()] for n in ("time", "mean", "stddev"))
+            lin, p0 = f["flow/profile/linear"][()], attr(f, "upstream_pressure")
+        for j in range(len(t)):
+            xi, dev, s = profile_deviation(lin, m[j], sd[j], p0)
+            ax.errorbar(xi, dev, yerr=s, capsize=2, marker=".", label=f"t = {t[j]:g} s")
+            times.add(f"{t[j]:g}")
+        reference(ax.axhline(0, color="k", lw=0.8))
+        d = os.path.basename(p)[5:-3]
+        ax.set_title(f"flow along {d}", fontsize=9)
+        ax.set_xlabel(rf"${d} / \ell_{d}$ from the upstream face")
+        ax.set_ylabel(r"$(\bar p - p_{macro}) / p_0$"), ax.legend(fontsize=7)
+    fig.tight_layout()
+    return {"times": ", ".join(f"{v} s" for v in sorted(times, key=float))}
+
+
 @reg.figure("Fig. 5.10")
 def fig5_10(c, fig):
     """pore pressure in the core during the collapse
@@ -245,6 +323,104 @@ def directional_analyses_before_flow(c):
     rows, first = envelope_rows(c.envs, lambda v: f"{v:g}")
     c.headline("first eta with a cone (graded)", fmt(first[0], "g") if first else "none")
     return rows
+
+
+def sample_mass(path):
+    """Solid mass of a state file (kg)."""
+    with h5py.File(path, "r") as f:
+        r = np.asarray(f["particles/radius"][()], float)
+        rho = float(f["material/density"][()])
+    return float(np.sum(4 / 3 * np.pi * r ** 3) * rho)
+
+
+def max_strain(h):
+    """Largest incremental principal strain of a run's history since its first row."""
+    ks = [k for k in ("strain_xx", "strain_yy", "strain_zz") if k in h]
+    return max(float(np.max(np.abs(h[k] - h[k][0]))) for k in ks) if ks else None
+
+
+@reg.table("Table 5.1", header=["eta", "I", "flow", "p0 (Pa)", "duration (s)", "extracted", "eroded (mg)",
+                                "eroded (% of mass)", "max |d eps|", "cone before", "cone after", "restabilized"])
+def table5_1(c):
+    """The DEM/PFV runs with extraction of the graded sample: parameters and results
+
+    Thesis: eta = 0.7 at I = 0.1 and eta = 0.9 at I = 0.1 and 1, each along z and x; eroded mass {ch5_eroded_fraction}
+    of the particles' mass, more along z, at I = 1 and at eta = 0.9; incremental strains {ch5_flow_strain}; after the
+    flow no cone remains ({ch5_restabilized})."""
+    c.need([p for *_, p in c.flows], "graded/flow/eta*_I*_*.h5 (seep --extract)")
+    rows = []
+    for e, i, d, p in c.flows:
+        key = os.path.basename(p)[:-3]
+        h, _ = history(p)
+        with h5py.File(p, "r") as f:
+            p0, t, t0 = attr(f, "upstream_pressure"), attr(f, "time"), run_attr(f, "seep_start_time")
+            ext = dataset(f, "tracking/extracted")
+            eroded = run_attr(f, "eroded_mass")
+        if eroded is None and "eroded_mass" in h and len(h["eroded_mass"]):
+            eroded = float(h["eroded_mass"][-1])
+        start = c.path("graded", "stable", f"eta{e:g}.h5")
+        frac = 100 * eroded / sample_mass(start) if eroded is not None and os.path.exists(start) else None
+        cones = []
+        for env in (c.path("envelope", f"eta{e:g}.h5"), c.path("envelope", f"after_{key}.h5")):
+            cones.append(cones_of(*envelope(env)) if os.path.exists(env) else None)
+        before, after = cones
+        restab = ("n/a" if after is None else "no (a cone remains)" if after else
+                  "yes (the cone is gone)" if before else "stable before and after" if before is not None else "stable after")
+        rows.append([f"{e:g}", f"{i:g}", d, fmt(p0), fmt(float(t) - float(t0) if t is not None and t0 is not None else None),
+                     f"{int(np.sum(ext))} of {len(ext)}" if ext is not None else "n/a",
+                     fmt(eroded * 1e6 if eroded is not None else None), fmt(frac),
+                     fmt(max_strain(h)), cone_text(before) if before is not None else "n/a",
+                     cone_text(after) if after is not None else "n/a", restab])
+        if frac is not None:
+            c.headline(f"eroded mass fraction, {key}", fmt(frac) + " % of the mass", "{ch5_eroded_fraction}")
+        c.headline(f"restabilized by the flow, {key}", restab, "{ch5_restabilized}")
+    return rows
+
+
+@reg.figure("Fig. 5.22", size=(10, 4.2))
+def fig5_22(c, fig):
+    """shortest travel distances of all the particles in the coupled runs
+
+    D_short = |x(t_f) - x(t_0)| (eq. 3.18) of every particle of the graded sample at eta = {eta} under I = {gradient}
+    (seep /tracking) against its radius, vertical flow (left) and horizontal (right); red diamonds: particles
+    extracted at the downstream wall; blue line: the mean D_short of the run per radius bin. Predictions of the
+    transport model (3.3.3, mean D_short per radius): solid black, PFV pressure map on the network of all particles
+    (Fig. 5.23a); dashed, linear pressure on all particles (5.23b); dot-dashed, linear pressure on the non-free
+    particles (5.23c). Thesis (eta = 0.9, I = 0.1): the clouds of extracted and other particles superimpose; some
+    particles travel {ch5_travel_max}, the mean is {ch5_travel_mean}; the two linear-pressure networks bound the
+    coupled runs' mean."""
+    e, i = c.param("CH5_TRAVEL_ETA", "0.9"), c.param("CH5_TRAVEL_GRADIENT", "0.1")
+    runs = [(d, p) for fe, fi, d, p in c.flows if f"{fe:g}" == f"{float(e):g}" and f"{fi:g}" == f"{float(i):g}"]
+    c.need([p for _, p in runs], f"graded/flow/eta{e}_I{i}_<z|x>.h5 (seep --extract)")
+    runs.sort(key=lambda r: {"z": 0, "x": 1}.get(r[0], 2))
+    for k, (d, p) in enumerate(runs):
+        ax = fig.add_subplot(1, len(runs), k + 1)
+        with h5py.File(p, "r") as f:
+            r, ds = f["tracking/radius"][()], f["tracking/d_short"][()]
+            ext = dataset(f, "tracking/extracted")
+        ext = np.zeros(len(r), bool) if ext is None else np.asarray(ext, bool)
+        rm = float(np.mean(r))
+        ax.plot(r[~ext] / rm, ds[~ext] / rm, "x", color="C0", ms=3, alpha=0.6, label="not extracted")
+        ax.plot(r[ext] / rm, ds[ext] / rm, "D", color="r", ms=4, label=f"extracted ({int(ext.sum())})")
+        bins = np.quantile(r / rm, np.linspace(0, 1, 11))
+        k_of = np.clip(np.digitize(r / rm, bins) - 1, 0, len(bins) - 2)
+        mids = [np.mean((r / rm)[k_of == b]) for b in range(len(bins) - 1) if np.any(k_of == b)]
+        means = [np.mean((ds / rm)[k_of == b]) for b in range(len(bins) - 1) if np.any(k_of == b)]
+        ax.plot(mids, means, "-", color="b", lw=1.5, label="mean per radius bin")
+        for name, ls, lab in ((f"pfv_{d}", "k-", "model, PFV pressure, all particles"),
+                              (f"linear_{d}_all", "k--", "model, linear pressure, all particles"),
+                              (f"linear_{d}_nonfree", "k-.", "model, linear pressure, non-free particles")):
+            tp = c.path("travel", name + ".h5")
+            if os.path.exists(tp):
+                with h5py.File(tp, "r") as f:
+                    trm = float(attr(f, "r_mean") or rm)
+                    ax.plot(f["mean/radius"][()] / trm, f["mean/d_short"][()] / trm, ls, lw=1, label=lab)
+        ax.set_title(f"flow along {d}", fontsize=9)
+        ax.set_xlabel(r"$r / r_{mean}$"), ax.set_ylabel(r"$D^{short} / r_{mean}$"), ax.legend(fontsize=6)
+        c.headline(f"D_short mean, max (r_mean), eta = {e}, I = {i}, along {d}",
+                   f"{fmt(float(np.mean(ds)) / rm)}, {fmt(float(np.max(ds)) / rm)}", "{ch5_travel_mean}, {ch5_travel_max}")
+    fig.tight_layout()
+    return {"eta": e, "gradient": i}
 
 
 @reg.figure("Fig. 5.24")

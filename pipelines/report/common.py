@@ -60,6 +60,15 @@ def psd_axes(fig, samples):
     ax.legend()
 
 
+def profile_deviation(linear, mean, stddev, p0):
+    """seep's slab profile along the flow (/flow/profile, Fig. 3.23, 5.11):
+    distance of each slab from the upstream face over the length (from its
+    p_macro = p0 (1 - x / l)), (p - p_macro) / p0 and the slab's standard
+    deviation / p0."""
+    lin = np.asarray(linear, float)
+    return 1 - lin / p0, (np.asarray(mean, float) - lin) / p0, np.asarray(stddev, float) / p0
+
+
 def last(h, key):
     v = h.get(key)
     return float(v[-1]) if v is not None and len(v) else None

@@ -170,4 +170,9 @@ VALUES = {
     "sweep_directions": "36",
     "ch5_flow_duration": "1 s",
     "transport_anisotropy": "about 1 (nearly isotropic)",
+    "ch5_eroded_fraction": "1.4-1.9 %",
+    "ch5_flow_strain": "< 2e-5",
+    "ch5_restabilized": "no cone after the flow at eta = 0.9",
+    "ch5_travel_mean": "< 2 r_mean",
+    "ch5_travel_max": "up to 20 r_mean",
 }

@@ -173,6 +173,19 @@ def main():
             dens = np.exp(-0.5 * ((mid[:, None] - mean[None, :]) / 5e-4) ** 2) / (5e-4 * np.sqrt(2 * np.pi))
             f["flow/force_statistics/edges"], f["flow/force_statistics/density"] = edges, dens
             f["flow/force_statistics/mean"], f["flow/force_statistics/stddev"] = mean, np.full(3, 5e-4)
+            # seep's slab profiles at the saves (Fig. 5.11): a bump above the
+            # linear profile that grows with time
+            xi = (np.arange(10) + 0.5) / 10
+            p0 = 150.0
+            f.attrs["upstream_pressure"] = p0
+            f["flow/profile/linear"] = p0 * (1 - xi)
+            f["flow/profile/position"] = 0.05 * xi
+            f["flow/profile/mean"], f["flow/profile/stddev"] = p0 * (1 - xi), np.full(10, 2.0)
+            t = np.array([0.25, 0.5])
+            f["flow/profile_series/time"] = t
+            f["flow/profile_series/position"] = np.tile(0.05 * xi, (2, 1))
+            f["flow/profile_series/mean"] = p0 * (1 - xi)[None, :] + 20 * t[:, None] * np.sin(np.pi * xi)[None, :]
+            f["flow/profile_series/stddev"] = np.full((2, 10), 3.0)
         chains(st["0.3"], os.path.join(d5, "loose", f"chains_{dr}.h5"), series=3)
     g = os.path.join(d5, "graded")
     cp(os.path.join(src, "sample.h5"), os.path.join(g, "sample.h5"))
@@ -186,6 +199,23 @@ def main():
         f["history/eroded_mass"] = np.linspace(0, 2e-6, len(f["history/time"]))
         m = len(f["particles/radius"])
         f["tracking/radius"], f["tracking/d_short"] = f["particles/radius"][()], rng.uniform(0, 0.01, m)
+        # every tenth particle extracted (Fig. 5.22), p0 of the run (Table 5.1)
+        f["tracking/extracted"] = (np.arange(m) % 10 == 0).astype(np.int32)
+        f.attrs["upstream_pressure"] = 1000 * 9.81 * 0.05
+    # Fig. 5.22: the run above is the travel-distance study's (eta, I), with the
+    # transport model on the three networks along its direction
+    os.makedirs(os.path.join(d5, ".params"), exist_ok=True)
+    for k, v in (("CH5_TRAVEL_ETA", "0.3"), ("CH5_TRAVEL_GRADIENT", "1")):
+        open(os.path.join(d5, ".params", k + ".param"), "w").write(v + "\n")
+    for name, scale in (("pfv_z", 1.5), ("linear_z_all", 1.0), ("linear_z_nonfree", 3.0)):
+        p = os.path.join(d5, "travel", name + ".h5")
+        os.makedirs(os.path.dirname(p), exist_ok=True)
+        with h5py.File(p, "w") as f:
+            rm = 4.5e-3
+            r = np.linspace(0, 0.95, 20) * rm
+            f.attrs["r_mean"] = rm
+            f["mean/radius"], f["mean/d_short"] = r, scale * rm * np.exp(-r / (0.2 * rm))
+            f["mean/d_true"] = 1.2 * f["mean/d_short"][()]
     # transport --sweep on the two networks of the flow state (Fig. 5.25)
     # max/min of the bounds: 1.05 / 0.95 and 1.1 / 0.9 (the report's headline anisotropy)
     for net, scale, amp in (("all", 0.6, 0.05), ("nonfree", 1.1, 0.1)):

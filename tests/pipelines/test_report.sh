@@ -35,8 +35,8 @@ done
 grep -q "<tr class='drawn' data-status='drawn'><td>Fig. 3.10</td>" "$out/chapter3/synth/report.html" \
   || fail "chapter 3: the ledger does not show Fig. 3.10 drawn"
 grep -q "data-status='schematic'><td>Fig. 3.3</td>" "$out/chapter3/synth/report.html" || fail "chapter 3: Fig. 3.3 not schematic"
-grep -q "data-status='not reproduced yet'><td>Fig. 5.6</td><td>[^<]*</td><td>not reproduced yet; needs external data (Beguin" \
-  "$out/chapter5/synth/report.html" || fail "chapter 5: Fig. 5.6 does not name its external data"
+grep -q "data-status='drawn'><td>Fig. 5.6</td><td>[^<]*</td><td>drawn; needs external data (Beguin" \
+  "$out/chapter5/synth/report.html" || fail "chapter 5: Fig. 5.6 (our half) is not drawn or does not name its external data"
 rep4="$out/chapter4/synth/report.html"
 grep -q '<td>first eta with a cone</td><td>0.3</td>' "$rep4" || fail "chapter 4: first eta with a cone is not 0.3"
 grep -q '<td>cone range at that eta</td><td>180-270 deg</td>' "$rep4" || fail "chapter 4: cone range is not 180-270 deg"
@@ -45,6 +45,23 @@ rep5="$out/chapter5/synth/report.html"
 grep -q '<td>D_short bound anisotropy max/min (lower, upper), eta = 0.3</td><td>1.11, 1.22</td>' "$rep5" \
   || fail "chapter 5: anisotropy of the transport bounds (Fig. 5.25) is not 1.11, 1.22"
 grep -q 'No coupled run at this scale for eta = 0.3 along x' "$rep5" || fail "chapter 5: Fig. 5.25 does not name the missing direction"
+# Table 5.1: the synthetic run keeps its cone (before eta = 0.3, after as at
+# 0.5) and erodes 2 mg of the sample's mass; Fig. 5.22 marks every tenth
+# particle extracted
+$PY - "$out/chapter5/synth" <<'EOF' || fail "chapter 5: Table 5.1 or Fig. 5.22"
+import json, sys
+import h5py, numpy as np
+d = sys.argv[1]
+with h5py.File(d + "/graded/stable/eta0.3.h5", "r") as f:
+    mass = np.sum(4 / 3 * np.pi * f["particles/radius"][()] ** 3) * f["material/density"][()]
+    n = len(f["particles/radius"])
+led = json.load(open(d + "/ledger.json"))
+heads = {h[0]: h[1] for f in led["functions"] for h in f["headlines"]}
+want = f"{100 * 2e-6 / mass:.3g} % of the mass"
+assert heads.get("eroded mass fraction, eta0.3_I1_z") == want, (heads.get("eroded mass fraction, eta0.3_I1_z"), want)
+assert heads.get("restabilized by the flow, eta0.3_I1_z") == "no (a cone remains)", heads
+assert f"extracted ({(n + 9) // 10})" in open(d + "/figures/fig5_22.svg").read(), "Fig. 5.22: extracted count"
+EOF
 # cone(): a range across 0 deg is one range, not two
 $PY - <<'EOF' || fail "cone() ranges"
 import sys
