@@ -99,8 +99,11 @@ CH5_PSD := pipelines/scales/psd-chapter5.txt
 CH5_RADIUS_RATIO := 10
 # 1 mm instead of the thesis 0.2 mm: 5x the time step, a ci-sized run
 CH5_MEAN_RADIUS := 1e-3
-# as deposited with 35 deg friction, as in the thesis (e = 0.55 at 5,000)
-CH5_VOID_RATIO :=
+# densified: as deposited with 35 deg friction (the thesis's e = 0.55 at
+# 5,000 spheres) the 400-sphere box gives e = 0.72 and a peak eta of 0.43,
+# below the states studied; 0.63 (about the densest the box reaches) peaks
+# at eta = 1.01
+CH5_VOID_RATIO := 0.63
 CH5_SEED := 5
 CH5_SAMPLE_STRESS := 20e3
 CH5_SAMPLE_FUNB := 1e-2

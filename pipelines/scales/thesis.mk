@@ -22,8 +22,8 @@ DYN_FLAGS := --checkpoint-every 200000 --resume
 #   fits the same factor for r_min = 1.05 mm). We keep the physical loading,
 #   1,558 kPa/s, a 3.2 ms ramp that takes 19,200 of our steps: the probe's
 #   response depends on the loading rate against the sample's inertia, not
-#   on the step count. (The former invented PSD had r_min = 0.47 r_mean
-#   too, and the rate was raised to 3,090 kPa/s to keep 10,000 steps.)
+#   on the step count. (The former table, not derived from the thesis,
+#   had <r^3> = 3.55 r_mean^3; the rate was 3,090 kPa/s, for 10,000 steps.)
 # - Probe magnitudes and rates of chapter 4 are the thesis values.
 
 # Wall condition of every seep run: YADE FlowEngine's default, slip
