@@ -10,8 +10,7 @@ import numpy as np
 from common import (cone_text, envelope_rows, find, fmt, passing_size, polar_envelopes, profile_deviation, psd_axes,
                     triaxial_axes)
 from h5util import attr, cones_of, dataset, envelope, files, history, number, run_attr, sorted_by
-from ledger import reference
-from ledger import Context, Registry
+from ledger import Context, Registry, reference
 from thesis import VALUES
 
 FLOW_THETA = {"x": 0.0, "z": 90.0, "-x": 180.0, "-z": 270.0}  # the (e_x, e_z) plane of transport --sweep
