@@ -3,9 +3,10 @@
 # (tests/pipelines/synth_outputs.py, from a tiny chapter 4 run): each report
 # draws all its figures with no failure, and the headline table finds the
 # instability cone that the synthetic envelopes have (W2 < 0 for theta in
-# 180-270 deg from eta = 0.3 on) at the right eta, and chapter 5 the
-# anisotropy of the synthetic transport bounds (Fig. 5.25) and the flow
-# direction without a coupled run. The reproduction ledger of each report
+# 180-270 deg from eta = 0.3 on) at the right eta, chapter 4 the plastic
+# half-plane and the refits of the synthetic model (Fig. 4.21, Table 4.2),
+# and chapter 5 the anisotropy of the synthetic transport bounds (Fig. 5.25)
+# and the flow direction without a coupled run. The reproduction ledger of each report
 # (tests/pipelines/check_ledger.py): every figure and table function drawn.
 # Broken inputs in a copy of chapter 5: a lookup that finds nothing to plot
 # (no core pressure in the flow files) makes Fig. 5.10 `empty`, an
@@ -23,8 +24,9 @@ make --no-print-directory "$out/chapter4/tiny/stable/eta0.3.h5" "$out/chapter4/t
   SCALE=tiny SCALE_FILE=tests/pipelines/tiny.mk OUT_ROOT="$out" THREADS=1 -j2 > "$out/log" 2>&1 \
   || { cat "$out/log"; fail "tiny chapter 4 states"; }
 $PY tests/pipelines/synth_outputs.py "$out/chapter4/tiny" "$out"
-for ch in 3 4 5; do
+for ch in 3 4 5 6; do
   d="$out/chapter$ch/synth"
+  [ $ch = 6 ] && d="$out/outlook/synth"  # the outlook of sec. 6.2.1
   msg=$($PY pipelines/report/report.py --chapter $ch --scale synth --dir "$d") || fail "chapter $ch report failed: $msg"
   echo "$msg"
   grep -q ' 0 empty, 0 not computed, 0 failed' <<<"$msg" || fail "chapter $ch: not every figure drawn: $msg"
@@ -37,10 +39,26 @@ grep -q "<tr class='drawn' data-status='drawn'><td>Fig. 3.10</td>" "$out/chapter
 grep -q "data-status='schematic'><td>Fig. 3.3</td>" "$out/chapter3/synth/report.html" || fail "chapter 3: Fig. 3.3 not schematic"
 grep -q "data-status='drawn'><td>Fig. 5.6</td><td>[^<]*</td><td>drawn; needs external data (Beguin" \
   "$out/chapter5/synth/report.html" || fail "chapter 5: Fig. 5.6 (our half) is not drawn or does not name its external data"
+# outlook: the synthetic flow took the smallest tenth of the particles; the
+# eroded mass is the mass they held, as a fraction of the initial mass
+lost=$($PY -c "import sys, h5py, numpy as np
+r = [np.asarray(h5py.File(p, 'r')['particles/radius'][()]) for p in sys.argv[1:]]
+print(format(100 * (1 - np.sum(r[1] ** 3) / np.sum(r[0] ** 3)), '.3g'))" "$out/outlook/synth/stable.h5" "$out/outlook/synth/flow.h5")
+grep -q "<td>eroded mass (of the initial mass)</td><td>$lost %</td>" "$out/outlook/synth/report.html" \
+  || fail "outlook: eroded mass is not $lost %"
 rep4="$out/chapter4/synth/report.html"
 grep -q '<td>first eta with a cone</td><td>0.3</td>' "$rep4" || fail "chapter 4: first eta with a cone is not 0.3"
 grep -q '<td>cone range at that eta</td><td>180-270 deg</td>' "$rep4" || fail "chapter 4: cone range is not 180-270 deg"
 grep -q '<td>0.3</td><td>80</td><td>95</td><td>0.2</td>' "$rep4" || fail "chapter 4: elasto-plastic fit table"
+# the synthetic model (phi 110, dphi 30 deg) and its refits (100/40 deg, 113/27 deg), eta = 0.3 in the dynamic regime
+grep -q '<td>plastic half-plane of the fit, phi + dphi -/+ 90 deg</td><td>50.0-230.0 deg</td>' "$rep4" \
+  || fail "chapter 4: the fit's plastic half-plane (Fig. 4.21) is not 50-230 deg"
+grep -q '<td>refit rattlers removed: phi, dphi (deg), eps_p</td><td>110.0 - 10.0, 30.0 + 10.0, 0.005</td>' "$rep4" \
+  || fail "chapter 4: Table 4.2 without rattlers"
+grep -q '<td>refit rattlers added: phi, dphi (deg), eps_p</td><td>110.0 + 3.0, 30.0 - 3.0, 0.0002</td>' "$rep4" \
+  || fail "chapter 4: Table 4.2 with added rattlers"
+grep -q '<td>cones in the dynamic regime</td><td>0.3: 180-270 deg</td>' "$rep4" \
+  || fail "chapter 4: Fig. 4.3 does not put eta = 0.3 (CH4_DYNAMIC_ETAS) in the dynamic regime"
 rep5="$out/chapter5/synth/report.html"
 grep -q '<td>D_short bound anisotropy max/min (lower, upper), eta = 0.3</td><td>1.11, 1.22</td>' "$rep5" \
   || fail "chapter 5: anisotropy of the transport bounds (Fig. 5.25) is not 1.11, 1.22"
