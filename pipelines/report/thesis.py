@@ -189,6 +189,7 @@ VALUES = {
     "sweep_radius": "r_min = 0.48 r_mean",
     "sweep_directions": "36",
     "ch5_flow_duration": "1 s",
+    "ch5_died_fraction": "70 %",
     "transport_anisotropy": "about 1 (nearly isotropic)",
     "ch5_eroded_fraction": "1.4-1.9 %",
     "ch5_flow_strain": "< 2e-5",
