@@ -191,6 +191,7 @@ class CoupledRun {
   void record();
   void watch_burst();
   void save_due(bool last);
+  void record_profile(double t);
   void snapshot();
   bool moved_since_mesh() const;
   State at_origin(const MeshOrigin& o) const {
@@ -487,6 +488,16 @@ void CoupledRun::update_fluid() {
   }
 }
 
+// The pressure profile along the flow at a save (Fig. 5.11): the pressures of
+// the last fluid update, transient part included.
+void CoupledRun::record_profile(double t) {
+  const PressureProfile pr = pressure_profile(flow_.net, s_, spec_, fs_.upstream_pressure);
+  c_.profile_time.push_back(t);
+  c_.profile_position.insert(c_.profile_position.end(), pr.position.begin(), pr.position.end());
+  c_.profile_mean.insert(c_.profile_mean.end(), pr.mean.begin(), pr.mean.end());
+  c_.profile_stddev.insert(c_.profile_stddev.end(), pr.stddev.begin(), pr.stddev.end());
+}
+
 // The burst window (SeepSpec::burst_every): the last step whose mean
 // kinetic energy per particle exceeds the threshold, at its velocities
 // (t - dt/2), as the history's kinetic_energy column.
@@ -511,6 +522,7 @@ void CoupledRun::save_due(bool last) {
   for (; next_save_ < spec_.save_times.size() && due(t, spec_.save_times[next_save_], dt_); ++next_save_) {
     std::snprintf(label, sizeof label, "t%g", spec_.save_times[next_save_]);
     labels.push_back(label);
+    record_profile(spec_.save_times[next_save_]);
   }
   if (spec_.burst_every > 0 && due(t, static_cast<double>(next_dense_) * spec_.burst_every, dt_)) {
     // burst_every >= dt: one grid time per step; %.9g names the grid times
@@ -584,6 +596,10 @@ void CoupledRun::run(SeepResult& res) {
   res.steps = runner_.run_steps();
   res.eroded_mass = c_.eroded_mass;
   res.force_stats = c_.force_stats;
+  res.profile_time = c_.profile_time;
+  res.profile_position = c_.profile_position;
+  res.profile_mean = c_.profile_mean;
+  res.profile_stddev = c_.profile_stddev;
   static_cast<SeepCounters&>(res) = c_;
   res.time_total = total_before_ + (now() - start_);
 }
