@@ -12,6 +12,7 @@
 #   after.h5             the eroded sample re-stabilized dry at its flow stresses
 #   probe/after/, envelope/after.h5
 #                        directional analysis of the eroded sample
+#   pictures/fig6_1.png  ParaView picture of the sample before and after the flow
 #   report.html, ledger.json
 #
 # The thesis gives neither the gradation (that of Aboul Hosn 2017, not
@@ -44,6 +45,11 @@ $(OL_DIR)/after.h5: $(OL_DIR)/flow.h5 $(call params,$(OL_DIR),OUTLOOK_STABILIZE_
 $(eval $(call directional,$(OL_DIR),after,$(OL_DIR)/after.h5,$(OL_PROBE_ARGS),$(OL_PROBE_P) OUTLOOK_THETAS,$(OUTLOOK_THETAS),))
 
 OL_RESULTS := $(OL_DIR)/stable.h5 $(OL_DIR)/flow.h5 $(OL_DIR)/after.h5 $(OL_DIR)/envelope/after.h5
+
+# Fig. 6.1's picture: the sample before and after the flow (ParaView, common.mk).
+$(OL_DIR)/pictures/fig6_1.png: $(OL_DIR)/stable.h5 $(OL_DIR)/flow.h5 $(RENDER_PY)
+	$(call render,radius,$(OL_DIR)/stable.xmf='before the flow' $(OL_DIR)/flow.xmf='after the flow')
+OL_RESULTS += $(call pictures,$(OL_DIR)/pictures/fig6_1.png)
 
 $(OL_DIR)/report.html: $(OL_RESULTS) $(REPORT_PY) | deps
 	$(call report,6,$(OL_DIR))

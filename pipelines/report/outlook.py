@@ -60,7 +60,7 @@ def fig6_1(c, fig):
     (dashed blue: the states saved during the run) and at its end (solid blue), under a horizontal gradient I =
     {outlook_gradient} at {outlook_confining} isotropic (thesis: {outlook_particles} particles, the gradation of
     Aboul Hosn 2017; ours is a gap-graded example with 25 % fines by mass, pipelines/scales/psd-outlook.txt at the thesis scale).
-    The thesis shows the initial and final microstructures: open stable.xmf and flow.xmf in ParaView."""
+    The thesis shows the initial and final microstructures beside them: the picture below."""
     c.need([p for p in (c.before, c.flow) if p], "stable.h5, flow.h5 (gen-sample, stabilize, seep --extract)")
     r0 = radii(c.before)
     m0 = float(np.sum(r0 ** 3))
@@ -88,6 +88,16 @@ def fig6_1(c, fig):
         c.headline("eroded mass (of the initial mass)", fmt(100 * lost, ".3g") + " %")
         c.headline("fines eroded (of the initial fines)",
                    fmt(100 * (1 - fines1 / fines0), ".3g") + " %" if fines0 > 0 else "n/a", "{outlook_erosion}")
+
+
+@reg.picture("Fig. 6.1")
+def fig6_1_picture(c):
+    """the gap-graded sample before and after the flow (ParaView)
+
+    Spheres coloured by r / r_mean, before the flow and at its end (the thesis shows the initial and final
+    microstructures beside its PSDs). ParaView: stable.xmf and flow.xmf, colour by radius."""
+    c.need([p for p in (c.before, c.flow) if p], "stable.h5, flow.h5 (stabilize, seep --extract)")
+    return c.rendered("pictures/fig6_1.png", "render.py radius")
 
 
 @reg.figure("Fig. 6.1")

@@ -44,7 +44,7 @@ ${PYTHON:-/usr/bin/python3} tests/pipelines/check_ledger.py "$out"/chapter{3,4,5
 
 # every chapter shows at least one ParaView picture, drawn (a PNG that is
 # not one colour, its figure in the ledger drawn)
-${PYTHON:-/usr/bin/python3} - "$out"/chapter{3,4,5}/ci <<'PY' || fail "ParaView pictures"
+${PYTHON:-/usr/bin/python3} - "$out"/chapter{3,4,5}/ci "$out"/outlook/ci <<'PY' || fail "ParaView pictures"
 import json, os, sys
 import matplotlib.image as mpimg
 import numpy as np

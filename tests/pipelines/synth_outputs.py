@@ -469,6 +469,7 @@ def pictures():
     for ch, names in PICTURES.items():
         for n in names:
             picture(os.path.join(root, f"chapter{ch}", "synth", "pictures", n + ".png"))
+    picture(os.path.join(root, "outlook", "synth", "pictures", "fig6_1.png"))
 
 
 main()
