@@ -35,6 +35,25 @@ def yade_materials(O, FrictMat, mat):
     return spheres, walls
 
 
+def yade_boxed_packing(O, utils, Vector3, FrictMat, pk, mat):
+    """The packing's spheres (with their velocities) and six planar walls in
+    YADE's scene, materials from yade_materials. Returns the wall body ids,
+    in our wall order (x min, x max, y min, ..., z max)."""
+    sphere_mat, wall_mat = yade_materials(O, FrictMat, mat)
+    radius, pos, vel, angvel = pk["radius"], pk["position"], pk["velocity"], pk["angular_velocity"]
+    O.bodies.append([utils.sphere(tuple(map(float, pos[p])), float(radius[p]), material=sphere_mat)
+                     for p in range(len(radius))])
+    for p in range(len(radius)):
+        O.bodies[p].state.vel = Vector3(*map(float, vel[p]))
+        O.bodies[p].state.angVel = Vector3(*map(float, angvel[p]))
+    wall_ids = []
+    for w in range(6):
+        pt = [0.0, 0.0, 0.0]
+        pt[w // 2] = float(pk["walls"][w])
+        wall_ids.append(O.bodies.append(utils.wall(tuple(pt), w // 2, sense=0, material=wall_mat)))
+    return wall_ids
+
+
 def report(lines, out=""):
     """Prints a benchmark's result lines and writes them to `out` when given."""
     text = "\n".join(lines) + "\n"

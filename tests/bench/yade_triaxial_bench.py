@@ -58,24 +58,15 @@ ap.add_argument("--curve", default="", help="write every sample (strain, stresse
 args = ap.parse_args(sys.argv[1:])
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))
-from packing import load_packing, yade_materials, report  # noqa: E402
+from packing import load_packing, report, yade_boxed_packing  # noqa: E402
 
 pk = load_packing(args.state)
-radius, pos, vel, angvel = pk["radius"], pk["position"], pk["velocity"], pk["angular_velocity"]
+radius = pk["radius"]
 walls, mat, dt = pk["walls"], pk["material"], pk["dt"]
 n = len(radius)
 rmin = float(radius.min())
 
-sphere_mat, wall_mat = yade_materials(O, FrictMat, mat)
-O.bodies.append([utils.sphere(tuple(map(float, pos[p])), float(radius[p]), material=sphere_mat) for p in range(n)])
-for p in range(n):
-    O.bodies[p].state.vel = Vector3(*map(float, vel[p]))
-    O.bodies[p].state.angVel = Vector3(*map(float, angvel[p]))
-wall_ids = []
-for w in range(6):
-    pt = [0.0, 0.0, 0.0]
-    pt[w // 2] = float(walls[w])
-    wall_ids.append(O.bodies.append(utils.wall(tuple(pt), w // 2, sense=0, material=wall_mat)))
+wall_ids = yade_boxed_packing(O, utils, Vector3, FrictMat, pk, mat)
 
 triax = TriaxialStressController(
     wall_left_id=wall_ids[0], wall_right_id=wall_ids[1], wall_bottom_id=wall_ids[2], wall_top_id=wall_ids[3],
