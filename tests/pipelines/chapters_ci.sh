@@ -97,11 +97,13 @@ for e in etas:
 PY
 # the loose flows' states: every dense state on the grid k CH5_BURST_EVERY, one where the
 # (coarse) history is above the threshold over the whole tail, none where it is below over
-# the tail and a history interval; the chains series covers them all
+# the tail and a history interval (but for the CH5_LOOSE_SAVE_TIMES states, which may fall
+# on the grid); the chains series covers them all
 ${PYTHON:-/usr/bin/python3} - "$c5" <<'PY' || fail "chapter 5: dense states of the loose flows (Fig. 5.9-5.16)"
 import glob, os, sys
 import h5py, numpy as np
 d = sys.argv[1]
+save_times = [float(v) for v in open(os.path.join(d, ".params", "CH5_LOOSE_SAVE_TIMES.param")).read().split()]
 for flow in sorted(glob.glob(os.path.join(d, "loose", "flow_*.h5"))):
     dr = os.path.basename(flow)[5:-3]
     with h5py.File(flow) as f:
@@ -123,7 +125,8 @@ for flow in sorted(glob.glob(os.path.join(d, "loose", "flow_*.h5"))):
         win = (t >= g - tail) & (t <= g)
         if win.any() and (e[win] > thr).all():
             assert g in saved, f"{flow}: no state at t = {g:g} s inside the burst"
-        if (e[(t >= g - tail - step) & (t <= g + step)] <= thr).all():
+        sparse = any(abs(g - v) <= dt for v in save_times)  # a --save-times state may fall on the grid
+        if not sparse and (e[(t >= g - tail - step) & (t <= g + step)] <= thr).all():
             assert g not in saved, f"{flow}: a state at t = {g:g} s outside the bursts"
     with h5py.File(os.path.join(d, "loose", f"chains_{dr}.h5")) as f:
         rows = len(f["series/time"])
