@@ -54,6 +54,21 @@ def yade_boxed_packing(O, utils, Vector3, FrictMat, pk, mat):
     return wall_ids
 
 
+def yade_shear_history(utils, Vector3, pk):
+    """Creates the state's contacts in YADE with their shear forces (after
+    O.engines is set); returns how many were imported."""
+    imported = 0
+    for (i, j), fs in zip(pk["contact_pair"], pk["contact_shear_force"]):
+        try:
+            inter = utils.createInteraction(int(i), int(j))
+        except Exception:
+            continue
+        # Our shear force acts on pair[0] = i; YADE applies -shearForce to id1.
+        inter.phys.shearForce = Vector3(*map(float, -fs if inter.id1 == int(i) else fs))
+        imported += 1
+    return imported
+
+
 def report(lines, out=""):
     """Prints a benchmark's result lines and writes them to `out` when given."""
     text = "\n".join(lines) + "\n"

@@ -50,7 +50,7 @@ ap.add_argument("--curve", default="", help="write the transient (every check) t
 args = ap.parse_args(sys.argv[1:])
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(sys.argv[0])))
-from packing import load_packing, report, yade_boxed_packing  # noqa: E402
+from packing import load_packing, report, yade_boxed_packing, yade_shear_history  # noqa: E402
 
 pk = load_packing(args.state)
 radius = pk["radius"]
@@ -129,15 +129,7 @@ O.engines = [
 ]
 O.dt = dt
 
-imported = 0
-for (i, j), fs in zip(pk["contact_pair"], pk["contact_shear_force"]):
-    try:
-        inter = utils.createInteraction(int(i), int(j))
-    except Exception:
-        continue
-    # Our shear force acts on pair[0] = i; YADE applies -shearForce to id1.
-    inter.phys.shearForce = Vector3(*map(float, -fs if inter.id1 == int(i) else fs))
-    imported += 1
+imported = yade_shear_history(utils, Vector3, pk)
 
 budget = args.max_steps or int(40 * ramp_time / dt)
 chunk = max(args.check_every, int(ramp_time / dt) // 4)
