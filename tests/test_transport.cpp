@@ -10,7 +10,9 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <numeric>
 #include <random>
+#include <set>
 
 #include "core/constants.hpp"
 #include "core/error.hpp"
@@ -258,6 +260,17 @@ TEST(Transport, ToolsEndToEnd) {
     EXPECT_EQ(h.read_doubles("/sweep/d_short", {4, 3}).size(), 12u);
     // the sweep's theta = 90 row equals the main run
     EXPECT_NEAR(h.read_doubles("/sweep/d_short")[3 * 1 + 1], ds[1], 1e-12 * rm);
+    // the 60 drawn paths (default --paths) at r = 0 with an .xmf of them
+    EXPECT_EQ(h.attr_int64("/path_lines", "radius_index"), 0);
+    EXPECT_EQ(h.read_int64("/path_lines/start").size(), 60u);
+  }
+  EXPECT_TRUE(fs::exists(xdmf_path(out)));
+  ASSERT_EQ(run(labtest::bin("transport") + " " + net + " --theta 90 --paths 0 -o " + out), 0);
+  EXPECT_FALSE(fs::exists(xdmf_path(out)));  // nothing to show, no stale .xmf
+  {
+    H5Reader h(out);
+    validate_against_schema(h, "transport-v1");
+    EXPECT_FALSE(h.has("/path_lines"));
   }
   expect_error(labtest::bin("transport") + " " + net + " --theta 10 --pressure " + net + " -o " + bad);
   expect_error(labtest::bin("transport") + " " + net + " --radii -1 -o " + bad);
@@ -265,4 +278,96 @@ TEST(Transport, ToolsEndToEnd) {
   expect_error(labtest::bin("transport") + " " + net + " --pressure " + net + " -o " + bad);  // no /flow
   EXPECT_FALSE(fs::exists(bad));
   for (const auto& f : {in, net, out, xdmf_path(in), xdmf_path(net)}) fs::remove(f);
+}
+
+TEST(Transport, SpreadStartsCoverTheNetwork) {
+  // Farthest-point sampling: distinct pores, the first the deepest inside
+  // the nodes' bounding box, and every pore closer to some start than the spacing of a regular grid
+  // of as many points would allow at worst (half its cell diagonal, here
+  // with a factor 2 of margin), which picking the first pores by index
+  // would not give.
+  const Network n = packing_network(true, 3);
+  const size_t N = 27;
+  const std::vector<int64_t> s = spread_starts(n, N);
+  ASSERT_EQ(s.size(), N);
+  EXPECT_EQ(std::set<int64_t>(s.begin(), s.end()).size(), N);
+  Vec3 lo{1e9, 1e9, 1e9}, hi{-1e9, -1e9, -1e9};
+  for (const Vec3& x : n.position)
+    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], x[a]), hi[a] = std::max(hi[a], x[a]);
+  auto depth = [&](const Vec3& x) {
+    return std::min({x.x - lo.x, hi.x - x.x, x.y - lo.y, hi.y - x.y, x.z - lo.z, hi.z - x.z});
+  };
+  auto covering = [&](const std::vector<int64_t>& starts) {
+    double worst = 0;
+    for (const Vec3& x : n.position) {
+      double best = 1e300;
+      for (int64_t k : starts) best = std::min(best, norm(x - n.position[k]));
+      worst = std::max(worst, best);
+    }
+    return worst;
+  };
+  const double cell = norm(hi - lo) / 3.0;  // a 3 x 3 x 3 grid of the bounding box
+  EXPECT_LT(covering(s), cell);
+  std::vector<int64_t> first(N);
+  std::iota(first.begin(), first.end(), int64_t{0});
+  EXPECT_GT(covering(first), covering(s));
+  for (size_t i = 0; i < n.pore_count(); ++i) EXPECT_GE(depth(n.position[s[0]]), depth(n.position[i]));
+  EXPECT_EQ(spread_starts(n, n.pore_count() + 5).size(), n.pore_count());
+  EXPECT_TRUE(spread_starts(n, 0).empty());
+}
+
+TEST(Transport, DrawnPathsMatchThePerStartResults) {
+  // The polylines transport stores (--paths) are the paths of /paths: at the
+  // smallest radius (r = 0 here) each one's length is its D_true, its
+  // end-start distance its D_short, its last node the stored end pore, the
+  // node distances grow to D_true, and all of them end on the boundary
+  // (percolated) with power-centre nodes on a connected network (Fig. 3.16).
+  std::vector<Vec3> x;
+  std::vector<double> r;
+  random_packing(400, 1e-2, 13, x, r);
+  State st = labtest::spheres(x, r, 0.5e-2);
+  const std::string in = tmp("dp_state.h5"), net = tmp("dp_net.h5"), out = tmp("dp_tr.h5");
+  write_state(in, st, Provenance{"test", "test", {}, 1, std::nullopt});
+  ASSERT_EQ(run(labtest::bin("porenet") + " " + in + " -o " + net), 0);
+  ASSERT_EQ(run(labtest::bin("transport") + " " + net + " --theta 0 --radii 1.5,0,0.1 --paths 25 -o " + out), 0);
+  H5Reader h(out);
+  validate_against_schema(h, "transport-v1");
+  const double rm = h.attr_double("/", "r_mean");
+  const int64_t k = h.attr_int64("/path_lines", "radius_index");
+  EXPECT_EQ(k, 1);  // the smallest radius, wherever it is in --radii
+  EXPECT_EQ(h.attr_double("/path_lines", "radius"), 0.0);
+  const auto start = h.read_int64("/path_lines/start");
+  const auto off = h.read_int64("/path_lines/offset");
+  const auto pos = h.read_doubles("/path_lines/position");
+  const auto dist = h.read_doubles("/path_lines/distance");
+  const auto seg = h.read_int64("/path_lines/segment");
+  const auto dt = h.read_doubles("/paths/d_true"), ds = h.read_doubles("/paths/d_short");
+  const auto end = h.read_int64("/paths/end"), perc = h.read_int64("/paths/percolated");
+  ASSERT_EQ(start.size(), 25u);
+  ASSERT_EQ(off.size(), 26u);
+  const size_t P = dt.size() / 3;
+  const Network nw = read_network(net, NodePosition::Power);
+  size_t moved = 0, segments = 0;
+  for (size_t p = 0; p < start.size(); ++p) {
+    const size_t col = k * P + static_cast<size_t>(start[p]);
+    auto at = [&](int64_t q) { return Vec3{pos[3 * q], pos[3 * q + 1], pos[3 * q + 2]}; };
+    const int64_t a = off[p], b = off[p + 1];
+    ASSERT_LT(a, b);
+    double len = 0;
+    for (int64_t q = a + 1; q < b; ++q) {
+      len += norm(at(q) - at(q - 1));
+      EXPECT_NEAR(dist[q], len, 1e-12 * rm);
+    }
+    EXPECT_EQ(dist[a], 0.0);
+    EXPECT_NEAR(len, dt[col], 1e-9 * rm) << "path " << p;
+    EXPECT_NEAR(norm(at(b - 1) - at(a)), ds[col], 1e-9 * rm) << "path " << p;
+    EXPECT_EQ(norm(at(a) - nw.position[start[p]]), 0.0);
+    EXPECT_EQ(norm(at(b - 1) - nw.position[end[col]]), 0.0);
+    EXPECT_EQ(perc[col], 1) << "path " << p;
+    moved += b - a > 1;
+    segments += b - a - 1;
+  }
+  EXPECT_EQ(seg.size(), 2 * segments);
+  EXPECT_GT(moved, 20u);  // most start pores are inside, not at an exit
+  for (const auto& f : {in, net, out, xdmf_path(in), xdmf_path(net), xdmf_path(out)}) fs::remove(f);
 }

@@ -22,13 +22,16 @@ int main(int argc, char** argv) {
       "For every start pore and radius: D_true, D_short, tortuosity (eq. 3.16), percolation; means\n"
       "per radius (Fig. 3.17), densities of D / r_mean, and with --sweep a directional analysis\n"
       "(Fig. 5.25). Pressure: linear along theta in the (x, z) plane (0 = x, 90 = z), or a seep file.\n"
+      "With --paths N (default 60, as thesis Fig. 3.16) the file also holds N paths of the smallest\n"
+      "radius as polylines (/path_lines), from start pores spread evenly over the network (farthest-point\n"
+      "sampling from the pore nearest the centroid), and OUT.xmf beside it shows them in ParaView.\n"
       "SI units (m, Pa).",
       "transport"};
   cli::Common c;
   std::string input, seep_file, radii_text = "0,0.05,0.1,0.15,0.2,0.25,0.3,0.35,0.4,0.45,0.5,0.55,0.6,0.65,0.7,0.75,0.8,0.85,0.9,0.95";
   std::string rule_text = "accessible", nodes_text = "power";
   double theta = 0, gradient = 1.0;
-  int sweep = 0, bins = 40;
+  int sweep = 0, bins = 40, drawn = 60;
   app.add_option("input", input, "porenet file")->required()->check(CLI::ExistingFile);
   auto* th = app.add_option("--theta", theta, "flow direction of the linear pressure map, deg (0: +x, 90: +z)")
                  ->capture_default_str();
@@ -52,6 +55,10 @@ int main(int argc, char** argv) {
   auto* sw = app.add_option("--sweep", sweep, "directional analysis: N directions theta = 360 k / N (linear map)")
                  ->check(cli::range(1, 3600));
   sw->excludes(pr);
+  app.add_option("--paths", drawn,
+                 "paths of the smallest radius stored as polylines (/path_lines, shown by OUT.xmf), start pores "
+                 "spread evenly by farthest-point sampling; 0: none")
+      ->check(cli::range(0, 1000000))->capture_default_str();
   app.add_option("--bins", bins, "bins of the travel-distance densities")->check(cli::range(1, 100000))->capture_default_str();
   cli::add_common(app, c, cli::Kind::Static, false);
 
@@ -98,6 +105,7 @@ int main(int argc, char** argv) {
     f.paths.resize(R);
 #pragma omp parallel for schedule(dynamic, 1)
     for (size_t k = 0; k < R; ++k) f.paths[k] = all_paths(net, moves, f.radius[k]);
+    add_drawn_paths(f, net, moves, static_cast<size_t>(drawn));
     const auto t2 = clock::now();
     if (sweep > 0) add_sweep(f, net, sweep, rule);  // directional analysis, linear map only
     const auto t3 = clock::now();

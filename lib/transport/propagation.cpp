@@ -258,6 +258,40 @@ std::vector<int64_t> path_from(const Moves& m, int64_t start, double r, bool* pe
   return nodes;
 }
 
+std::vector<int64_t> spread_starts(const Network& n, size_t count) {
+  const size_t np = n.pore_count();
+  std::vector<int64_t> out;
+  if (np == 0 || count == 0) return out;
+  if (count >= np) {
+    out.resize(np);
+    std::iota(out.begin(), out.end(), int64_t{0});
+    return out;
+  }
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  for (const Vec3& x : n.position)
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], x[a]);
+      hi[a] = std::max(hi[a], x[a]);
+    }
+  // d[i]: distance of pore i to the nearest start chosen so far or face of
+  // the nodes' bounding box (the faces count as chosen, so that starts stay
+  // inside, where paths have room to move)
+  std::vector<double> d(np);
+  for (size_t i = 0; i < np; ++i) {
+    const Vec3& x = n.position[i];
+    d[i] = std::min({x.x - lo.x, hi.x - x.x, x.y - lo.y, hi.y - x.y, x.z - lo.z, hi.z - x.z});
+  }
+  for (size_t k = 0; k < count; ++k) {
+    size_t best = 0;
+    for (size_t i = 1; i < np; ++i)
+      if (d[i] > d[best]) best = i;
+    out.push_back(static_cast<int64_t>(best));
+    for (size_t i = 0; i < np; ++i) d[i] = std::min(d[i], norm(n.position[i] - n.position[best]));
+    d[best] = -1;  // chosen: never again, even among coincident positions
+  }
+  return out;
+}
+
 PathMeans means(const Paths& p) {
   PathMeans s;
   const size_t n = p.end.size();

@@ -94,6 +94,13 @@ Paths all_paths(const Network& n, const Moves& m, double r);
 // The visited nodes n_0..n_k of one path (and whether it left through an exit).
 std::vector<int64_t> path_from(const Moves& m, int64_t start, double r, bool* percolated = nullptr);
 
+// `count` start pores spread evenly over the network, for drawing paths
+// (Fig. 3.16): farthest-point sampling of the node positions with the faces
+// of their bounding box counted as chosen: each start is the pore farthest
+// from the earlier starts and from those faces (the first the deepest inside;
+// lowest index on ties). Deterministic; all pores when count >= P.
+std::vector<int64_t> spread_starts(const Network& n, size_t count);
+
 struct PathMeans {
   double d_true = 0, d_short = 0, tortuosity = 0, percolation = 0, steps = 0, moving = 0;
 };

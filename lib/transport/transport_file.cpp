@@ -2,11 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 
+#include "core/error.hpp"
+#include "core/flatten.hpp"
 #include "geom/pore_network.hpp"
 #include "io/h5.hpp"
 #include "io/schema.hpp"
 #include "io/schema_writer.hpp"
+#include "io/xdmf.hpp"
 
 namespace lab::transport {
 
@@ -32,7 +37,47 @@ void add_sweep(TransportFile& f, const Network& net, int directions, Rule rule) 
   }
 }
 
+void add_drawn_paths(TransportFile& f, const Network& net, const Moves& m, size_t count) {
+  f.drawn_start.clear();
+  f.drawn_offset.assign(1, 0);
+  f.drawn_position.clear();
+  f.drawn_distance.clear();
+  if (count == 0 || f.radius.empty()) return;
+  f.drawn_radius = static_cast<size_t>(std::min_element(f.radius.begin(), f.radius.end()) - f.radius.begin());
+  f.drawn_start = spread_starts(net, count);
+  for (int64_t s : f.drawn_start) {
+    const std::vector<int64_t> nodes = path_from(m, s, f.radius[f.drawn_radius]);
+    double d = 0;
+    for (size_t j = 0; j < nodes.size(); ++j) {
+      if (j > 0) d += norm(net.position[nodes[j]] - net.position[nodes[j - 1]]);
+      f.drawn_position.push_back(net.position[nodes[j]]);
+      f.drawn_distance.push_back(d);
+    }
+    f.drawn_offset.push_back(static_cast<int64_t>(f.drawn_position.size()));
+  }
+}
+
+namespace {
+
+// ParaView: the drawn paths as polylines (Tube on grid `paths`), one 2-node
+// segment between consecutive nodes of a path, as the chains file's links;
+// point data the path index and the distance travelled from its start.
+std::string xdmf_text(const std::string& h5_name, size_t Q, size_t L) {
+  XdmfWriter x(h5_name);
+  x.begin_grid("paths");
+  const XdmfData seg{"/path_lines/segment", {L, 2}, "Int", 8};
+  x.topology("Polyline", L, 2, &seg);
+  x.geometry_xyz({"/path_lines/position", {Q, 3}, "Float", 8});
+  x.attribute("distance", "Scalar", "Node", {"/path_lines/distance", {Q}, "Float", 8});
+  x.attribute("path", "Scalar", "Node", {"/path_lines/path", {Q}, "Int", 8});
+  x.end_grid();
+  return x.text();
+}
+
+}  // namespace
+
 void write_transport(const std::string& path, const TransportFile& f, const Provenance& prov) {
+  if (xdmf_path(path) == path) throw InputError(path + ": the output must not end in .xmf");
   const size_t P = f.pore_count, X = f.exit_count, R = f.paths.size();
   // Means and densities.
   std::vector<double> m_true(R), m_short(R), m_tort(R), m_perc(R), m_moving(R), m_steps(R);
@@ -117,8 +162,39 @@ void write_transport(const std::string& path, const TransportFile& f, const Prov
     o.put("/sweep/tortuosity", f.sweep_tortuosity, {S, R});
     o.put("/sweep/percolation", f.sweep_percolation, {S, R});
   }
+  size_t segments = 0;
+  if (!f.drawn_start.empty()) {
+    const size_t N = f.drawn_start.size(), Q = f.drawn_position.size();
+    std::vector<int64_t> node_path(Q), seg, seg_path;
+    for (size_t k = 0; k < N; ++k)
+      for (int64_t q = f.drawn_offset[k]; q < f.drawn_offset[k + 1]; ++q) {
+        node_path[q] = static_cast<int64_t>(k);
+        if (q + 1 < f.drawn_offset[k + 1]) {
+          seg.push_back(q);
+          seg.push_back(q + 1);
+          seg_path.push_back(static_cast<int64_t>(k));
+        }
+      }
+    segments = seg_path.size();
+    o.put_attr("/path_lines@radius", f.radius[f.drawn_radius]);
+    o.put_attr("/path_lines@radius_index", static_cast<int64_t>(f.drawn_radius));
+    o.put("/path_lines/start", f.drawn_start, {N});
+    o.put("/path_lines/offset", f.drawn_offset, {N + 1});
+    o.put("/path_lines/position", flatten(f.drawn_position), {Q, 3});
+    o.put("/path_lines/distance", f.drawn_distance, {Q});
+    o.put("/path_lines/path", node_path, {Q});
+    o.put("/path_lines/segment", seg, {segments, 2});
+    o.put("/path_lines/segment_path", seg_path, {segments});
+  }
   write_provenance(w, prov);
-  w.commit();
+  // The .xmf beside the file when there are segments to show (an empty
+  // topology is not readable); otherwise none, and no stale one left.
+  if (segments > 0) {
+    commit_with_xdmf(w, xdmf_text(std::filesystem::path(path).filename().string(), f.drawn_position.size(), segments));
+  } else {
+    w.commit();
+    std::remove(xdmf_path(path).c_str());
+  }
 }
 
 }  // namespace lab::transport

@@ -23,6 +23,12 @@ struct TransportFile {
   std::vector<double> radius, radius_over_rmean;  // R particle radii: m, r_mean
   std::vector<Paths> paths;               // R, one per radius
   int bins = 40;                          // of the travel-distance densities
+  // Drawn paths (add_drawn_paths; none without): the visited nodes of each
+  // path at the smallest radius, node positions and distance travelled.
+  size_t drawn_radius = 0;                // index into radius
+  std::vector<int64_t> drawn_start, drawn_offset;  // N; N + 1 into the nodes
+  std::vector<Vec3> drawn_position;       // Q, m
+  std::vector<double> drawn_distance;     // Q, m: along the path from its start
   // Directional sweep (empty without --sweep): S directions, S x R means.
   std::vector<double> sweep_theta, sweep_d_true, sweep_d_short, sweep_tortuosity, sweep_percolation;
 };
@@ -31,7 +37,12 @@ struct TransportFile {
 // theta = 360 k / directions (deg) and the path means for every radius.
 void add_sweep(TransportFile& f, const Network& net, int directions, Rule rule);
 
-// Writes `f` atomically; the means and the travel-distance densities (bins on
+// Stores `count` paths of the smallest radius of f.radius, from the start
+// pores of spread_starts (the polylines of Fig. 3.16).
+void add_drawn_paths(TransportFile& f, const Network& net, const Moves& m, size_t count);
+
+// Writes `f` atomically, with an XDMF file beside it showing the drawn paths
+// as polylines when there are any; the means and the travel-distance densities (bins on
 // [0, ceil(max D_true / r_mean)], at least [0, 1]) are computed from f.paths.
 void write_transport(const std::string& path, const TransportFile& f, const Provenance& provenance);
 
