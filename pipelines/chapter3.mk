@@ -7,13 +7,16 @@
 #   chains/e<e>_strain<s>.h5       force chains (3.2.1, Fig. 3.5-3.7)
 #   autocorr/e<e>_strain<s>_<phase>.h5   two-point autocorrelation (3.2.2, Fig. 3.10-3.12)
 #   porenet/e<e>_strain<s>.h5      pores and constrictions (3.3.1-3.3.2, Fig. 3.13-3.14)
-#   transport/e<e>_strain<s>.h5    travel distances, linear pressure (3.3.3, Fig. 3.15-3.17)
+#   transport/e<e>_strain<s>.h5    travel distances, linear pressure (3.3.3, Fig. 3.22's comparison)
+#   seep/oneway_e<e>_strain<s>.h5  PFV one-way pressure field of every state, first gradient
+#   transport/pfv_e<e>_strain<s>.h5  travel distances in it (3.3.3, Fig. 3.16-3.17), with 60
+#                                  drawn paths (.xmf: polylines)
 #   seep/oneway_I<I>.h5            PFV pressure field of the dense sample (3.4, Fig. 3.23)
 #   transport/pfv_I<I>.h5          transport in the PFV pressure field (Fig. 3.22)
 #   seep/coupled_I<I>.h5           DEM-PFV run: measured transport (Fig. 3.19-3.21)
 #   sensitivity/<flag>_<v>.h5      chains with one threshold changed (Fig. 3.4)
 #   chains/coupled_I<I>.h5         chains of the coupled run's end state (Z_c, Fig. 3.19)
-#   pictures/fig3_<n>.png          ParaView pictures (Fig. 3.1, 3.5, 3.13, 3.19)
+#   pictures/fig3_<n>.png          ParaView pictures (Fig. 3.1, 3.5, 3.13, 3.16, 3.19)
 #   report.html, ledger.json    the report and its reproduction ledger
 #
 
@@ -91,14 +94,30 @@ $(CH3_DIR)/transport/pfv_I%.h5: $(CH3_DIR)/porenet/e$(CH3_DENSE)_strain$(firstwo
 	$(call tool,transport) $< --pressure $(word 2,$^) $(CH3_TRANSPORT_ARGS) -o $@
 CH3_RESULTS += $(foreach i,$(CH3_FLOW_GRADIENTS),$(CH3_DIR)/transport/pfv_I$(i).h5)
 
+# Fig. 3.16-3.17: transport on the PFV one-way pressure map of every state
+# (as the thesis), at the first gradient (the paths do not depend on I: the
+# one-way pressure field scales with it). The dense isotropic state's field
+# is seep/oneway_I<first I>.h5 already, so it is not computed twice.
+CH3_FIRST := e$(CH3_DENSE)_strain$(firstword $(CH3_STRAINS))
+CH3_FLOW_I := $(firstword $(CH3_FLOW_GRADIENTS))
+$(CH3_DIR)/seep/oneway_e%.h5: $(CH3_DIR)/states/e%.h5 $(call params,$(CH3_DIR),CH3_FLOW_DIRECTION CH3_FLOW_GRADIENTS FLOW_WALLS) $(call uses,seep)
+	@mkdir -p $(@D)
+	$(call tool,seep) $< --gradient $(CH3_FLOW_I) --direction $(CH3_FLOW_DIRECTION) $(FLOW_WALLS) --mode one-way -o $@
+ch3_oneway = $(if $(filter $(1),$(CH3_FIRST)),$(CH3_DIR)/seep/oneway_I$(CH3_FLOW_I).h5,$(CH3_DIR)/seep/oneway_$(1).h5)
+define ch3_pfv
+$(CH3_DIR)/transport/pfv_$(1).h5: $(CH3_DIR)/porenet/$(1).h5 $(call ch3_oneway,$(1)) $(call params,$(CH3_DIR),CH3_TRANSPORT_RADII) $(call uses,transport)
+	@mkdir -p $$(@D)
+	$(call tool,transport) $$< --pressure $$(word 2,$$^) $(CH3_TRANSPORT_ARGS) -o $$@
+endef
+$(foreach k,$(CH3_KEYS),$(eval $(call ch3_pfv,$(k))))
+CH3_RESULTS += $(foreach k,$(CH3_KEYS),$(CH3_DIR)/transport/pfv_$(k).h5)
+
 # The ParaView pictures (pipelines/common.mk, render): the dense sample
 # (Fig. 3.1), its force chains as tubes and its constrictions at the first and
 # last strain (Fig. 3.5, 3.13), its particles by Z_c before and after the
 # coupled flow at the first gradient (Fig. 3.19; chains of the flow's end
 # state give Z_c).
-CH3_FIRST := e$(CH3_DENSE)_strain$(firstword $(CH3_STRAINS))
 CH3_LAST := e$(CH3_DENSE)_strain$(lastword $(CH3_STRAINS))
-CH3_FLOW_I := $(firstword $(CH3_FLOW_GRADIENTS))
 $(CH3_DIR)/chains/coupled_I%.h5: $(CH3_DIR)/seep/coupled_I%.h5 $(call uses,chains)
 	@mkdir -p $(@D)
 	$(call tool,chains) $< -o $@
@@ -111,6 +130,11 @@ $(CH3_DIR)/pictures/fig3_13.png: $(CH3_DIR)/porenet/$(CH3_FIRST).h5 $(CH3_DIR)/p
 $(CH3_DIR)/pictures/fig3_19.png: $(CH3_DIR)/chains/$(CH3_FIRST).h5 $(CH3_DIR)/chains/coupled_I$(CH3_FLOW_I).h5 $(RENDER_PY)
 	$(call render,coordination,$(CH3_DIR)/chains/$(CH3_FIRST).xmf='(a) before' $(CH3_DIR)/chains/coupled_I$(CH3_FLOW_I).xmf='(b) after I = $(CH3_FLOW_I)')
 CH3_RESULTS += $(call pictures,$(foreach f,3_1 3_5 3_13 3_19,$(CH3_DIR)/pictures/fig$(f).png))
+# Fig. 3.16: the 60 drawn paths (r = 0) of the dense isotropic state in its PFV
+# pressure field, over its transparent particles.
+$(CH3_DIR)/pictures/fig3_16.png: $(CH3_DIR)/transport/pfv_$(CH3_FIRST).h5 $(CH3_DIR)/states/$(CH3_FIRST).h5 $(RENDER_PY)
+	$(call render,paths,$(<:.h5=.xmf)='e = $(CH3_DENSE), eps_zz = 0, r = 0' --particles $(CH3_DIR)/states/$(CH3_FIRST).xmf)
+CH3_RESULTS += $(call pictures,$(CH3_DIR)/pictures/fig3_16.png)
 
 $(CH3_DIR)/report.html: $(CH3_RESULTS) $(REPORT_PY) | deps
 	$(call report,3,$(CH3_DIR))

@@ -4,6 +4,7 @@ import os
 from functools import cached_property
 
 import h5py
+import matplotlib
 import numpy as np
 
 from common import fmt, find, last, mean_radius, profile_deviation, triaxial_axes, psd_axes
@@ -272,23 +273,106 @@ def constriction_radius(c):
     return rows
 
 
-@reg.figure("Fig. 3.17")
-def fig3_17(c, fig):
-    """mean travel distance and tortuosity against particle radius
+def _pfv(c, key):
+    """transport/pfv_<key>.h5: the transport model on the PFV one-way pressure map of a state."""
+    p = c.path("transport", f"pfv_{key}.h5")
+    return p if os.path.exists(p) else None
 
-    Transport model of eq. 3.14-3.16 in a linear pressure field along the flow direction, dense sample at each
-    strain: D_true (solid) and tortuosity (dashed). Travel distances fall to zero above the largest constrictions."""
-    c.need(files(c.dir, "transport/e*.h5"), "transport/*.h5 (porenet, transport)")
+
+@reg.figure("Fig. 3.16", size=(9, 4.2))
+def fig3_16(c, fig):
+    """propagation paths of the dense sample, (x, z) projection
+
+    The paths transport stores (--paths, 60 as in the thesis; start pores spread evenly by farthest-point sampling
+    inside the network, where the thesis picks them at random) for r = 0 on the PFV one-way pressure map of the
+    densest sample at eps_zz = 0 (sigma_0 = {confinement}, flow along the flow direction of the scale, first
+    gradient), projected on the (x, z) plane, each path from its start (dot) to its end (cross); the frame is the
+    network's extent. Thesis: the paths follow the flow direction x on average and, at r = 0, all end on the sample
+    boundaries. The 3D picture: transport/pfv_<state>.xmf in ParaView."""
+    key = os.path.basename(c.first_strain)[:-3] if c.first_strain else None
+    p = c.need([_pfv(c, key)] if key else [], "transport/pfv_<dense isotropic state>.h5 (seep, porenet, transport)")[0]
     rm = c.r_mean_dense
+    with h5py.File(p, "r") as f:
+        g = f["path_lines"]
+        k = int(g.attrs["radius_index"])
+        start, off, pos = g["start"][()], g["offset"][()], g["position"][()] / rm
+        perc = f["paths/percolated"][k][start]
+        allperc = float(f["mean/percolation"][k])
+        r0 = float(g.attrs["radius"]) / rm
+        dtrue = f["paths/d_true"][k][start] / rm
     ax = fig.add_subplot(1, 1, 1)
-    ax2 = ax.twinx()
-    for p in sorted(files(c.dir, f"transport/e{c.dense_e:g}_strain*.h5")):
-        with h5py.File(p, "r") as f:
-            rr = f["mean/radius"][()] / rm
-            l, = ax.plot(rr, f["mean/d_true"][()] / rm, "-", label=os.path.basename(p)[:-3])
-            ax2.plot(rr, f["mean/tortuosity"][()], "--", color=l.get_color())
-    ax.set_xlabel(r"$r / r_{mean}$"), ax.set_ylabel(r"$\bar D^{true} / r_{mean}$ (solid)")
-    ax2.set_ylabel(r"$\bar T$ (dashed)"), ax.legend(fontsize=7)
+    cmap = matplotlib.colormaps["viridis"]
+    for j in range(len(start)):
+        q = pos[off[j]:off[j + 1]]
+        col = cmap(j / max(1, len(start) - 1))
+        ax.plot(q[:, 0], q[:, 2], "-", lw=1, color=col)
+        ax.plot(q[0, 0], q[0, 2], "o", ms=3, color=col)
+        ax.plot(q[-1, 0], q[-1, 2], "x", ms=4, color=col)
+    lo, hi = pos.min(axis=0), pos.max(axis=0)
+    reference(ax.plot([lo[0], hi[0], hi[0], lo[0], lo[0]], [lo[2], lo[2], hi[2], hi[2], lo[2]], "-", color="0.6", lw=0.8)[0])
+    ax.set_aspect("equal")
+    ax.set_xlabel(r"$x / r_{mean}$"), ax.set_ylabel(r"$z / r_{mean}$")
+    ax.set_title(f"{len(start)} paths, r = {r0:g} r_mean ({os.path.basename(p)})", fontsize=9)
+    c.headline(f"drawn paths ending on the boundary, r = {r0:g} r_mean", f"{int(np.sum(perc))} of {len(start)}",
+               "all (r = 0)")
+    c.headline(f"paths of all pores ending on the boundary, r = {r0:g} r_mean", fmt(100 * allperc, ".1f") + " %",
+               "all (r = 0)")
+    c.headline("mean D_true of the drawn paths / r_mean", fmt(float(np.mean(dtrue)), ".1f"))
+
+
+@reg.figure("Fig. 3.17", size=(12, 3.8))
+def fig3_17(c, fig):
+    """mean travel distance and tortuosity against particle radius, three samples
+
+    Transport model of eq. 3.14-3.16 on the PFV one-way pressure map of each state (seep at the first gradient,
+    along the flow direction of the scale; the paths do not depend on the gradient), one panel per sample, densest
+    last: mean D_true (solid) and mean tortuosity (dashed, right axis) against r / r_mean, thicker lines at larger
+    strain; thin grey: D_true on the linear pressure map at the first strain, for comparison (Fig. 3.22). Grey band:
+    the grain radii of the sample. Thesis: {percolation_radius}; tortuosity {path_tortuosity}."""
+    keyed = {}
+    for p in files(c.dir, "transport/pfv_e*_strain*.h5"):
+        e, s = os.path.basename(p)[len("pfv_e"):-3].split("_strain")
+        keyed.setdefault(float(e), []).append((float(s), p))
+    c.need([p for v in keyed.values() for _, p in v], "transport/pfv_e*_strain*.h5 (seep, porenet, transport)")
+    samples = sorted(keyed, reverse=True)
+    for i, e in enumerate(samples):
+        ax = fig.add_subplot(1, len(samples), i + 1)
+        ax2 = ax.twinx()
+        series = sorted(keyed[e])
+        for j, (s, p) in enumerate(series):
+            key = os.path.basename(p)[len("pfv_"):-3]
+            st = c.path("states", key + ".h5")
+            rm = mean_radius(st) if os.path.exists(st) else c.r_mean_dense
+            with h5py.File(p, "r") as f:
+                rr = f["mean/radius"][()] / rm
+                lw = 0.8 + 2.2 * j / max(1, len(series) - 1)
+                ax.plot(rr, f["mean/d_true"][()] / rm, "-", color="C0", lw=lw, label=f"{100 * s:g} %")
+                ax2.plot(rr, f["mean/tortuosity"][()], "--", color="C1", lw=lw)
+            if j == 0:
+                lin = c.path("transport", key + ".h5")
+                if os.path.exists(lin):
+                    with h5py.File(lin, "r") as f:
+                        ax.plot(f["mean/radius"][()] / rm, f["mean/d_true"][()] / rm, "-", color="0.5", lw=0.8,
+                                label="linear map, " + f"{100 * s:g} %")
+                if os.path.exists(st):
+                    with h5py.File(st, "r") as f:
+                        r = f["particles/radius"][()]
+                    reference(ax.axvspan(r.min() / rm, r.max() / rm, color="0.9", zorder=0))
+        ax.set_xlim(0, max(1.0, float(rr.max())))
+        ax.set_title(f"e = {e:g}", fontsize=9)
+        ax.set_xlabel(r"$r / r_{mean}$"), ax.set_ylabel(r"$\bar D^{true} / r_{mean}$ (solid)")
+        ax2.set_ylabel(r"$\bar T$ (dashed)")
+        ax.legend(fontsize=6, title=r"$|\varepsilon_{zz}|$", title_fontsize=6)
+        with h5py.File(series[0][1], "r") as f:
+            rr0 = f["mean/radius_over_rmean"][()] if "mean/radius_over_rmean" in f else f["mean/radius"][()] / rm
+            perc, dt = f["mean/percolation"][()] if "mean/percolation" in f else None, f["mean/d_true"][()]
+        if perc is not None:
+            full = [r for r, v in zip(rr0, perc) if v >= 1.0]
+            moving = [r for r, v in zip(rr0, dt) if v > 0]
+            c.headline(f"e = {e:g}, eps_zz = 0: largest r with every path at the boundary; with any transport",
+                       f"{fmt(max(full), '.2g') if full else '-'}; {fmt(max(moving), '.2g') if moving else '-'} r_mean",
+                       "{percolation_radius}")
+    fig.tight_layout()
 
 
 @reg.figure("Fig. 3.20")
@@ -308,28 +392,57 @@ def fig3_20(c, fig):
     ax.set_xlabel("t (s) since the flow started"), ax.set_ylabel("particles"), ax.legend(fontsize=7)
 
 
-@reg.figure("Fig. 3.21", "Fig. 3.22")
-def fig3_22(c, fig):
-    """transport predicted and measured
+def _measured(path, rm, bins=8):
+    """Mean D_true and D_short of the tracked particles of a coupled run by radius class: (r, D_true, D_short) / r_mean."""
+    with h5py.File(path, "r") as f:
+        if "tracking/d_short" not in f:
+            return None
+        r, ds = f["tracking/radius"][()] / rm, f["tracking/d_short"][()] / rm
+        dt = f["tracking/d_true"][()] / rm if "tracking/d_true" in f else None
+    edges = np.linspace(r.min(), r.max() * (1 + 1e-12), bins + 1)
+    k = np.digitize(r, edges) - 1
+    cls = [i for i in range(bins) if np.any(k == i)]
+    mid = np.array([np.mean(r[k == i]) for i in cls])
+    mean = lambda v: np.array([np.mean(v[k == i]) for i in cls]) if v is not None else None
+    return mid, mean(dt), mean(ds)
 
-    Shortest travel distance against radius: the transport model with the linear pressure map (dashed) and with the
-    PFV pressure map (dotted), and the particle displacements measured in the coupled DEM-PFV runs (dots). Thesis:
-    the smallest particles travel up to about {travel_max}."""
-    pfv = sorted_by(files(c.dir, "transport/pfv_I*.h5"), "pfv_I{}.h5")
-    c.need(pfv + c.coupled, "transport/pfv_I*.h5 or seep/coupled_I*.h5 (seep, transport)")
+
+@reg.figure("Fig. 3.21", "Fig. 3.22", size=(12, 3.8))
+def fig3_22(c, fig):
+    """transport predicted and measured, one panel per gradient
+
+    Mean true (blue) and shortest (orange) travel distances against r / r_mean, dense sample at eps_zz = 0: the
+    transport model on the PFV one-way pressure map of the gradient (thin dashed), on the linear pressure map
+    (thick dashed; the same for every gradient: paths do not depend on it), and the particles of the coupled
+    DEM-PFV run at that gradient (solid, dots: means over radius classes of D_true and D_short of eq. 3.18). Thesis:
+    the model is a lower bound of the measurement, the pressure fluctuations of the PFV map lengthen the paths of
+    the smallest particles, which travel up to about {travel_max}."""
+    pfv = {number("pfv_I{}.h5", p): p for p in files(c.dir, "transport/pfv_I*.h5")}
+    coupled = {number("coupled_I{}.h5", p): p for p in c.coupled}
+    c.need(list(pfv.values()) + list(coupled.values()), "transport/pfv_I*.h5 or seep/coupled_I*.h5 (seep, transport)")
     rm = c.r_mean_dense
-    ax = fig.add_subplot(1, 1, 1)
-    lin = c.path("transport", os.path.basename(c.first_strain))
-    for p, style, lab in [(lin, "k--", "linear pressure")] + [(p, ":", f"PFV pressure, I = {number('pfv_I{}.h5', p):g}") for p in pfv]:
-        if os.path.exists(p):
-            with h5py.File(p, "r") as f:
-                ax.plot(f["mean/radius"][()] / rm, f["mean/d_short"][()] / rm, style, label=lab)
-    for p in c.coupled:
-        with h5py.File(p, "r") as f:
-            ds, rr = ("tracking/d_short", "tracking/radius") if "tracking/d_short" in f else (find(f, "d_short"), find(f, "radius"))
-            if ds and rr and f[ds].shape == f[rr].shape:
-                ax.plot(f[rr][()] / rm, f[ds][()] / rm, ".", ms=2, label=f"DEM-PFV, I = {number('coupled_I{}.h5', p):g}")
-    ax.set_xlabel(r"$r / r_{mean}$"), ax.set_ylabel(r"$D^{short} / r_{mean}$"), ax.legend(fontsize=7)
+    lin = c.path("transport", os.path.basename(c.first_strain)) if c.first_strain else ""
+    gradients = sorted(set(pfv) | set(coupled))
+    for i, g in enumerate(gradients):
+        ax = fig.add_subplot(1, len(gradients), i + 1)
+        for p, ls, lw, lab in ((pfv.get(g), "--", 0.9, "PFV map"), (lin, "--", 2.2, "linear map")):
+            if p and os.path.exists(p):
+                with h5py.File(p, "r") as f:
+                    rr = f["mean/radius"][()] / rm
+                    ax.plot(rr, f["mean/d_true"][()] / rm, ls, lw=lw, color="C0", label=f"D_true, {lab}")
+                    ax.plot(rr, f["mean/d_short"][()] / rm, ls, lw=lw, color="C1", label=f"D_short, {lab}")
+        m = _measured(coupled[g], rm) if g in coupled else None
+        if m is not None:
+            mid, dt, ds = m
+            if dt is not None:
+                ax.plot(mid, dt, ".-", color="C0", label="D_true, DEM-PFV")
+            ax.plot(mid, ds, ".-", color="C1", label="D_short, DEM-PFV")
+            c.headline(f"largest mean D_short measured, I = {g:g} / r_mean", fmt(float(np.max(ds)), ".2f"),
+                       "up to about {travel_max}", ref="Fig. 3.22")
+        ax.set_title(f"I = {g:g}", fontsize=9)
+        ax.set_xlabel(r"$r / r_{mean}$"), ax.set_ylabel(r"$\bar D / r_{mean}$")
+    ax.legend(fontsize=6)
+    fig.tight_layout()
 
 
 @reg.figure("Fig. 3.23")
@@ -411,6 +524,20 @@ def fig3_13(c):
     (dilation)."""
     c.need(_dense_pair(c, "porenet"), "porenet/e*_strain*.h5 (porenet)")
     return c.rendered("pictures/fig3_13.png", "render.py constrictions")
+
+
+@reg.picture("Fig. 3.16")
+def fig3_16_picture(c):
+    """propagation paths of the dense sample (ParaView)
+
+    The 60 paths stored by transport (r = 0; start pores spread evenly by farthest-point sampling) on the PFV
+    one-way pressure map of the densest sample at eps_zz = 0, as tubes coloured by the distance travelled from
+    their start (dark: start pore, light: end, the direction of propagation), over the transparent particles.
+    ParaView: transport/pfv_e<e>_strain0.xmf (grid paths, Tube) with states/e<e>_strain0.xmf. Thesis: the paths
+    are aligned with the flow direction x on average and all end on the sample boundaries."""
+    key = os.path.basename(c.first_strain)[:-3] if c.first_strain else None
+    c.need([_pfv(c, key)] if key else [], "transport/pfv_<dense isotropic state>.h5 (seep, porenet, transport)")
+    return c.rendered("pictures/fig3_16.png", "render.py paths")
 
 
 @reg.picture("Fig. 3.19")

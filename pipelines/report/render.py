@@ -2,7 +2,8 @@
 XDMF files (.xmf beside each .h5) that a user opens: particles as spheres
 (Glyph, sphere scaled by `radius`, factor 2), force chains as tubes (the
 chains file's `chain_links` grids), constrictions as cylinders between pore
-centres (the pore network's `constrictions` grid). Run by the chapter
+centres (the pore network's `constrictions` grid), propagation paths as
+tubes (the transport file's `paths` grid). Run by the chapter
 pipelines (pipelines/chapter*.mk) as
 
   xvfb-run -a pvbatch pipelines/report/render.py VIEW OUT.png PANEL... [--title T]
@@ -27,6 +28,12 @@ by hand, pipelines/README.md):
                  1: each segment its own points), Cell Data to Point Data,
                  Tube of half the constriction's radius; grey, lighter for
                  larger
+  paths          propagation paths of a transport file (its `paths` grid:
+                 the drawn paths as polylines) as tubes (radius 0.15
+                 r_mean) coloured by the distance travelled from the start
+                 / r_mean (dark at the start pore, light at the end: the
+                 direction of propagation), over the transparent spheres of
+                 --particles (a state's .xmf) when given
   kinetic        spheres coloured by kinetic energy (log scale), those above
                  --threshold (J, default 1e-8, E_c* of thesis 4.2.3) opaque,
                  the others transparent
@@ -88,7 +95,7 @@ def snapshot_group(f, k):
 
 def r_mean(xmf, k, grid):
     with h5py.File(h5_of(xmf), "r") as f:
-        if grid in ("pores", "constrictions"):
+        if grid in ("pores", "constrictions", "paths"):
             return float(f.attrs["r_mean"])
         count = int(f.attrs.get("snapshot_count", 1))
         g = snapshot_group(f, k % count)
@@ -267,6 +274,31 @@ def view_constrictions(path, k, lab, a):
     return out
 
 
+def view_paths(path, k, lab, a):
+    rm = r_mean(path, k, "paths")
+    lines, t = read(path, k, "paths")
+    v = new_view()
+    box = lines
+    if a.particles:
+        parts, _ = read(os.path.abspath(a.particles), 0, "particles")
+        g, d = spheres(parts, v, t, opacity=0.12)
+        d.DiffuseColor = d.AmbientColor = [0.6, 0.7, 1.0]
+        ColorBy(d, None)
+        box = parts
+    calc = Calculator(Input=lines, ResultArrayName="distance_rmean", Function=f"distance/{rm!r}")
+    tube = Tube(Input=ExtractSurface(Input=calc))
+    tube.Radius = 0.15 * rm
+    tube.NumberofSides = 10
+    tube.Capping = 1
+    tube.UpdatePipeline(t)
+    dt = Show(tube, v)
+    rng = lines.PointData["distance"].GetRange()
+    colour(dt, v, "distance_rmean", "Viridis (matplotlib)", (rng[0] / rm, rng[1] / rm), "distance travelled / r_mean")
+    with h5py.File(h5_of(path), "r") as f:
+        n = len(f["path_lines/start"])
+    return [(v, box, t, f"{lab}{': ' if lab else ''}{n} paths")]
+
+
 def view_kinetic(path, k, lab, a):
     src, t = read(path, k, "particles")
     v = new_view()
@@ -306,7 +338,7 @@ def view_added(path, k, lab, a):
 
 
 VIEWS = {"radius": view_radius, "coordination": view_coordination, "chains": view_chains,
-         "constrictions": view_constrictions, "kinetic": view_kinetic, "rattlers": view_rattlers,
+         "constrictions": view_constrictions, "paths": view_paths, "kinetic": view_kinetic, "rattlers": view_rattlers,
          "added": view_added}
 
 
@@ -329,6 +361,7 @@ def main():
     ap.add_argument("panels", nargs="+")
     ap.add_argument("--threshold", type=float, default=1e-8, help="kinetic: E_c* (J)")
     ap.add_argument("--reference", help="added: the state erode added particles to (its .xmf or .h5)")
+    ap.add_argument("--particles", help="paths: the state whose particles are drawn transparent (its .xmf)")
     ap.add_argument("--thresholds", default="0,0.3,0.5", help="constrictions: radius thresholds, r_mean")
     ap.add_argument("--columns", type=int, default=COLUMNS)
     a = ap.parse_args()

@@ -133,6 +133,8 @@ VALUES = {
     "autocorr_lengths": "(3, 3, 4)",
     "constriction_mode": "0.2-0.25",
     "travel_max": "45 r_mean",
+    "percolation_radius": "percolation (all paths reach the boundary) below 0.2 r_mean, no transport above 0.5 r_mean",
+    "path_tortuosity": "1.5 at the smallest radii down to 1",
     "clogging_time": "0.8 s",
     # chapter 4 (sections 4.1-4.6)
     "ch4_particles": "10,000",

@@ -340,7 +340,37 @@ def main():
             f["history/clogged"] = np.linspace(5, 20, n)
             m = len(f["particles/radius"])
             f["tracking/radius"], f["tracking/d_short"] = f["particles/radius"][()], rng.uniform(0, 0.01, m)
+            f["tracking/d_true"] = 1.3 * f["tracking/d_short"][()]
         t = cp(os.path.join(d3, "transport", "e0.7_strain0.h5"), os.path.join(d3, "transport", f"pfv_I{i}.h5"))
+    # transport on the PFV map of every state (Fig. 3.17), longer paths than
+    # on the linear map; the dense isotropic one with 60 drawn paths (Fig.
+    # 3.16): walks along +x from start pores in the box, r = 0
+    for e in ("0.8", "0.7"):
+        for s in ("0", "0.05"):
+            key = f"e{e}_strain{s}"
+            p = cp(os.path.join(d3, "transport", key + ".h5"), os.path.join(d3, "transport", f"pfv_{key}.h5"))
+            with h5py.File(p, "r+") as f:
+                f["mean/d_true"][...] = 1.2 * f["mean/d_true"][()]
+                r = f["mean/radius"][()]
+                f["mean/percolation"] = (r < 0.2 * r.max()).astype(float)
+                if key != "e0.7_strain0":
+                    continue
+                rm = float(r[1] / 0.14)
+                box = 10 * rm
+                starts = rng.uniform(0, box, size=(60, 3))
+                off, pos = [0], []
+                for x0 in starts:
+                    x = [x0]
+                    while x[-1][0] < box:
+                        x.append(x[-1] + np.array([rm, 0, 0]) + rng.normal(0, 0.3 * rm, 3) * [0, 1, 1])
+                    pos += x
+                    off.append(len(pos))
+                g = f.create_group("path_lines")
+                g.attrs["radius"], g.attrs["radius_index"] = 0.0, 0
+                g["start"], g["offset"], g["position"] = np.arange(60), np.array(off), np.array(pos)
+                P = 60
+                f["paths/d_true"] = np.tile(np.linspace(5, 10, P) * rm, (len(r), 1))
+                f["paths/percolated"] = np.ones((len(r), P), dtype=np.int32)
 
     # ---- chapter 5
     d5 = os.path.join(root, "chapter5", "synth")
@@ -435,7 +465,7 @@ def main():
 
 # The ParaView pictures (pipelines/report/render.py) and the files their
 # figure functions look for; a picture is a PNG that is not one colour.
-PICTURES = {3: ("fig3_1", "fig3_5", "fig3_13", "fig3_19"), 4: ("fig4_12", "fig4_30", "fig4_32"),
+PICTURES = {3: ("fig3_1", "fig3_5", "fig3_13", "fig3_16", "fig3_19"), 4: ("fig4_12", "fig4_30", "fig4_32"),
             5: ("fig5_4", "fig5_8", "fig5_13", "fig5_17", "fig5_23")}
 
 

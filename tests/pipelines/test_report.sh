@@ -115,9 +115,9 @@ cp -r "$out/chapter3/synth" "$nr"
 rm -r "$nr/pictures"
 msg=$(PVBATCH= $PY pipelines/report/report.py --chapter 3 --scale norender --dir "$nr") || fail "a report without pictures failed: $msg"
 echo "$msg"
-grep -q ' 0 empty, 0 not computed, 0 failed, 4 not rendered' <<<"$msg" || fail "without ParaView: $msg"
+grep -q ' 0 empty, 0 not computed, 0 failed, 5 not rendered' <<<"$msg" || fail "without ParaView: $msg"
 $PY tests/pipelines/check_ledger.py "$nr" --expect fig3_1_picture="not rendered" --expect fig3_5="not rendered" \
-  --expect fig3_13="not rendered" --expect fig3_19="not rendered" || fail "ledger without ParaView"
+  --expect fig3_13="not rendered" --expect fig3_16_picture="not rendered" --expect fig3_19="not rendered" || fail "ledger without ParaView"
 grep -q "data-status='not rendered'><td>Fig. 3.19</td><td>[^<]*</td><td>not rendered: apt-get install paraview xvfb" "$nr/report.html" \
   || fail "the ledger does not say Fig. 3.19 is not rendered and how to install ParaView"
 grep -q "<img src='figures/fig3_19.png'" "$out/chapter3/synth/report.html" || fail "chapter 3: the picture of Fig. 3.19 is not shown"
