@@ -133,7 +133,7 @@ CH3_RESULTS += $(call pictures,$(foreach f,3_1 3_5 3_13 3_19,$(CH3_DIR)/pictures
 # Fig. 3.16: the 60 drawn paths (r = 0) of the dense isotropic state in its PFV
 # pressure field, over its transparent particles.
 $(CH3_DIR)/pictures/fig3_16.png: $(CH3_DIR)/transport/pfv_$(CH3_FIRST).h5 $(CH3_DIR)/states/$(CH3_FIRST).h5 $(RENDER_PY)
-	$(call render,paths,$(<:.h5=.xmf)='e = $(CH3_DENSE), eps_zz = 0, r = 0' --particles $(CH3_DIR)/states/$(CH3_FIRST).xmf)
+	$(call render,paths,$(<:.h5=.xmf)='e = $(CH3_DENSE)$(comma) eps_zz = 0$(comma) r = 0' --particles $(CH3_DIR)/states/$(CH3_FIRST).xmf)
 CH3_RESULTS += $(call pictures,$(CH3_DIR)/pictures/fig3_16.png)
 
 $(CH3_DIR)/report.html: $(CH3_RESULTS) $(REPORT_PY) | deps

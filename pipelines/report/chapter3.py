@@ -369,8 +369,10 @@ def fig3_17(c, fig):
         if perc is not None:
             full = [r for r, v in zip(rr0, perc) if v >= 1.0]
             moving = [r for r, v in zip(rr0, dt) if v > 0]
+            # the largest radius computed bounds the second from below only
+            top = "at least " if moving and max(moving) >= max(rr0) else ""
             c.headline(f"e = {e:g}, eps_zz = 0: largest r with every path at the boundary; with any transport",
-                       f"{fmt(max(full), '.2g') if full else '-'}; {fmt(max(moving), '.2g') if moving else '-'} r_mean",
+                       f"{fmt(max(full), '.2g') if full else '-'}; {top}{fmt(max(moving), '.2g') if moving else '-'} r_mean",
                        "{percolation_radius}")
     fig.tight_layout()
 
@@ -437,7 +439,7 @@ def fig3_22(c, fig):
             if dt is not None:
                 ax.plot(mid, dt, ".-", color="C0", label="D_true, DEM-PFV")
             ax.plot(mid, ds, ".-", color="C1", label="D_short, DEM-PFV")
-            c.headline(f"largest mean D_short measured, I = {g:g} / r_mean", fmt(float(np.max(ds)), ".2f"),
+            c.headline(f"largest mean D_short / r_mean of a radius class, DEM-PFV, I = {g:g}", fmt(float(np.max(ds)), ".2f"),
                        "up to about {travel_max}", ref="Fig. 3.22")
         ax.set_title(f"I = {g:g}", fontsize=9)
         ax.set_xlabel(r"$r / r_{mean}$"), ax.set_ylabel(r"$\bar D / r_{mean}$")
