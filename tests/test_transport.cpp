@@ -10,6 +10,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <numeric>
 #include <random>
 #include <set>
@@ -369,5 +371,12 @@ TEST(Transport, DrawnPathsMatchThePerStartResults) {
   }
   EXPECT_EQ(seg.size(), 2 * segments);
   EXPECT_GT(moved, 20u);  // most start pores are inside, not at an exit
+  // the .xmf beside the file: the segments as a Polyline over the node positions
+  std::ifstream xf(xdmf_path(out));
+  const std::string xmf((std::istreambuf_iterator<char>(xf)), std::istreambuf_iterator<char>());
+  EXPECT_NE(xmf.find("TopologyType=\"Polyline\" NumberOfElements=\"" + std::to_string(segments) + "\""), std::string::npos)
+      << xmf;
+  EXPECT_NE(xmf.find(":/path_lines/segment<"), std::string::npos) << xmf;
+  EXPECT_NE(xmf.find(":/path_lines/position<"), std::string::npos) << xmf;
   for (const auto& f : {in, net, out, xdmf_path(in), xdmf_path(net), xdmf_path(out)}) fs::remove(f);
 }
