@@ -3,11 +3,12 @@
 #
 #   sample_e<e>.h5                 gen-sample densified to void ratio e (3.1.1)
 #   triaxial_e<e>.h5               drained triaxial to 20 % (3.1.2, Fig. 3.2-3.3)
-#   states/e<e>_strain<s>.h5       states at eps_zz = s
+#   states/e<e>_strain<s>.h5       states at eps_zz = s, every s of CH3_STRAINS
 #   chains/e<e>_strain<s>.h5       force chains (3.2.1, Fig. 3.5-3.7)
-#   autocorr/e<e>_strain<s>_<phase>.h5   two-point autocorrelation (3.2.2, Fig. 3.10-3.12)
-#   porenet/e<e>_strain<s>.h5      pores and constrictions (3.3.1-3.3.2, Fig. 3.13-3.14)
-#   transport/e<e>_strain<s>.h5    travel distances, linear pressure (3.3.3, Fig. 3.15-3.17)
+#   chains/series_e<e>.h5          chains over all states of a sample: lifespans (Fig. 3.8)
+#   autocorr/e<e>_strain<s>_<phase>.h5   two-point autocorrelation, 2D porosity (3.2.2, Fig. 3.9-3.11)
+#   porenet/e<e>_strain<n>.h5      pores and constrictions at n of CH3_NETWORK_STRAINS (3.3.1-3.3.2, Fig. 3.13-3.14)
+#   transport/e<e>_strain<n>.h5    travel distances, linear pressure (3.3.3, Fig. 3.15-3.17)
 #   seep/oneway_I<I>.h5            PFV pressure field of the dense sample (3.4, Fig. 3.23)
 #   transport/pfv_I<I>.h5          transport in the PFV pressure field (Fig. 3.22)
 #   seep/coupled_I<I>.h5           DEM-PFV run: measured transport (Fig. 3.19-3.21)
@@ -21,8 +22,13 @@ include $(dir $(lastword $(MAKEFILE_LIST)))common.mk
 
 CH3_SAMPLE_P := CH3_COUNT CH3_RADIUS_RATIO CH3_MEAN_RADIUS CH3_SEED CH3_SAMPLE_STRESS CH3_SAMPLE_FUNB
 CH3_TRIAX_P := CH3_CONFINING CH3_STRAIN_RATE CH3_AXIAL_STRAIN CH3_TRIAX_FUNB CH3_STRAINS
-# every (void ratio, strain) state
+# every (void ratio, strain) state: chains and autocorrelation, the curves
+# against strain (Fig. 3.6, 3.8, 3.11); the pore networks and transport at
+# the few strains of CH3_NETWORK_STRAINS (Fig. 3.14, 3.17: four in the thesis)
 CH3_KEYS := $(foreach e,$(CH3_VOID_RATIOS),$(foreach s,$(CH3_STRAINS),e$(e)_strain$(s)))
+CH3_NET_KEYS := $(foreach e,$(CH3_VOID_RATIOS),$(foreach s,$(CH3_NETWORK_STRAINS),e$(e)_strain$(s)))
+$(if $(filter-out $(CH3_STRAINS),$(CH3_NETWORK_STRAINS)),$(error CH3_NETWORK_STRAINS must be among CH3_STRAINS: $(filter-out $(CH3_STRAINS),$(CH3_NETWORK_STRAINS))))
+$(if $(filter-out $(firstword $(CH3_STRAINS)),$(firstword $(CH3_NETWORK_STRAINS))),$(error CH3_NETWORK_STRAINS must start with the first of CH3_STRAINS (the isotropic state)))
 CH3_DENSE := $(lastword $(CH3_VOID_RATIOS))
 CH3_FLOW_STATE := $(CH3_DIR)/states/e$(CH3_DENSE)_strain$(firstword $(CH3_STRAINS)).h5
 CH3_FLOW_THETA := $(if $(filter x,$(CH3_FLOW_DIRECTION)),0,$(if $(filter z,$(CH3_FLOW_DIRECTION)),90,$(error CH3_FLOW_DIRECTION must be x or z (the (x, z) plane of transport))))
@@ -47,6 +53,17 @@ $(CH3_DIR)/chains/%.h5: $(CH3_DIR)/states/%.h5 $(call uses,chains)
 	$(call tool,chains) $< -o $@
 CH3_RESULTS += $(foreach k,$(CH3_KEYS),$(CH3_DIR)/chains/$(k).h5)
 
+# Fig. 3.8: one chains run over all the states of a sample, in strain order
+# (particles matched by id): how long each particle chained at eps_zz = 0
+# stays chained. The lifespan resolution is the spacing of CH3_STRAINS.
+define ch3_series
+$(CH3_DIR)/chains/series_e$(1).h5: $(foreach s,$(CH3_STRAINS),$(CH3_DIR)/states/e$(1)_strain$(s).h5) $(call uses,chains)
+	@mkdir -p $$(@D)
+	$(call tool,chains) $$^ -o $$@
+endef
+$(foreach e,$(CH3_VOID_RATIOS),$(eval $(call ch3_series,$(e))))
+CH3_RESULTS += $(foreach e,$(CH3_VOID_RATIOS),$(CH3_DIR)/chains/series_e$(e).h5)
+
 # Fig. 3.4: one chains run per threshold value (sensitivity/<flag>_<value>.h5);
 # the value is in the name, so a changed list adds or drops targets only.
 define ch3_sensitivity
@@ -70,12 +87,12 @@ CH3_RESULTS += $(foreach k,$(CH3_KEYS),$(foreach p,$(CH3_PHASES),$(CH3_DIR)/auto
 $(CH3_DIR)/porenet/%.h5: $(CH3_DIR)/states/%.h5 $(CH3_DIR)/chains/%.h5 $(call uses,porenet)
 	@mkdir -p $(@D)
 	$(call tool,porenet) $< --chains $(word 2,$^) -o $@
-CH3_RESULTS += $(foreach k,$(CH3_KEYS),$(CH3_DIR)/porenet/$(k).h5)
+CH3_RESULTS += $(foreach k,$(CH3_NET_KEYS),$(CH3_DIR)/porenet/$(k).h5)
 CH3_TRANSPORT_ARGS = $(if $(CH3_TRANSPORT_RADII),--radii $(call csv,$(CH3_TRANSPORT_RADII)))
 $(CH3_DIR)/transport/e%.h5: $(CH3_DIR)/porenet/e%.h5 $(call params,$(CH3_DIR),CH3_TRANSPORT_RADII CH3_FLOW_DIRECTION) $(call uses,transport)
 	@mkdir -p $(@D)
 	$(call tool,transport) $< --theta $(CH3_FLOW_THETA) $(CH3_TRANSPORT_ARGS) -o $@
-CH3_RESULTS += $(foreach k,$(CH3_KEYS),$(CH3_DIR)/transport/$(k).h5)
+CH3_RESULTS += $(foreach k,$(CH3_NET_KEYS),$(CH3_DIR)/transport/$(k).h5)
 
 # Flow along CH3_FLOW_DIRECTION through the densest sample at eps_zz = 0
 # (the isotropic state at sigma_0): pressure field alone, and coupled run.
@@ -97,7 +114,7 @@ CH3_RESULTS += $(foreach i,$(CH3_FLOW_GRADIENTS),$(CH3_DIR)/transport/pfv_I$(i).
 # coupled flow at the first gradient (Fig. 3.19; chains of the flow's end
 # state give Z_c).
 CH3_FIRST := e$(CH3_DENSE)_strain$(firstword $(CH3_STRAINS))
-CH3_LAST := e$(CH3_DENSE)_strain$(lastword $(CH3_STRAINS))
+CH3_LAST := e$(CH3_DENSE)_strain$(lastword $(CH3_NETWORK_STRAINS))
 CH3_FLOW_I := $(firstword $(CH3_FLOW_GRADIENTS))
 $(CH3_DIR)/chains/coupled_I%.h5: $(CH3_DIR)/seep/coupled_I%.h5 $(call uses,chains)
 	@mkdir -p $(@D)
@@ -105,7 +122,7 @@ $(CH3_DIR)/chains/coupled_I%.h5: $(CH3_DIR)/seep/coupled_I%.h5 $(call uses,chain
 $(CH3_DIR)/pictures/fig3_1.png: $(CH3_DIR)/sample_e$(CH3_DENSE).h5 $(RENDER_PY)
 	$(call render,radius,$(<:.h5=.xmf)='e = $(CH3_DENSE)')
 $(CH3_DIR)/pictures/fig3_5.png: $(CH3_DIR)/chains/$(CH3_FIRST).h5 $(CH3_DIR)/chains/$(CH3_LAST).h5 $(RENDER_PY)
-	$(call render,chains,$(CH3_DIR)/chains/$(CH3_FIRST).xmf='(a) eps_zz = 0' $(CH3_DIR)/chains/$(CH3_LAST).xmf='(b) eps_zz = $(lastword $(CH3_STRAINS))')
+	$(call render,chains,$(CH3_DIR)/chains/$(CH3_FIRST).xmf='(a) eps_zz = 0' $(CH3_DIR)/chains/$(CH3_LAST).xmf='(b) eps_zz = $(lastword $(CH3_NETWORK_STRAINS))')
 $(CH3_DIR)/pictures/fig3_13.png: $(CH3_DIR)/porenet/$(CH3_FIRST).h5 $(CH3_DIR)/porenet/$(CH3_LAST).h5 $(RENDER_PY)
 	$(call render,constrictions,$(CH3_DIR)/porenet/$(CH3_FIRST).xmf='(a)' $(CH3_DIR)/porenet/$(CH3_LAST).xmf='(b)')
 $(CH3_DIR)/pictures/fig3_19.png: $(CH3_DIR)/chains/$(CH3_FIRST).h5 $(CH3_DIR)/chains/coupled_I$(CH3_FLOW_I).h5 $(RENDER_PY)

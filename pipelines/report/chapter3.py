@@ -46,6 +46,15 @@ class Chapter3(Context):
     def r_mean_dense(self):
         return mean_radius(self.first_strain) if self.first_strain else 1.0
 
+    def r_mean_of(self, path):
+        """Mean radius of a state file, or of the dense sample when that file is absent."""
+        return mean_radius(path) if os.path.exists(path) else self.r_mean_dense
+
+    def r_mean_sample(self, e):
+        """Mean radius of the sample of void ratio e (its first saved state)."""
+        st = sorted_by(files(self.dir, f"states/e{e:g}_strain*.h5"), "_strain{}.h5")
+        return mean_radius(st[0]) if st else self.r_mean_dense
+
     @cached_property
     def coupled(self):
         return sorted_by(files(self.dir, "seep/coupled_I*.h5"), "coupled_I{}.h5")
@@ -178,33 +187,115 @@ def fig3_7(c, fig):
     ax.set_xlabel(r"$r / r_{mean}$"), ax.set_ylabel("probability density"), ax.legend()
 
 
-@reg.figure("Fig. 3.10", "Fig. 3.11", size=(10, 3.6))
-def fig3_10(c, fig):
-    """autocorrelation of the chained phase, dense sample
+@reg.figure("Fig. 3.8", size=(11, 3.4))
+def fig3_8(c, fig):
+    """mean lifespan of the chained particles of the isotropic state, by radius
 
-    Normalized two-point autocorrelation (eq. 3.4) along x, y, z at the first strains (left) and the lengths
-    L' = 2 pi^(1/3) L of eq. 3.12 (L the fit of eq. 3.5) against strain (right), in mean radii. Thesis: L' about
-    {autocorr_lengths} r_mean at critical state, the z length growing with the load-induced anisotropy."""
-    c.need(files(c.dir, "autocorr/*_chained.h5"), "autocorr/*_chained.h5 (autocorr)")
-    dense = files(c.dir, f"autocorr/e{c.dense_e:g}_strain*_chained.h5")
-    rm = c.r_mean_dense
-    ax = fig.add_subplot(1, 2, 1)
-    for p in sorted(dense)[:2]:
+    For each sample, the mean width of the axial strain interval |eps_zz| during which a particle chained at
+    eps_zz = 0 stays chained without a break (chains over all the saved states; a lower bound with the states'
+    spacing, {spacing}, as resolution), by radius class; grey: the radii of all particles. Thesis:
+    {chain_lifespan}, the void ratio having little influence."""
+    series = c.need(sorted_by(files(c.dir, "chains/series_e*.h5"), "series_e{}.h5"), "chains/series_e*.h5 (chains)")
+    steps = []
+    for k, p in enumerate(sorted(series, key=lambda p: -number("series_e{}.h5", p))):
+        ax = fig.add_subplot(1, len(series), k + 1)
         with h5py.File(p, "r") as f:
-            for axis in "xyz":
-                if f"axis_{axis}/h" in f:
-                    ax.plot(f[f"axis_{axis}/h"][()] / rm, f[f"axis_{axis}/c_normalized"][()],
-                            label=f"{os.path.basename(p).split('_')[1]} {axis}")
-    ax.set_xlabel(r"$h / r_{mean}$"), ax.set_ylabel(r"$\tilde C(h)$"), ax.legend(fontsize=7)
-    ax = fig.add_subplot(1, 2, 2)
-    series = sorted((number("_strain{}_", p), p) for p in dense)
-    for axis in "xyz":
-        vals = []
-        for _, p in series:
-            with h5py.File(p, "r") as f:  # L' of eq. 3.12 when autocorr gives it, else L of eq. 3.5
-                vals.append((attr(f, f"Lp_{axis}") or attr(f, f"L_{axis}")) / rm)
-        ax.plot([100 * s for s, _ in series], vals, "o-", label=f"L'_{axis}")
-    ax.set_xlabel(r"$|\varepsilon_{zz}|$ (%)"), ax.set_ylabel(r"$L' / r_{mean}$"), ax.legend()
+            edges, life = f["series/radius_edges"][()], f["series/mean_lifespan_strain"][()]
+            steps += list(np.diff(np.abs(f["series/strain"][:, 2])))
+        rm = c.r_mean_sample(number("series_e{}.h5", p))
+        reference(ax.axvspan(edges[0] / rm, edges[-1] / rm, color="0.9"))
+        centres = 0.5 * (edges[1:] + edges[:-1]) / rm
+        ax.plot(centres, 100 * life, "o-")
+        ax.set_title(f"e = {number('series_e{}.h5', p):g}", fontsize=9)
+        ax.set_xlabel(r"$r / r_{mean}$"), ax.set_ylabel(r"mean lifespan, $|\varepsilon_{zz}|$ (%)")
+    fig.tight_layout()
+    return {"spacing": f"{100 * min(steps):.2g}-{100 * max(steps):.2g} %" if steps else "?"}
+
+
+@reg.figure("Fig. 3.9")
+def fig3_9(c, fig):
+    """2D porosity along x, dense sample in the isotropic state
+
+    phi_2D(x) = 1 - (solid area of the plane x) / (plane area), planes normal to x, for all particles; dashed: the
+    core sampled by the autocorrelation (its edge {core} of the sample's). Thesis: {wall_layering}."""
+    dense = sorted_by(files(c.dir, f"autocorr/e{c.dense_e:g}_strain*_all.h5"), "_strain{}_") if c.dense_e is not None else []
+    p = c.need(dense[:1], "autocorr of the dense isotropic state (autocorr --phase all)")[0]
+    with h5py.File(p, "r") as f:
+        x, phi = f["porosity_2d/x"][()], f["porosity_2d/phi_x"][()]
+        core, box = float(attr(f, "core")), attr(f, "core_box")
+    length = (box[1] - box[0]) / core  # the core is the central fraction `core` of the edge
+    x0 = box[0] - 0.5 * (1 - core) * length
+    ax = fig.add_subplot(1, 1, 1)
+    ax.plot((x - x0) / length, phi, "-")
+    for b in box[:2]:
+        reference(ax.axvline((b - x0) / length, ls="--", color="0.4"))
+    ax.set_xlabel(r"$x / x_{max}$"), ax.set_ylabel(r"$\phi_{2D}(x)$"), ax.set_ylim(0, 1.02)
+    return {"core": f"{core:g}"}
+
+
+@reg.figure("Fig. 3.10", size=(10, 3.6))
+def fig3_10(c, fig):
+    """autocorrelation of the chained phase along e_x and e_z, dense sample, two strains
+
+    Rescaled autocorrelation C~(h) (eq. 3.4, dots) along x and z at eps_zz = 0 and the saved strain nearest 5 %,
+    with the fit exp(-h / L) (eq. 3.5, line), L' = 2 pi^(1/3) L (eq. 3.12) in the legend, the initial asymptote of
+    eq. 3.6 (1 + h (dC/dh)_0 / (C0 - C0^2), dashed) and that of the fit (1 - h / L, dotted)."""
+    dense = sorted_by(files(c.dir, f"autocorr/e{c.dense_e:g}_strain*_chained.h5"), "_strain{}_") if c.dense_e is not None else []
+    c.need(dense, "autocorr/*_chained.h5 of the dense sample (autocorr)")
+    strains = [number("_strain{}_", p) for p in dense]
+    picks = [dense[0]] + ([dense[int(np.argmin([abs(s - 0.05) for s in strains[1:]])) + 1]] if len(dense) > 1 else [])
+    rm = c.r_mean_dense
+    for k, p in enumerate(picks):
+        ax = fig.add_subplot(1, 2, k + 1)
+        with h5py.File(p, "r") as f:
+            c0 = float(attr(f, "volume_fraction"))
+            for axis, colour in (("x", "C0"), ("z", "C3")):
+                g = f"axis_{axis}"
+                if g + "/h" not in f:
+                    continue
+                h = f[g + "/h"][()] / rm
+                L, Lp = attr(f, f"L_{axis}") / rm, (attr(f, f"Lp_{axis}") or float("nan")) / rm
+                ax.plot(h, f[g + "/c_normalized"][()], "o", ms=3, color=colour, label=f"{axis}: L' = {Lp:.2f} r_mean")
+                ax.plot(h, f[g + "/c_fit"][()], "-", color=colour)
+                slope = attr(f[g], "initial_slope")
+                hs = h[h <= L]
+                if slope is not None and 0 < c0 < 1:
+                    reference(ax.plot(hs, 1 + hs * rm * slope / (c0 - c0 * c0), "--", color=colour, lw=0.8)[0])
+                reference(ax.plot(hs, 1 - hs / L, ":", color=colour, lw=0.8)[0])
+        ax.set_ylim(-0.1, 1.05)
+        ax.set_title(f"|eps_zz| = {100 * number('_strain{}_', p):g} %", fontsize=9)
+        ax.set_xlabel(r"$h / r_{mean}$"), ax.set_ylabel(r"$\tilde C(h)$"), ax.legend(fontsize=7)
+    fig.tight_layout()
+
+
+PHASES = (("chained", "(a) chained particles"), ("free", "(b) non-chained particles"), ("all", "(c) all particles"))
+
+
+@reg.figure("Fig. 3.11", size=(12, 3.6))
+def fig3_11(c, fig):
+    """autocorrelation lengths against axial strain, chained, non-chained and all particles
+
+    L'_x (solid), L'_y (dashed), L'_z (dotted) = 2 pi^(1/3) L_i (eq. 3.12) in mean radii against |eps_zz| for
+    the three samples (one colour each) and the three phases. Thesis: horizontal lengths about 3 r_mean, L'_z
+    rising to about 4 r_mean at critical state, with a peak of {autocorr_peak_z}."""
+    c.need(files(c.dir, "autocorr/*.h5"), "autocorr/*.h5 (autocorr)")
+    for k, (phase, title) in enumerate(PHASES):
+        ax = fig.add_subplot(1, 3, k + 1)
+        for j, e in enumerate(c.chains_by_sample):
+            series = sorted((number("_strain{}_", p), p) for p in files(c.dir, f"autocorr/e{e:g}_strain*_{phase}.h5"))
+            if not series:
+                continue
+            rm = c.r_mean_sample(e)
+            for axis, ls in zip("xyz", ("-", "--", ":")):
+                vals = []
+                for _, p in series:
+                    with h5py.File(p, "r") as f:
+                        vals.append((attr(f, f"Lp_{axis}") or float("nan")) / rm)
+                ax.plot([100 * s for s, _ in series], vals, ls, marker=".", color=f"C{j}",
+                        label=f"e = {e:g}" if axis == "x" else None)
+        ax.set_title(title, fontsize=9)
+        ax.set_xlabel(r"$|\varepsilon_{zz}|$ (%)"), ax.set_ylabel(r"$L'_i / r_{mean}$")
+    ax.legend(fontsize=7)
     fig.tight_layout()
 
 
@@ -228,27 +319,37 @@ def autocorrelation_lengths(c):
     return rows
 
 
-@reg.figure("Fig. 3.14")
+@reg.figure("Fig. 3.14", size=(12, 3.6))
 def fig3_14(c, fig):
-    """pore and constriction radii, dense isotropic sample
+    """pore, constriction and grain radii, three samples
 
-    Probability densities of the inscribed pore radii (tetrahedra) and constriction radii (faces) of the weighted
-    Delaunay triangulation in the central 0.8^3 core, and of the grain and non-chained grain radii. Thesis:
-    constriction mode about {constriction_mode} r_mean."""
-    c.need(files(c.dir, "porenet/*.h5"), "porenet/*.h5 (porenet)")
-    rm = c.r_mean_dense
-    ax = fig.add_subplot(1, 1, 1)
-    with h5py.File(c.path("porenet", os.path.basename(c.first_strain)), "r") as f:
-        pr, cr = f["pores/radius"][()] / rm, f["constrictions/radius"][()] / rm
-        grains = {k: f[f"pdf/{k}"][()] for k in ("grain", "non_chained_grain") if f"pdf/{k}" in f}
-        edges = f["pdf/bin_edges"][()] if "pdf/bin_edges" in f else None
-    b = np.linspace(0, max(pr.max(), cr.max()), 40)
-    ax.hist(pr, bins=b, density=True, histtype="step", ls="--", label="pores")
-    ax.hist(cr, bins=b, density=True, histtype="step", label="constrictions")
-    for (k, v), ls in zip(grains.items(), (":", "-.")):  # porenet --chains (in r_mean)
-        if edges is not None and len(edges) == len(v) + 1:
-            ax.stairs(v, edges, ls=ls, label=k.replace("_", "-") + "s")
-    ax.set_xlabel(r"$r / r_{mean}$"), ax.set_ylabel("probability density"), ax.legend()
+    Probability densities of the inscribed pore radii (tetrahedra, dashed) and constriction radii (faces, solid)
+    of the weighted Delaunay triangulation in the central 0.8^3 core, of the grain radii (dotted) and the
+    non-chained grain radii (dash-dotted), one panel per sample; the thicker the line, the larger the strain.
+    Thesis: constriction mode about {constriction_mode} r_mean."""
+    c.need(files(c.dir, "porenet/e*.h5"), "porenet/*.h5 (porenet)")
+    samples = sorted({number("e{}_strain", p) for p in files(c.dir, "porenet/e*.h5")})
+    for k, e in enumerate(sorted(samples, reverse=True)):
+        ax = fig.add_subplot(1, len(samples), k + 1)
+        nets = sorted_by(files(c.dir, f"porenet/e{e:g}_strain*.h5"), "_strain{}.h5")
+        for j, p in enumerate(nets):
+            rm = c.r_mean_of(c.path("states", os.path.basename(p)))
+            lw = 0.6 + 1.2 * j / max(1, len(nets) - 1)
+            with h5py.File(p, "r") as f:
+                pr, cr = f["pores/radius"][()] / rm, f["constrictions/radius"][()] / rm
+                grains = {k2: f[f"pdf/{k2}"][()] for k2 in ("grain", "non_chained_grain") if f"pdf/{k2}" in f}
+                edges = f["pdf/bin_edges"][()] if "pdf/bin_edges" in f else None
+            b = np.linspace(0, max(pr.max(), cr.max()), 30)
+            mid = 0.5 * (b[1:] + b[:-1])
+            strain = f"{100 * number('_strain{}.h5', p):g} %"
+            ax.plot(mid, np.histogram(pr, bins=b, density=True)[0], "--", lw=lw, color="C0")
+            ax.plot(mid, np.histogram(cr, bins=b, density=True)[0], "-", lw=lw, color="C0", label=f"constrictions, {strain}")
+            for (name, v), (ls, colour) in zip(grains.items(), ((":", "C3"), ("-.", "k"))):  # porenet --chains (in r_mean)
+                if edges is not None and len(edges) == len(v) + 1:
+                    ax.plot(0.5 * (edges[1:] + edges[:-1]), v, ls, lw=lw, color=colour)
+        ax.set_title(f"e = {e:g}", fontsize=9)
+        ax.set_xlabel(r"$r / r_{mean}$"), ax.set_ylabel("probability density"), ax.legend(fontsize=6)
+    fig.tight_layout()
 
 
 @reg.table("Fig. 3.14", header=["state", "mode", "median"])

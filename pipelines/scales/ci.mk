@@ -33,7 +33,11 @@ CH3_CONFINING := 100e3
 CH3_STRAIN_RATE := 2.0
 CH3_AXIAL_STRAIN := 0.2
 CH3_TRIAX_FUNB := 1e-3
-CH3_STRAINS := 0 0.05 0.1 0.2
+# states saved during the triaxial test (the curves of Fig. 3.6, 3.8, 3.11;
+# thesis: every 1 %), the first the isotropic state; pore networks and
+# transport at the four strains of the thesis's Fig. 3.14 and 3.17
+CH3_STRAINS := 0 0.025 0.05 0.1 0.15 0.2
+CH3_NETWORK_STRAINS := 0 0.05 0.1 0.2
 CH3_PHASES := chained free all
 # Fig. 3.4: the chain definition's thresholds, each varied with the others at
 # their defaults (1, 45 deg, 3), on the densest sample at eps_zz = 0

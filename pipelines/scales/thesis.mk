@@ -42,7 +42,8 @@ CH3_CONFINING := 100e3
 CH3_STRAIN_RATE := 0.01
 CH3_AXIAL_STRAIN := 0.2
 CH3_TRIAX_FUNB := 1e-5
-CH3_STRAINS := 0 0.05 0.1 0.2
+CH3_STRAINS := 0 0.01 0.02 0.03 0.04 0.05 0.06 0.07 0.08 0.09 0.1 0.11 0.12 0.13 0.14 0.15 0.16 0.17 0.18 0.19 0.2
+CH3_NETWORK_STRAINS := 0 0.05 0.1 0.2
 CH3_PHASES := chained free all
 # Fig. 3.4: the chain definition's thresholds, each varied with the others at
 # their defaults (1, 45 deg, 3), on the densest sample at eps_zz = 0

@@ -301,10 +301,17 @@ def main():
                     h = np.linspace(0, 10 * rm, 30)
                     for ax, L in zip("xyz", (3, 3, 4)):
                         f[f"axis_{ax}/h"] = h
-                        f[f"axis_{ax}/c_normalized"] = np.exp(-h / (L * rm))
+                        f[f"axis_{ax}/c_normalized"] = np.exp(-h / (L * rm)) + rng.normal(0, 0.01, h.size)
+                        f[f"axis_{ax}/c_fit"] = np.exp(-h / (L * rm))
+                        f[f"axis_{ax}"].attrs["initial_slope"] = -0.3 * 0.7 / (0.8 * L * rm)
                         f.attrs[f"L_{ax}"] = L * rm / 2.93
                         f.attrs[f"Lp_{ax}"] = L * rm
                     f.attrs["volume_fraction"] = 0.3
+                    # walls at 0 and 20 r_mean, layering near them (Fig. 3.9)
+                    x = np.linspace(0, 20 * rm, 200)
+                    f["porosity_2d/x"] = x
+                    f["porosity_2d/phi_x"] = 0.4 + 0.6 * np.exp(-np.minimum(x, 20 * rm - x) / rm) * np.abs(np.cos(np.pi * x / (2 * rm)))
+                    f.attrs["core"], f.attrs["core_box"] = 0.8, np.array([2, 18, 2, 18, 2, 18]) * rm
             p = os.path.join(d3, "porenet", key + ".h5")
             os.makedirs(os.path.dirname(p), exist_ok=True)
             with h5py.File(p, "w") as f:
@@ -321,6 +328,14 @@ def main():
                 r = np.linspace(0.05, 0.5, 6) * rm
                 f["mean/radius"], f["mean/d_true"] = r, 40 * rm * np.exp(-r / (0.1 * rm))
                 f["mean/d_short"], f["mean/tortuosity"] = 30 * rm * np.exp(-r / (0.1 * rm)), 1.2 + r / rm
+        # Fig. 3.8: the lifespans of the chains series over the sample's states, growing with the radius
+        with h5py.File(st["0.2"], "r") as f:
+            r = f["particles/radius"][()]
+        p = os.path.join(d3, "chains", f"series_e{e}.h5")
+        with h5py.File(p, "w") as f:
+            f["series/strain"] = np.array([[0, 0, 0], [0.002, 0.002, -0.05]])
+            f["series/radius_edges"] = np.linspace(r.min(), r.max(), 11)
+            f["series/mean_lifespan_strain"] = np.linspace(0.005, 0.04, 10)
     for i in ("1", "2"):
         p = os.path.join(d3, "seep", f"oneway_I{i}.h5")
         os.makedirs(os.path.dirname(p), exist_ok=True)
