@@ -112,12 +112,13 @@ $(CH3_DIR)/transport/pfv_I%.h5: $(CH3_DIR)/porenet/e$(CH3_DENSE)_strain$(firstwo
 CH3_RESULTS += $(foreach i,$(CH3_FLOW_GRADIENTS),$(CH3_DIR)/transport/pfv_I$(i).h5)
 
 # Fig. 3.16-3.17: transport on the PFV one-way pressure map of every network
-# state (CH3_NET_KEYS, as the thesis), at the first gradient (the paths do not depend on I: the
-# one-way pressure field scales with it). The dense isotropic state's field
-# is seep/oneway_I<first I>.h5 already, so it is not computed twice.
+# state (CH3_NET_KEYS), as the thesis, at the first gradient CH3_FLOW_I (the
+# paths do not depend on I: the one-way pressure field scales with it). The
+# dense isotropic state's field is seep/oneway_I<CH3_FLOW_I>.h5 already, so
+# it is not computed twice.
 CH3_FIRST := e$(CH3_DENSE)_strain$(firstword $(CH3_STRAINS))
 CH3_FLOW_I := $(firstword $(CH3_FLOW_GRADIENTS))
-$(CH3_DIR)/seep/oneway_e%.h5: $(CH3_DIR)/states/e%.h5 $(call params,$(CH3_DIR),CH3_FLOW_DIRECTION CH3_FLOW_GRADIENTS FLOW_WALLS) $(call uses,seep)
+$(CH3_DIR)/seep/oneway_e%.h5: $(CH3_DIR)/states/e%.h5 $(call params,$(CH3_DIR),CH3_FLOW_DIRECTION CH3_FLOW_I FLOW_WALLS) $(call uses,seep)
 	@mkdir -p $(@D)
 	$(call tool,seep) $< --gradient $(CH3_FLOW_I) --direction $(CH3_FLOW_DIRECTION) $(FLOW_WALLS) --mode one-way -o $@
 ch3_oneway = $(if $(filter $(1),$(CH3_FIRST)),$(CH3_DIR)/seep/oneway_I$(CH3_FLOW_I).h5,$(CH3_DIR)/seep/oneway_$(1).h5)
