@@ -387,8 +387,8 @@ def fig3_16(c, fig):
     The paths transport stores (--paths, 60 as in the thesis; start pores spread evenly by farthest-point sampling
     inside the network, where the thesis picks them at random) for r = 0 on the PFV one-way pressure map of the
     densest sample at eps_zz = 0 (sigma_0 = {confinement}, flow along the flow direction of the scale, first
-    gradient), projected on the (x, z) plane, each path from its start (dot) to its end (cross); the frame is the
-    network's extent. Thesis: the paths follow the flow direction x on average and, at r = 0, all end on the sample
+    gradient), projected on the (x, z) plane, each path from its start (dot) to its end (cross); the frame bounds the
+    paths' nodes. Thesis: the paths follow the flow direction x on average and, at r = 0, all end on the sample
     boundaries. The 3D picture: transport/pfv_<state>.xmf in ParaView."""
     key = os.path.basename(c.first_strain)[:-3] if c.first_strain else None
     p = c.need([_pfv(c, key)] if key else [], "transport/pfv_<dense isotropic state>.h5 (seep, porenet, transport)")[0]
