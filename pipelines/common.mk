@@ -95,12 +95,14 @@ RENDER_PY := pipelines/report/render.py
 # $(call pictures,PNG...): the pictures, when they can be rendered.
 pictures = $(if $(and $(PVBATCH),$(XVFB_RUN)),$(1))
 # $(call render,VIEW,PANEL... [FLAGS]): renders the target $@. Two
-# `xvfb-run -a` started together pick the same display and one renders
-# against the other's server (refused: "bad X server connection"), so each
-# starts its search at a display number of its own (from the shell's pid),
-# with up to three attempts.
+# `xvfb-run pvbatch` running together fail often, one of them with "bad X
+# server connection" even on displays of their own (seen under make -j2 at
+# load 5-7), so the renders of all makes on the machine take turns (flock
+# on RENDER_LOCK, a few seconds each); each starts its display search at a
+# number of its own (from the shell's pid), with up to three attempts.
+RENDER_LOCK ?= $${TMPDIR:-/tmp}/granular-lab-render.lock
 render = @mkdir -p $(@D); echo "render.py $(1) $@"; for i in 1 2 3; do \
-  $(XVFB_RUN) -a -n $$((100 + ($$$$ * 7 + i * 131) % 5000)) -s '-screen 0 1280x1024x24' $(PVBATCH) --force-offscreen-rendering $(RENDER_PY) $(1) $@ $(2) > $@.log 2>&1 \
+  flock $(RENDER_LOCK) $(XVFB_RUN) -a -n $$((100 + ($$$$ * 7 + i * 131) % 5000)) -s '-screen 0 1280x1024x24' $(PVBATCH) --force-offscreen-rendering $(RENDER_PY) $(1) $@ $(2) > $@.log 2>&1 \
   && [ -s $@ ] && { rm -f $@.log; exit 0; }; done; cat $@.log >&2; rm -f $@.log; exit 1
 
 
