@@ -86,6 +86,25 @@ $(CH5_DIR)/loose/chains_%.h5: $(CH5_LOOSE_IN) $(CH5_DIR)/loose/flow_%.h5 $(call 
 	  sort -g | cut -d' ' -f2) $(word 2,$^) -o $@
 CH5_RESULTS += $(foreach d,$(CH5_LOOSE_DIRECTIONS),$(CH5_DIR)/loose/chains_$(d).h5)
 
+# The control volumes of Fig. 5.15 (and 5.8): for outburst k = 1, 2 of each
+# flow (pipelines/burst_box.py --flow: an outburst starts where the mean
+# kinetic energy per particle of the flow's history rises above the burst
+# threshold, a rise within CH5_BURST_TAIL of the last one is the same
+# outburst), a box of half-width CH5_LOOSE_BOX_HALF r_mean around its
+# initiation in the states saved during it; then chains --box over the same
+# states as chains_<d>.h5. One recipe writes both, the chains file only when
+# the outburst exists (the box file says `none: why` otherwise).
+CH5_LOOSE_BURSTS := 1 2
+ch5_loose_states = $$(for f in $(@D)/states/flow_$*_t*.h5; do [ -f "$$f" ] && echo "$${f\#\#*_t} $$f"; done | sort -g | cut -d' ' -f2)
+ch5_box = rm -f $(@:.txt=.h5) $(@:.txt=.xmf); \
+  $(PYTHON) pipelines/burst_box.py --half-width $(CH5_LOOSE_BOX_HALF) --flow $(word 2,$^) --burst $(1) \
+    $< $(ch5_loose_states) $(word 2,$^) -o $@.tmp \
+  && b=$$(head -n1 $@.tmp) && case "$$b" in none*) ;; *) $(call tool,chains) $< $(ch5_loose_states) $(word 2,$^) \
+    --box $$b -o $(@:.txt=.h5);; esac && mv $@.tmp $@
+$(foreach k,$(CH5_LOOSE_BURSTS),$(eval $(CH5_DIR)/loose/box_%_$(k).txt: $(CH5_LOOSE_IN) $(CH5_DIR)/loose/flow_%.h5 \
+  pipelines/burst_box.py $(call params,$(CH5_DIR),CH5_LOOSE_BOX_HALF) $(call uses,chains) ; $$(call ch5_box,$(k))))
+CH5_RESULTS += $(foreach d,$(CH5_LOOSE_DIRECTIONS),$(foreach k,$(CH5_LOOSE_BURSTS),$(CH5_DIR)/loose/box_$(d)_$(k).txt))
+
 # Flow with extraction of the particles reaching the downstream wall (5.2.3).
 define ch5_flow
 $(CH5_G)/flow/$(1).h5: $(CH5_G)/stable/$(call ch5_word,1,$(1)).h5 $(call params,$(CH5_DIR),CH5_FLOW_DURATION FLOW_WALLS) $(call uses,seep)

@@ -131,6 +131,9 @@ CH5_LOOSE_SAVE_TIMES := 0.0025 0.005 0.0075
 CH5_BURST_EVERY := 1e-3
 CH5_BURST_TAIL := 2e-3
 CH5_BURST_ENERGY :=
+# control volumes of Fig. 5.15: half-width in r_mean around the initiation
+# of each outburst (as CH4_MICRO_BOX_HALF)
+CH5_LOOSE_BOX_HALF := 3
 CH5_COUNT := 400
 # the thesis PSD (pipelines/scales/psd-chapter5.txt); the largest spheres,
 # 4.8 r_mean, are a quarter of the 400-sphere box (43.7 (400/5000)^(1/3) =

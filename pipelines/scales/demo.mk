@@ -38,6 +38,7 @@ CH4_STIFFNESS_MAGNITUDES := 0.5e3 1e3 2.5e3 5e3
 CH5_LOOSE_DURATION := 0.1
 CH5_LOOSE_SAVE_TIMES := 0.025 0.05 0.075
 CH5_BURST_TAIL := 5e-3
+CH5_LOOSE_BOX_HALF := 4
 CH5_COUNT := 1000
 # densified towards the thesis's e = 0.55 (walls keep a 1,000-sphere box looser)
 CH5_VOID_RATIO := 0.6

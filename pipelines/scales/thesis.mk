@@ -119,6 +119,9 @@ CH5_LOOSE_SAVE_TIMES := 0.25 0.5 0.75 1 1.25
 CH5_BURST_EVERY := 1e-3
 CH5_BURST_TAIL := 0.01
 CH5_BURST_ENERGY :=
+# the control volumes of Fig. 5.15 around each outburst's initiation, as
+# chapter 4's (Fig. 5.8 does not state their size)
+CH5_LOOSE_BOX_HALF := 4
 CH5_COUNT := 5000
 CH5_PSD := pipelines/scales/psd-chapter5.txt
 CH5_RADIUS_RATIO := 10
