@@ -384,24 +384,79 @@ def fig5_14(c, fig):
     return burst_fields(runs)
 
 
-@reg.figure("Fig. 5.15", size=(10, 3.6))
+CONTACT_KINDS = (("n_cc", (0, (1, 1)), "cc"), ("n_nn", "--", "nn"), ("n_nc", "-", "nc"))  # thesis line styles
+
+
+def loose_boxes(c, d, t0):
+    """The control volumes of a loose-sample flow (loose/box_<d>_<k>.txt,
+    pipelines/burst_box.py --flow, and their chains --box series
+    loose/box_<d>_<k>.h5): [(k, box or None, note, run times, series)]."""
+    out = []
+    for txt in sorted(files(c.dir, f"loose/box_{d}_*.txt")):
+        k = os.path.basename(txt)[len(f"box_{d}_"):-4]
+        lines = open(txt).read().splitlines() or ["none: empty file"]
+        if lines[0].startswith("none"):
+            out.append((k, None, lines[0][len("none: "):], None, None))
+            continue
+        box = [float(v) for v in lines[0].split(",")]
+        note = lines[1].lstrip("# ") if len(lines) > 1 else f"outburst {k}"
+        with h5py.File(c.path("loose", f"box_{d}_{k}.h5"), "r") as f:
+            s = {n: f["series"][n][()] for n in f["series"]}
+        out.append((k, box, note, np.asarray(s["time"], float) - t0, s))
+    return out
+
+
+@reg.figure("Fig. 5.15", size=(10, 6.6))
 def fig5_15(c, fig):
     """contacts between chained and non-chained particles during the collapse
 
     N_cc (chained/chained, densely dashed), N_nn (non-chained/non-chained, dashed) and N_nc (non-chained/chained,
-    solid) over the whole sample against time for each flow direction (the thesis adds two control volumes around
-    the bursts, which we do not). Thesis: the burst before the collapse comes with a drop of N_nc, the
-    deconfinement of the chains. {burst_note}"""
+    solid) against time for each flow direction: over the whole sample (top) and in the control volumes around the
+    initiation of the first and second outbursts of kinetic energy (bottom; contacts with their contact point in
+    the box, b1 blue, b2 red). An outburst starts where the mean kinetic energy per particle of the flow's history
+    rises above the burst threshold; a rise within CH5_BURST_TAIL of the last sample above it belongs to the same
+    outburst (seep saves densely through it), a later one is the next outburst; the run starting above the
+    threshold is none. Each box (half-width CH5_LOOSE_BOX_HALF r_mean, pipelines/burst_box.py --flow) is centred
+    on the most energetic spot of the first state saved during the outburst with 10 times the kinetic energy of
+    the last state before it (else its most energetic state). Thesis: the burst before the collapse comes with a
+    drop of N_nc (the deconfinement of the chains), first in the second control volume (N_nc^b2), then over the
+    whole sample. {box_note} {burst_note}"""
     runs = loose_runs(c, "loose/flow_*.h5 and loose/chains_*.h5 (seep --burst-every, chains)")
-    for ax, (d, r) in zip(panels(fig, runs), runs):
+    n = len(runs)
+    notes = []
+    for j, (d, r) in enumerate(runs):
+        top, bottom = fig.add_subplot(2, n, j + 1), fig.add_subplot(2, n, n + j + 1)
         s = r["s"]
-        for k, ls, lab in (("n_cc", (0, (1, 1)), "$N_{cc}$"), ("n_nn", "--", "$N_{nn}$"), ("n_nc", "-", "$N_{nc}$")):
-            ax.plot(r["t"], s[k], linestyle=ls, marker="o", ms=3, label=lab)
-        onset_lines(ax, r)
-        ax.set_title(f"flow along {d}", fontsize=9)
-        ax.set_xlabel("t (s) since the flow started"), ax.set_ylabel("contacts"), ax.legend(fontsize=7)
+        for key, ls, lab in CONTACT_KINDS:
+            top.plot(r["t"], s[key], linestyle=ls, marker="o", ms=3, label=f"$N_{{{lab}}}$")
+        boxes = loose_boxes(c, d, r["t0"])
+        drawn = []
+        for k, box, note, t, bs in boxes:
+            if box is None:
+                notes.append(f"flow along {d}, outburst {k}: no control volume ({note})")
+                continue
+            col = {"1": "C0", "2": "C3"}.get(k, "C7")
+            for key, ls, lab in CONTACT_KINDS:
+                bottom.plot(t, bs["box_" + key], linestyle=ls, marker="o", ms=3, color=col,
+                            label=f"$N_{{{lab}}}^{{b{k}}}$")
+            size = " x ".join(f"{1e3 * (box[2 * a + 1] - box[2 * a]):.3g}" for a in range(3))
+            notes.append(f"flow along {d}, control volume b{k}: {note}, box {size} mm")
+            drawn.append(k)
+        if not boxes:
+            notes.append(f"flow along {d}: control volumes not computed (loose/box_{d}_<k>.txt, burst_box.py)")
+        if not drawn:
+            bottom.text(0.5, 0.5, "no control volume found\n(no outburst after the flow started)", ha="center",
+                        va="center", transform=bottom.transAxes, fontsize=8)
+        for ax in (top, bottom):
+            onset_lines(ax, r)
+            ax.set_xlabel("t (s) since the flow started"), ax.set_ylabel("contacts")
+        top.set_title(f"flow along {d}: whole sample", fontsize=9)
+        bottom.set_title(f"flow along {d}: control volumes" + (f" b{', b'.join(drawn)}" if drawn else ""), fontsize=9)
+        top.legend(fontsize=7)
+        if drawn:
+            bottom.legend(fontsize=6, ncol=len(drawn))
     fig.tight_layout()
-    return burst_fields(runs)
+    return {**burst_fields(runs), "box_note": "Control volumes: " + "; ".join(notes) + "."}
 
 
 @reg.figure("Fig. 5.16", size=(10, 3.6))

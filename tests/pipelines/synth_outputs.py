@@ -214,6 +214,34 @@ def loose_series(flow, path, states=12):
         g["detachment_time"] = det
 
 
+def loose_boxes(chains_path, d, second):
+    """The control volumes of a loose-sample flow (pipelines/burst_box.py
+    --flow: loose/box_<d>_<k>.txt) and their chains --box series
+    (loose/box_<d>_<k>.h5, the flow's chains series with /series/box_*);
+    without `second`, the flow has no second outburst (Fig. 5.15)."""
+    loose = os.path.dirname(chains_path)
+    for k in (1, 2):
+        txt = os.path.join(loose, f"box_{d}_{k}.txt")
+        if k == 2 and not second:
+            open(txt, "w").write("none: the flow has 1 outburst (rises of the mean kinetic energy per particle above "
+                                 "/@burst_energy, 0.01 s apart)\n")
+            continue
+        lo = np.array([0.01, 0.0, 0.02]) + 0.005 * k
+        open(txt, "w").write(",".join(f"{v:.9g}" for a in range(3) for v in (lo[a], lo[a] + 0.006)) + "\n"
+                             f"# outburst {k}: onset after t = {0.2 * k:g} s, initiation in "
+                             f"loose/states/flow_{d}_t{0.2 * k:g}.h5 (t = {0.2 * k + 0.001:g} s)\n")
+        h5 = cp(chains_path, os.path.join(loose, f"box_{d}_{k}.h5"))
+        with h5py.File(h5, "r+") as f:
+            g = f["series"]
+            after = (np.arange(len(g["time"])) >= len(g["time"]) // 2).astype(np.int64)
+            # counts of their own (not a fraction of the sample's): the figure must read these
+            g["box_n_cc"] = 3 * k + after
+            g["box_n_nc"] = 20 + 7 * k - 6 * after
+            g["box_n_nn"] = 11 * k + 2 * after
+            g["box_chained_fraction"] = np.full(len(after), 0.2)
+            g["box_mean_kinetic_energy"] = 1e-9 * (1 + 50 * after)
+
+
 def main():
     st = {e: os.path.join(src, "stable", f"eta{e}.h5") for e in ("0.2", "0.3")}
     # ---- chapter 4 (the tiny scale's two states)
@@ -386,6 +414,7 @@ def main():
             f["flow/profile_series/stddev"] = np.full((2, 10), 3.0)
         chains(st["0.3"], os.path.join(d5, "loose", f"chains_{dr}.h5"), series=3)
         loose_series(p, os.path.join(d5, "loose", f"chains_{dr}.h5"))
+        loose_boxes(os.path.join(d5, "loose", f"chains_{dr}.h5"), dr, second=dr == "x")
     g = os.path.join(d5, "graded")
     cp(os.path.join(src, "sample.h5"), os.path.join(g, "sample.h5"))
     cp(os.path.join(src, "triaxial.h5"), os.path.join(g, "triaxial.h5"))

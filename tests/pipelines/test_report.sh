@@ -83,6 +83,40 @@ assert heads.get("eroded mass fraction, eta0.3_I1_z") == want, (heads.get("erode
 assert heads.get("restabilized by the flow, eta0.3_I1_z") == "no (a cone remains)", heads
 assert f"extracted ({(n + 9) // 10})" in open(d + "/figures/fig5_22.svg").read(), "Fig. 5.22: extracted count"
 EOF
+# Fig. 5.15: the control-volume panels draw each box's own counts
+# (/series/box_n_* of loose/box_<d>_<k>.h5), the whole-sample panels the
+# sample's; the flow along z has no second outburst and says so
+$PY - "$out/chapter5/synth" <<'EOF' || fail "chapter 5: Fig. 5.15's control volumes"
+import sys
+import h5py, numpy as np
+from matplotlib.figure import Figure
+sys.path.insert(0, "pipelines/report")
+import chapter5
+d = sys.argv[1]
+fig = Figure()
+fields = chapter5.fig5_15(chapter5.Chapter5(d), fig)
+axes = fig.axes  # per direction (in the order drawn): whole sample, then control volumes
+assert len(axes) == 4, len(axes)
+for j in range(2):
+    top, bottom = axes[2 * j], axes[2 * j + 1]
+    dr = top.get_title().split(":")[0][-1]
+    boxes = {"z": ["1"], "x": ["1", "2"]}[dr]
+    assert top.get_title() == f"flow along {dr}: whole sample", top.get_title()
+    assert bottom.get_title() == f"flow along {dr}: control volumes b{', b'.join(boxes)}", bottom.get_title()
+    data = {l.get_label(): l.get_ydata() for ax in (top, bottom) for l in ax.get_lines()
+            if l.get_label().startswith("$N")}
+    with h5py.File(f"{d}/loose/chains_{dr}.h5", "r") as f:
+        for kind in ("cc", "nn", "nc"):
+            assert np.array_equal(data.pop(f"$N_{{{kind}}}$"), f[f"series/n_{kind}"][()]), (dr, kind)
+    for k in boxes:
+        with h5py.File(f"{d}/loose/box_{dr}_{k}.h5", "r") as f:
+            for kind in ("cc", "nn", "nc"):
+                got = data.pop(f"$N_{{{kind}}}^{{b{k}}}$")
+                assert np.array_equal(got, f[f"series/box_n_{kind}"][()]), (dr, k, kind, got)
+    assert not data, (dr, "lines of no box file", list(data))
+assert "flow along z, outburst 2: no control volume (the flow has 1 outburst" in fields["box_note"], fields["box_note"]
+assert "flow along x, control volume b2: outburst 2: onset after t = 0.4 s" in fields["box_note"], fields["box_note"]
+EOF
 # cone(): a range across 0 deg is one range, not two
 $PY - <<'EOF' || fail "cone() ranges"
 import sys
