@@ -85,11 +85,12 @@ def flow_burst_box(paths, half_width, flow, burst):
     """Outburst `burst` (1-based) of the flow: (box or None, note)."""
     bursts, tail = outbursts(flow)
     with h5py.File(flow, "r") as f:
+        thr = float(f.attrs["burst_energy"])
         t0 = float(f["run"].attrs["seep_start_time"]) if "run" in f and "seep_start_time" in f["run"].attrs \
             else float(f["history/time"][0])
     if len(bursts) < burst:
-        return None, f"none: the flow has {len(bursts)} outburst{'s' if len(bursts) != 1 else ''} " \
-                     f"(rises of the mean kinetic energy per particle above /@burst_energy, {tail:g} s apart)"
+        return None, f"none: the flow has {len(bursts)} outburst{'s' if len(bursts) != 1 else ''} (rises of the " \
+                     f"mean kinetic energy per particle above {thr:g} J more than {tail:g} s after the last sample above)"
     below, back = bursts[burst - 1]  # last sample below E* before the onset, first one back below
     times = []
     for p in paths:

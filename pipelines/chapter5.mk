@@ -10,6 +10,9 @@
 #                                CH5_BURST_TAIL s after)
 #   loose/chains_<d>.h5          chains over the states before, during (loose/states/, in time order) and
 #                                after the flow (Fig. 5.9, 5.12, 5.14-5.16)
+#   loose/box_<d>_<k>.txt        control volume of half-width CH5_LOOSE_BOX_HALF r_mean around the initiation of
+#                                outburst k = 1, 2 of the flow (pipelines/burst_box.py --flow), or `none: why`
+#   loose/box_<d>_<k>.h5         with a box: chains --box over the states of chains_<d>.h5 (Fig. 5.15)
 # 5.2, a widely graded dense sample:
 #   graded/sample.h5             gen-sample (PSD table or radius ratio), Fig. 5.17
 #   graded/triaxial.h5           drained triaxial to 3 % (Fig. 5.18)

@@ -433,7 +433,8 @@ def fig5_15(c, fig):
         drawn = []
         for k, box, note, t, bs in boxes:
             if box is None:
-                notes.append(f"flow along {d}, outburst {k}: no control volume ({note})")
+                if not (k != "1" and boxes[0][1] is None):  # no first outburst: no later one either
+                    notes.append(f"flow along {d}: no control volume found for outburst {k}, {note}")
                 continue
             col = {"1": "C0", "2": "C3"}.get(k, "C7")
             for key, ls, lab in CONTACT_KINDS:
@@ -445,8 +446,12 @@ def fig5_15(c, fig):
         if not boxes:
             notes.append(f"flow along {d}: control volumes not computed (loose/box_{d}_<k>.txt, burst_box.py)")
         if not drawn:
-            bottom.text(0.5, 0.5, "no control volume found\n(no outburst after the flow started)", ha="center",
-                        va="center", transform=bottom.transAxes, fontsize=8)
+            why = [note for _, box, note, _, _ in boxes if box is None][:1]
+            why = "no outburst after the flow started" if why and "has 0 outbursts" in why[0] else \
+                "see the caption" if boxes else "not computed"
+            bottom.text(0.5, 0.5, f"no control volume found\n({why})", ha="center", va="center",
+                        transform=bottom.transAxes, fontsize=8)
+            bottom.set_xlim(top.get_xlim())
         for ax in (top, bottom):
             onset_lines(ax, r)
             ax.set_xlabel("t (s) since the flow started"), ax.set_ylabel("contacts")

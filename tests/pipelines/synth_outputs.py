@@ -224,7 +224,7 @@ def loose_boxes(chains_path, d, second):
         txt = os.path.join(loose, f"box_{d}_{k}.txt")
         if k == 2 and not second:
             open(txt, "w").write("none: the flow has 1 outburst (rises of the mean kinetic energy per particle above "
-                                 "/@burst_energy, 0.01 s apart)\n")
+                                 "1e-08 J more than 0.01 s after the last sample above)\n")
             continue
         lo = np.array([0.01, 0.0, 0.02]) + 0.005 * k
         open(txt, "w").write(",".join(f"{v:.9g}" for a in range(3) for v in (lo[a], lo[a] + 0.006)) + "\n"

@@ -121,7 +121,7 @@ for k, want in ((1, "A"), (2, "B"), (3, None)):
     lines = open(f"{d}/box{k}.txt").read().splitlines()
     if want is None:
         assert lines == ["none: the flow has 2 outbursts (rises of the mean kinetic energy per particle above "
-                         "/@burst_energy, 0.01 s apart)"], lines
+                         "1e-08 J more than 0.01 s after the last sample above)"], lines
         continue
     b = np.array([float(v) for v in lines[0].split(",")])
     assert np.all(b[1::2] - b[0::2] <= 0.006 + 1e-9), b  # half-width 3 r_mean (9 digits), clipped to the walls

@@ -6,7 +6,8 @@
 # 180-270 deg from eta = 0.3 on) at the right eta, chapter 4 the plastic
 # half-plane and the refits of the synthetic model (Fig. 4.21, Table 4.2),
 # and chapter 5 the anisotropy of the synthetic transport bounds (Fig. 5.25)
-# and the flow direction without a coupled run. The reproduction ledger of each report
+# and the flow direction without a coupled run, and Fig. 5.15 the counts of
+# its control-volume files. The reproduction ledger of each report
 # (tests/pipelines/check_ledger.py): every figure and table function drawn.
 # Broken inputs in a copy of chapter 5: a lookup that finds nothing to plot
 # (no core pressure in the flow files) makes Fig. 5.10 `empty`, an
@@ -114,7 +115,7 @@ for j in range(2):
                 got = data.pop(f"$N_{{{kind}}}^{{b{k}}}$")
                 assert np.array_equal(got, f[f"series/box_n_{kind}"][()]), (dr, k, kind, got)
     assert not data, (dr, "lines of no box file", list(data))
-assert "flow along z, outburst 2: no control volume (the flow has 1 outburst" in fields["box_note"], fields["box_note"]
+assert "flow along z: no control volume found for outburst 2, the flow has 1 outburst (rises" in fields["box_note"], fields["box_note"]
 assert "flow along x, control volume b2: outburst 2: onset after t = 0.4 s" in fields["box_note"], fields["box_note"]
 EOF
 # cone(): a range across 0 deg is one range, not two
