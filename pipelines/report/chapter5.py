@@ -2,6 +2,7 @@
 widely graded sample, directional analysis of transport) from the files of
 pipelines/chapter5.mk."""
 import os
+import re
 from functools import cached_property
 
 import h5py
@@ -413,7 +414,7 @@ def fig5_15(c, fig):
     N_cc (chained/chained, densely dashed), N_nn (non-chained/non-chained, dashed) and N_nc (non-chained/chained,
     solid) against time for each flow direction: over the whole sample (top) and in the control volumes around the
     initiation of the first and second outbursts of kinetic energy (bottom; contacts with their contact point in
-    the box, b1 blue, b2 red). An outburst starts where the mean kinetic energy per particle of the flow's history
+    the box, b1 blue, b2 red; a dotted line of the box's colour at the state it was found in). An outburst starts where the mean kinetic energy per particle of the flow's history
     rises above the burst threshold; a rise within CH5_BURST_TAIL of the last sample above it belongs to the same
     outburst (seep saves densely through it), a later one is the next outburst; the run starting above the
     threshold is none. Each box (half-width CH5_LOOSE_BOX_HALF r_mean, pipelines/burst_box.py --flow) is centred
@@ -440,6 +441,9 @@ def fig5_15(c, fig):
             for key, ls, lab in CONTACT_KINDS:
                 bottom.plot(t, bs["box_" + key], linestyle=ls, marker="o", ms=3, color=col,
                             label=f"$N_{{{lab}}}^{{b{k}}}$")
+            init = re.search(r"initiation in .* \(t = ([-+.0-9e]+) s\)$", note)
+            if init:  # the state the box was found in
+                reference(bottom.axvline(float(init.group(1)), color=col, lw=0.8, linestyle=":"))
             size = " x ".join(f"{1e3 * (box[2 * a + 1] - box[2 * a]):.3g}" for a in range(3))
             notes.append(f"flow along {d}, control volume b{k}: {note}, box {size} mm")
             drawn.append(k)
