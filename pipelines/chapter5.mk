@@ -106,7 +106,8 @@ ch5_box = rm -f $(@:.txt=.h5) $(@:.txt=.xmf); \
     --box $$b -o $(@:.txt=.h5);; esac && mv $@.tmp $@
 $(foreach k,$(CH5_LOOSE_BURSTS),$(eval $(CH5_DIR)/loose/box_%_$(k).txt: $(CH5_LOOSE_IN) $(CH5_DIR)/loose/flow_%.h5 \
   pipelines/burst_box.py $(call params,$(CH5_DIR),CH5_LOOSE_BOX_HALF) $(call uses,chains) ; $$(call ch5_box,$(k))))
-CH5_RESULTS += $(foreach d,$(CH5_LOOSE_DIRECTIONS),$(foreach k,$(CH5_LOOSE_BURSTS),$(CH5_DIR)/loose/box_$(d)_$(k).txt))
+CH5_LOOSE_BOXES := $(foreach d,$(CH5_LOOSE_DIRECTIONS),$(foreach k,$(CH5_LOOSE_BURSTS),$(CH5_DIR)/loose/box_$(d)_$(k).txt))
+CH5_RESULTS += $(CH5_LOOSE_BOXES)
 
 # Flow with extraction of the particles reaching the downstream wall (5.2.3).
 define ch5_flow
@@ -144,15 +145,15 @@ CH5_RESULTS += $(foreach e,$(CH5_FLOW_ETAS),$(foreach n,all nonfree,$(CH5_DIR)/p
 
 # The ParaView pictures (pipelines/common.mk, render): the loose sample by
 # Z_c before and after each flow (Fig. 5.4), by kinetic energy over each flow
-# (Fig. 5.8), its force chains before the first flow (Fig. 5.13); the graded
-# sample (Fig. 5.17); the pore networks of all and of the non-free particles
+# with the control volumes of Fig. 5.15 (Fig. 5.8), its force chains before
+# the first flow (Fig. 5.13); the graded sample (Fig. 5.17); the pore networks of all and of the non-free particles
 # at the first of CH5_FLOW_ETAS (Fig. 5.23).
 CH5_LOOSE_CHAINS := $(foreach d,$(CH5_LOOSE_DIRECTIONS),$(CH5_DIR)/loose/chains_$(d).h5)
 CH5_PIC_ETA := $(firstword $(CH5_FLOW_ETAS))
 $(CH5_DIR)/pictures/fig5_4.png: $(CH5_LOOSE_CHAINS) $(RENDER_PY)
 	$(call render,coordination,$(<:.h5=.xmf)@0='before' $(foreach d,$(CH5_LOOSE_DIRECTIONS),$(CH5_DIR)/loose/chains_$(d).xmf@-1='after flow along $(d)'))
-$(CH5_DIR)/pictures/fig5_8.png: $(CH5_LOOSE_CHAINS) $(RENDER_PY)
-	$(call render,kinetic,$(foreach d,$(CH5_LOOSE_DIRECTIONS),$(CH5_DIR)/loose/chains_$(d).xmf@spread='$(d)'))
+$(CH5_DIR)/pictures/fig5_8.png: $(CH5_LOOSE_CHAINS) $(CH5_LOOSE_BOXES) $(RENDER_PY)
+	$(call render,kinetic,$(foreach d,$(CH5_LOOSE_DIRECTIONS),$(CH5_DIR)/loose/chains_$(d).xmf@spread$(subst $(space),,$(foreach k,$(CH5_LOOSE_BURSTS),+$(CH5_DIR)/loose/box_$(d)_$(k).txt))='$(d)'))
 $(CH5_DIR)/pictures/fig5_13.png: $(firstword $(CH5_LOOSE_CHAINS)) $(RENDER_PY)
 	$(call render,chains,$(<:.h5=.xmf)@0='before the flow')
 $(CH5_DIR)/pictures/fig5_17.png: $(CH5_G)/sample.h5 $(RENDER_PY)

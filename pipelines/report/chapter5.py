@@ -767,8 +767,10 @@ def fig5_8(c):
 
     Particles coloured by their kinetic energy (log scale) at up to six saved states of each coupled flow (one row
     per flow direction, time from the flow's start), those above E_c* = 1e-8 J opaque (their count in each
-    title). ParaView: loose/chains_<d>.xmf, colour by kinetic_energy (log), Threshold kinetic_energy >= 1e-8.
-    Thesis: two bursts of kinetic energy before the collapse (E_c* = 1e-6 J for the second, vertical burst)."""
+    title), with the control volumes of Fig. 5.15 outlined (b1 blue, b2 red; none without an outburst).
+    ParaView: loose/chains_<d>.xmf, colour by kinetic_energy (log), Threshold kinetic_energy >= 1e-8; the boxes
+    of loose/box_<d>_<k>.txt (Sources > Box). Thesis: two bursts of kinetic energy before the collapse
+    (E_c* = 1e-6 J for the second, vertical burst)."""
     c.need(_loose_chains(c), "loose/chains_*.h5 (seep, chains)")
     return c.rendered("pictures/fig5_8.png", "render.py kinetic")
 

@@ -7,10 +7,13 @@ pipelines (pipelines/chapter*.mk) as
 
   xvfb-run -a pvbatch pipelines/report/render.py VIEW OUT.png PANEL... [--title T]
 
-PANEL is [VIEW:]FILE.xmf[@K][=LABEL]: the file, the time step K of a
-temporal collection (0 first, -1 last, `spread` up to SPREAD steps evenly
-spaced from the first to the last; default 0), the panel's label, and a view
-for this panel other than VIEW. One PNG of
+PANEL is [VIEW:]FILE.xmf[@K][+BOX.txt...][=LABEL]: the file, the time step K
+of a temporal collection (0 first, -1 last, `spread` up to SPREAD steps
+evenly spaced from the first to the last; default 0), control volumes to
+outline (pipelines/burst_box.py files, xmin,xmax,...,zmax on their first
+line; `none` ones skipped; the first blue, the second red, as Fig. 5.15's
+b1 and b2), the panel's label, and a view for this panel other than VIEW.
+One PNG of
 the panels side by side (a row of at most 3, PANEL_SIZE pixels each), each
 with its colour bar. VIEW (what ParaView does, so the same view can be made
 by hand, pipelines/README.md):
@@ -45,7 +48,7 @@ import tempfile
 
 import h5py
 import numpy as np
-from paraview.simple import (Show, Glyph, Tube, Threshold, Shrink, CellDatatoPointData, ExtractSurface,
+from paraview.simple import (Box, Show, Glyph, Tube, Threshold, Shrink, CellDatatoPointData, ExtractSurface,
                              MergeBlocks, Outline, Text, XDMFReader, CreateView, SaveScreenshot,
                              GetColorTransferFunction, GetOpacityTransferFunction, GetScalarBar, ColorBy,
                              Calculator)
@@ -59,19 +62,37 @@ SPREAD = 6
 
 
 def panel_specs(text, default_view):
-    """[(view, path, time step, label)] of one PANEL argument."""
+    """[(view, path, time step, label, box files)] of one PANEL argument."""
     path, label = (text.split("=", 1) + [""])[:2]
+    path, *boxes = path.split("+")
     view = default_view
     if ":" in path and path.split(":", 1)[0] in VIEWS:
         view, path = path.split(":", 1)
     path, k = path.rsplit("@", 1) if "@" in path else (path, "0")
     if k != "spread":
-        return [(view, path, int(k), label)]
+        return [(view, path, int(k), label, boxes)]
     with h5py.File(h5_of(path), "r") as f:
         n = int(f.attrs.get("snapshot_count", 1))
         times = [float(snapshot_group(f, j).attrs["time"]) for j in range(n)]
     steps = sorted({int(round(x)) for x in np.linspace(0, n - 1, min(n, SPREAD))})
-    return [(view, path, j, f"{label}{', ' if label else ''}t = {times[j] - times[0]:.3g} s") for j in steps]
+    return [(view, path, j, f"{label}{', ' if label else ''}t = {times[j] - times[0]:.3g} s", boxes) for j in steps]
+
+
+BOX_COLOURS = ([0.12, 0.47, 0.71], [0.84, 0.15, 0.16])  # matplotlib's C0 and C3, Fig. 5.15's b1 and b2
+
+
+def outline_boxes(view, paths):
+    """The control volumes of burst_box.py files as coloured outlines."""
+    for i, p in enumerate(paths):
+        line = open(p).readline().strip()
+        if line.startswith("none"):
+            continue
+        b = [float(v) for v in line.split(",")]
+        box = Box(XLength=b[1] - b[0], YLength=b[3] - b[2], ZLength=b[5] - b[4],
+                  Center=[(b[0] + b[1]) / 2, (b[2] + b[3]) / 2, (b[4] + b[5]) / 2])
+        d = Show(Outline(Input=box), view)
+        d.DiffuseColor = d.AmbientColor = BOX_COLOURS[i % len(BOX_COLOURS)]
+        d.LineWidth = 3.0
 
 
 def h5_of(xmf):
@@ -338,11 +359,15 @@ def main():
     import matplotlib.image as mpimg
     panels = []
     for spec in a.panels:
-        for view, path, k, lab in panel_specs(spec, a.view):
-            if not os.path.exists(path):
-                print(f"error: {path}: no such file", file=sys.stderr)
-                return 1
-            panels += VIEWS[view](os.path.abspath(path), k, lab, a)
+        for view, path, k, lab, boxes in panel_specs(spec, a.view):
+            for f in [path] + boxes:
+                if not os.path.exists(f):
+                    print(f"error: {f}: no such file", file=sys.stderr)
+                    return 1
+            drawn = VIEWS[view](os.path.abspath(path), k, lab, a)
+            for v, *_ in drawn:
+                outline_boxes(v, boxes)
+            panels += drawn
     for array, rng in RANGES.items():
         GetColorTransferFunction(array).RescaleTransferFunction(*rng)
         GetOpacityTransferFunction(array).RescaleTransferFunction(*rng)
