@@ -10,6 +10,9 @@
 #                                CH5_BURST_TAIL s after)
 #   loose/chains_<d>.h5          chains over the states before, during (loose/states/, in time order) and
 #                                after the flow (Fig. 5.9, 5.12, 5.14-5.16)
+#   loose/box_<d>_<k>.txt        control volume of half-width CH5_LOOSE_BOX_HALF r_mean around the initiation of
+#                                outburst k = 1, 2 of the flow (pipelines/burst_box.py --flow), or `none: why`
+#   loose/box_<d>_<k>.h5         with a box: chains --box over the states of chains_<d>.h5 (Fig. 5.15)
 # 5.2, a widely graded dense sample:
 #   graded/sample.h5             gen-sample (PSD table or radius ratio), Fig. 5.17
 #   graded/triaxial.h5           drained triaxial to 3 % (Fig. 5.18)
@@ -86,6 +89,26 @@ $(CH5_DIR)/loose/chains_%.h5: $(CH5_LOOSE_IN) $(CH5_DIR)/loose/flow_%.h5 $(call 
 	  sort -g | cut -d' ' -f2) $(word 2,$^) -o $@
 CH5_RESULTS += $(foreach d,$(CH5_LOOSE_DIRECTIONS),$(CH5_DIR)/loose/chains_$(d).h5)
 
+# The control volumes of Fig. 5.15 (and 5.8): for outburst k = 1, 2 of each
+# flow (pipelines/burst_box.py --flow: an outburst starts where the mean
+# kinetic energy per particle of the flow's history rises above the burst
+# threshold, a rise within CH5_BURST_TAIL of the last one is the same
+# outburst), a box of half-width CH5_LOOSE_BOX_HALF r_mean around its
+# initiation in the states saved during it; then chains --box over the same
+# states as chains_<d>.h5. One recipe writes both, the chains file only when
+# the outburst exists (the box file says `none: why` otherwise).
+CH5_LOOSE_BURSTS := 1 2
+ch5_loose_states = $$(for f in $(@D)/states/flow_$*_t*.h5; do [ -f "$$f" ] && echo "$${f\#\#*_t} $$f"; done | sort -g | cut -d' ' -f2)
+ch5_box = rm -f $(@:.txt=.h5) $(@:.txt=.xmf); \
+  $(PYTHON) pipelines/burst_box.py --half-width $(CH5_LOOSE_BOX_HALF) --flow $(word 2,$^) --burst $(1) \
+    $< $(ch5_loose_states) $(word 2,$^) -o $@.tmp \
+  && b=$$(head -n1 $@.tmp) && case "$$b" in none*) ;; *) $(call tool,chains) $< $(ch5_loose_states) $(word 2,$^) \
+    --box $$b -o $(@:.txt=.h5);; esac && mv $@.tmp $@
+$(foreach k,$(CH5_LOOSE_BURSTS),$(eval $(CH5_DIR)/loose/box_%_$(k).txt: $(CH5_LOOSE_IN) $(CH5_DIR)/loose/flow_%.h5 \
+  pipelines/burst_box.py $(call params,$(CH5_DIR),CH5_LOOSE_BOX_HALF) $(call uses,chains) ; $$(call ch5_box,$(k))))
+CH5_LOOSE_BOXES := $(foreach d,$(CH5_LOOSE_DIRECTIONS),$(foreach k,$(CH5_LOOSE_BURSTS),$(CH5_DIR)/loose/box_$(d)_$(k).txt))
+CH5_RESULTS += $(CH5_LOOSE_BOXES)
+
 # Flow with extraction of the particles reaching the downstream wall (5.2.3).
 define ch5_flow
 $(CH5_G)/flow/$(1).h5: $(CH5_G)/stable/$(call ch5_word,1,$(1)).h5 $(call params,$(CH5_DIR),CH5_FLOW_DURATION FLOW_WALLS) $(call uses,seep)
@@ -122,15 +145,15 @@ CH5_RESULTS += $(foreach e,$(CH5_FLOW_ETAS),$(foreach n,all nonfree,$(CH5_DIR)/p
 
 # The ParaView pictures (pipelines/common.mk, render): the loose sample by
 # Z_c before and after each flow (Fig. 5.4), by kinetic energy over each flow
-# (Fig. 5.8), its force chains before the first flow (Fig. 5.13); the graded
-# sample (Fig. 5.17); the pore networks of all and of the non-free particles
+# with the control volumes of Fig. 5.15 (Fig. 5.8), its force chains before
+# the first flow (Fig. 5.13); the graded sample (Fig. 5.17); the pore networks of all and of the non-free particles
 # at the first of CH5_FLOW_ETAS (Fig. 5.23).
 CH5_LOOSE_CHAINS := $(foreach d,$(CH5_LOOSE_DIRECTIONS),$(CH5_DIR)/loose/chains_$(d).h5)
 CH5_PIC_ETA := $(firstword $(CH5_FLOW_ETAS))
 $(CH5_DIR)/pictures/fig5_4.png: $(CH5_LOOSE_CHAINS) $(RENDER_PY)
 	$(call render,coordination,$(<:.h5=.xmf)@0='before' $(foreach d,$(CH5_LOOSE_DIRECTIONS),$(CH5_DIR)/loose/chains_$(d).xmf@-1='after flow along $(d)'))
-$(CH5_DIR)/pictures/fig5_8.png: $(CH5_LOOSE_CHAINS) $(RENDER_PY)
-	$(call render,kinetic,$(foreach d,$(CH5_LOOSE_DIRECTIONS),$(CH5_DIR)/loose/chains_$(d).xmf@spread='$(d)'))
+$(CH5_DIR)/pictures/fig5_8.png: $(CH5_LOOSE_CHAINS) $(CH5_LOOSE_BOXES) $(RENDER_PY)
+	$(call render,kinetic,$(foreach d,$(CH5_LOOSE_DIRECTIONS),$(CH5_DIR)/loose/chains_$(d).xmf@spread$(subst $(space),,$(foreach k,$(CH5_LOOSE_BURSTS),+$(CH5_DIR)/loose/box_$(d)_$(k).txt))='$(d)'))
 $(CH5_DIR)/pictures/fig5_13.png: $(firstword $(CH5_LOOSE_CHAINS)) $(RENDER_PY)
 	$(call render,chains,$(<:.h5=.xmf)@0='before the flow')
 $(CH5_DIR)/pictures/fig5_17.png: $(CH5_G)/sample.h5 $(RENDER_PY)
