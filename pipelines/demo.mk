@@ -1,7 +1,7 @@
 # make demo: the main job at a small scale (about 2,000 spheres, a few minutes
 # on 2 cores): gen-sample -> triaxial (3 % axial strain, states saved at two
 # stress ratios) -> stabilize. The mean radius of 4.5 mm puts r_min at 2 mm
-# and the time step at 3.5e-6 s, the step implied by chapter 4's probes.
+# and the time step at 3.5e-6 s.
 # DEMO_FUNB relaxes the thesis' F_unb < 1e-5 so that the demo stays short.
 
 DEMO_DIR ?= out/demo

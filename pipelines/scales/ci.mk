@@ -36,7 +36,7 @@ CH3_TRIAX_FUNB := 1e-3
 # states saved during the triaxial test (the curves of Fig. 3.6, 3.8, 3.11;
 # thesis: every 1 %), the first the isotropic state; pore networks and
 # transport at the four strains of the thesis's Fig. 3.14 and 3.17
-CH3_STRAINS := 0 0.025 0.05 0.1 0.15 0.2
+CH3_STRAINS := 0 0.05 0.1 0.15 0.2
 CH3_NETWORK_STRAINS := 0 0.05 0.1 0.2
 CH3_PHASES := chained free all
 # Fig. 3.4: the chain definition's thresholds, each varied with the others at
@@ -55,11 +55,14 @@ CH3_FLOW_DIRECTION := x
 CH3_FLOW_DURATION := 0.005
 
 # ---- Chapter 4: loose sample, states, directional analyses ----
-# r_mean 4.5 mm, r_max = 3.5 r_min -> r_min = 2 mm, dt = 3.5e-6 s: the step
-# that chapter 4's probe ramp implies (5 kPa at 142 kPa/s in 10,000 steps).
+# r_mean 3.37 mm, r_max = 3.5 r_min -> r_min = 1.50 mm: the thesis's sample
+# size, from chapter 5.1's p0 = 151-152 Pa at I = 0.1 (an edge of 0.154 m
+# at 10,000 spheres; pipelines/README.md, "Chapter 4's particle size"). The
+# size enters the physics through the fluid-to-contact force ratio and the
+# inertial number, whatever the count, so every scale uses it.
 CH4_COUNT := 500
 CH4_RADIUS_RATIO := 3.5
-CH4_MEAN_RADIUS := 4.5e-3
+CH4_MEAN_RADIUS := 3.37e-3
 CH4_VOID_RATIO :=
 CH4_SEED := 1
 CH4_SAMPLE_STRESS := 20e3

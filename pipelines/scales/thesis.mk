@@ -7,10 +7,13 @@ DYN_FLAGS := --checkpoint-every 200000 --resume
 #
 # Time steps from the thesis rates. Our step is dt = 0.6 r_min sqrt(rho/E) with
 # rho = 3000 kg/m3, E = 356 MPa (Table 2.1), i.e. dt = 1.742e-3 s/m x r_min.
-# - Chapter 4 states no particle size, but its probe ramp (5 kPa at
-#   142 kPa/s in 10,000 steps) implies dt = 3.52e-6 s, i.e. r_min = 2.02 mm:
-#   r_mean = 4.5 mm with r_max = 3.5 r_min (r_min = 2 mm, dt = 3.48e-6 s;
-#   the ramp takes 10,100 steps).
+# - Chapter 4 states no particle size. Chapter 5.1's flows through its
+#   sample at I = 0.1 have p0 = rho_f g I l = 151 Pa (z) and 152 Pa (x), an
+#   edge of 0.154 m at 10,000 spheres: r_mean = 3.37 mm, r_min = 1.50 mm
+#   (ci.mk; pipelines/README.md, "Chapter 4's particle size"). Its probe ramp
+#   (5 kPa at 142 kPa/s in 10,000 steps, dt = 3.5e-6 s) is then
+#   0.8 r_min sqrt(rho/E), YADE's common 0.8 PWaveTimeStep(); ours is
+#   2.6e-6 s, and the same physical ramp takes 13,600 of our steps.
 # - Chapter 3 states r_mean = 1 mm for its coupled runs; with r_max = 10 r_min,
 #   r_min = 0.182 mm and dt = 3.17e-7 s. It is used for the whole chapter
 #   (the dry results depend on the size only through dt).
@@ -18,8 +21,8 @@ DYN_FLAGS := --checkpoint-every 200000 --resume
 #   (the PSD table, pipelines/scales/psd-chapter5.txt, meets both), so our
 #   step is dt = 1.67e-7 s. Its probe ramp, 5 kPa at 1,558 kPa/s "in 10,000
 #   steps", implies a thesis step of 3.21e-7 s = 1.15 r_min sqrt(rho/E)
-#   (YADE's step, not ours: about twice our 0.6 factor; chapter 4's ramp
-#   fits the same factor for r_min = 1.05 mm). We keep the physical loading,
+#   (YADE's step, not ours: about twice our 0.6 factor, and not chapter 4's
+#   0.8: the thesis's step factor was not the same in every chapter). We keep the physical loading,
 #   1,558 kPa/s, a 3.2 ms ramp that takes 19,200 of our steps: the probe's
 #   response depends on the loading rate against the sample's inertia, not
 #   on the step count. (The former table, not derived from the thesis,
@@ -60,7 +63,7 @@ CH3_FLOW_DURATION := 1.0
 # ---- Chapter 4 (4.1-4.6) ----
 CH4_COUNT := 10000
 CH4_RADIUS_RATIO := 3.5
-CH4_MEAN_RADIUS := 4.5e-3
+CH4_MEAN_RADIUS := 3.37e-3
 # as deposited at 20 kPa with 35 deg friction (thesis: e about 0.73)
 CH4_VOID_RATIO :=
 CH4_SEED := 1
