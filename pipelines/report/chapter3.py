@@ -202,11 +202,19 @@ def fig3_8(c, fig):
         ax = fig.add_subplot(1, len(series), k + 1)
         with h5py.File(p, "r") as f:
             edges, life = f["series/radius_edges"][()], f["series/mean_lifespan_strain"][()]
-            steps += list(np.diff(np.abs(f["series/strain"][:, 2])))
+            spacing = np.diff(np.abs(f["series/strain"][:, 2]))
+            steps += list(spacing)
         rm = c.r_mean_sample(number("series_e{}.h5", p))
         reference(ax.axvspan(edges[0] / rm, edges[-1] / rm, color="0.9"))
         centres = 0.5 * (edges[1:] + edges[:-1]) / rm
         ax.plot(centres, 100 * life, "o-")
+        ok = np.flatnonzero(np.isfinite(life))
+        if len(ok):
+            # 0: not chained at the next state, a lifespan below the states' spacing
+            step = 100 * float(np.min(spacing)) if len(spacing) else float("nan")
+            shown = [f"{100 * v:.2g} %" if v > 0 else f"< {step:.2g} %" for v in (life[ok[0]], life[ok[-1]])]
+            c.headline(f"mean lifespan of the chained particles, smallest and largest radius class, "
+                       f"e = {number('series_e{}.h5', p):g}", " and ".join(shown), "{chain_lifespan}")
         ax.set_title(f"e = {number('series_e{}.h5', p):g}", fontsize=9)
         ax.set_xlabel(r"$r / r_{mean}$"), ax.set_ylabel(r"mean lifespan, $|\varepsilon_{zz}|$ (%)")
     fig.tight_layout()
