@@ -250,20 +250,29 @@ def view_coordination(path, k, lab, a):
     return [(v, g, t, lab)]
 
 
+def backdrop(parts, v, t):
+    """The particles as faint blue spheres behind lines drawn over them."""
+    g, d = spheres(parts, v, t, opacity=0.12)
+    d.DiffuseColor = d.AmbientColor = [0.6, 0.7, 1.0]
+    ColorBy(d, None)
+    return g
+
+
+def line_tubes(lines, radius, sides, t):
+    """Capped tubes of a fixed radius around the polylines of `lines`."""
+    tube = Tube(Input=ExtractSurface(Input=lines))
+    tube.Radius, tube.NumberofSides, tube.Capping = radius, sides, 1
+    tube.UpdatePipeline(t)
+    return tube
+
+
 def view_chains(path, k, lab, a):
     rm = r_mean(path, k, "particles")
     parts, t = read(path, k, "particles")
     links, _ = read(path, k, "links")
     v = new_view()
-    g, d = spheres(parts, v, t, opacity=0.12)
-    d.DiffuseColor = d.AmbientColor = [0.6, 0.7, 1.0]
-    ColorBy(d, None)
-    tube = Tube(Input=ExtractSurface(Input=links))
-    tube.Radius = 0.3 * rm
-    tube.NumberofSides = 12
-    tube.Capping = 1
-    tube.UpdatePipeline(t)
-    dt = Show(tube, v)
+    g = backdrop(parts, v, t)
+    dt = Show(line_tubes(links, 0.3 * rm, 12, t), v)
     s1 = [rg for rg in [links.PointData["principal_stress"].GetRange(0)]][0]
     colour(dt, v, "principal_stress", "Cool to Warm", s1, "sigma_1 (Pa)")
     lut = GetColorTransferFunction("principal_stress")
@@ -302,17 +311,10 @@ def view_paths(path, k, lab, a):
     box = lines
     if a.particles:
         parts, _ = read(os.path.abspath(a.particles), 0, "particles")
-        g, d = spheres(parts, v, t, opacity=0.12)
-        d.DiffuseColor = d.AmbientColor = [0.6, 0.7, 1.0]
-        ColorBy(d, None)
+        backdrop(parts, v, t)
         box = parts
     calc = Calculator(Input=lines, ResultArrayName="distance_rmean", Function=f"distance/{rm!r}")
-    tube = Tube(Input=ExtractSurface(Input=calc))
-    tube.Radius = 0.15 * rm
-    tube.NumberofSides = 10
-    tube.Capping = 1
-    tube.UpdatePipeline(t)
-    dt = Show(tube, v)
+    dt = Show(line_tubes(calc, 0.15 * rm, 10, t), v)
     rng = lines.PointData["distance"].GetRange()
     colour(dt, v, "distance_rmean", "Viridis (matplotlib)", (rng[0] / rm, rng[1] / rm), "distance travelled / r_mean")
     with h5py.File(h5_of(path), "r") as f:
