@@ -94,14 +94,16 @@ export PVBATCH XVFB_RUN
 RENDER_PY := pipelines/report/render.py
 # $(call pictures,PNG...): the pictures, when they can be rendered.
 pictures = $(if $(and $(PVBATCH),$(XVFB_RUN)),$(1))
-# $(call render,VIEW,PANEL... [FLAGS]): renders the target $@. Two
-# `xvfb-run pvbatch` running together fail often, one of them with "bad X
-# server connection" even on displays of their own (seen under make -j2 at
-# load 5-7), so the renders of all makes on the machine take turns (flock
-# on RENDER_LOCK, a few seconds each); each starts its display search at a
-# number of its own (from the shell's pid), with up to three attempts.
+# $(call render,VIEW,PANEL... [FLAGS]): renders the target $@. Debian's
+# pvbatch 5.11 aborts at start-up with "bad X server connection" in about
+# half of its runs on a loaded machine (load 4: 3 of 6 runs against one
+# Xvfb that a plain XOpenDisplay reaches every time, 2026-12-16), more often
+# when two run together. So the renders of all makes on the machine take
+# turns (flock on RENDER_LOCK, a few seconds each) and a render is tried up
+# to ten times (a failed start costs about 3 s), each attempt searching for
+# a display from a number of its own (from the shell's pid).
 RENDER_LOCK ?= $${TMPDIR:-/tmp}/granular-lab-render.lock
-render = @mkdir -p $(@D); echo "render.py $(1) $@"; for i in 1 2 3; do \
+render = @mkdir -p $(@D); echo "render.py $(1) $@"; for i in 1 2 3 4 5 6 7 8 9 10; do \
   flock $(RENDER_LOCK) $(XVFB_RUN) -a -n $$((100 + ($$$$ * 7 + i * 131) % 5000)) -s '-screen 0 1280x1024x24' $(PVBATCH) --force-offscreen-rendering $(RENDER_PY) $(1) $@ $(2) > $@.log 2>&1 \
   && [ -s $@ ] && { rm -f $@.log; exit 0; }; done; cat $@.log >&2; rm -f $@.log; exit 1
 
