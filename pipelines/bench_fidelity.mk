@@ -26,23 +26,20 @@
 #   make bench-fidelity FID_COUNT=1000 FID_SEED=7 FID_FUNB=1e-5
 #                           the 1,000-sphere state of the first comparison
 #                           (about 6 min of one core).
-#   make bench-fidelity FID_COUNT=10000 FID_SEED=1 FID_FUNB=1e-3 FID_RATES='0.02 0.5'
-#                           the 10,000-sphere case (hours: YADE takes about
-#                           0.6 us per particle-step on one core, and 0.02 /s
-#                           to 3 % is some 550,000 steps at this size, about an
-#                           hour of YADE for that run alone).
+#   make bench-fidelity FID_COUNT=10000 FID_SEED=1 FID_GEN_FUNB=1e-3 FID_FUNB=1e-3 FID_THREADS=2
+#                           the 10,000-sphere case (about 40 min on two cores:
+#                           YADE takes 0.4 us per particle-step, 16 min for
+#                           0.05 /s to 3 %; tests/bench/FIDELITY.md, "10,000
+#                           spheres").
 #   make bench-fidelity ... FID_ROWS=flow
 #                           only some row groups (triax, flow, probes; default
-#                           all three) -> fidelity-<groups>.md; the short
-#                           10,000-sphere variant: FID_ROWS='flow triax'
-#                           FID_RATES=0.5 FID_INSTANT_RATES= FID_STRAIN=0.005
-#                           FID_AT='0.0005 0.001 0.002 0.005'
-#                           (tests/bench/FIDELITY.md, "10,000 spheres").
+#                           all three) -> fidelity-<groups>.md.
 #
 # YADE (Debian package `yade`) is installed when missing, as `make deps`
 # installs the build's packages; pass YADE=/path/to/yade to use another.
-# Variables: FID_COUNT, FID_SEED, FID_RATIO (r_max / r_min), FID_FUNB
-# (stabilization tolerance), FID_RATES (1/s), FID_STRAIN (final eps_zz),
+# Variables: FID_COUNT, FID_SEED, FID_RATIO (r_max / r_min), FID_GEN_FUNB
+# (gen-sample's tolerance at 20 kPa), FID_FUNB (stabilization tolerance at
+# 100 kPa), FID_RATES (1/s), FID_STRAIN (final eps_zz),
 # FID_AT (strains of the table), FID_INSTANT_RATES, FID_PROBE_ETA,
 # FID_PROBE_THETAS, FID_PROBE_MAGNITUDE, FID_PROBE_RATE, FID_PROBE_FUNB,
 # FID_ROWS, FID_THREADS (our tools' threads, default 1: gen-sample's packing
@@ -52,6 +49,7 @@ FID_COUNT ?= 3000
 FID_SEED ?= 11
 FID_RATIO ?= 3.5
 FID_FUNB ?= 1e-3
+FID_GEN_FUNB ?= 1e-5
 FID_RATES ?= 0.05 0.5
 FID_STRAIN ?= 0.03
 FID_AT ?= 0.0005 0.001 0.002 0.005 0.01 0.02 0.03
@@ -80,7 +78,8 @@ fidelity-yade:
 
 $(FID_DIR)/sample.h5: | $(BINDIR)/gen-sample
 	@mkdir -p $(@D)
-	$(call FID_TOOL,gen-sample) --count $(FID_COUNT) --radius-ratio $(FID_RATIO) --seed $(FID_SEED) -o $@
+	$(call FID_TOOL,gen-sample) --count $(FID_COUNT) --radius-ratio $(FID_RATIO) --seed $(FID_SEED) \
+	  --funb $(FID_GEN_FUNB) -o $@
 $(FID_DIR)/stable.h5: $(FID_DIR)/sample.h5 | $(BINDIR)/stabilize
 	$(call FID_TOOL,stabilize) $< --eta 0 --confining 100e3 --funb $(FID_FUNB) -o $@
 
