@@ -49,10 +49,8 @@ double stable_timestep(const Material& m, const std::vector<double>& radius) {
 Engine::Engine(State& state) : s_(state) { reset(); }
 
 void Engine::set_mass(size_t p, double mass, double r) {
-  for (int c = 0; c < 3; ++c) {
-    inv_mass3_[3 * p + c] = 1.0 / mass;
-    inv_inertia3_[3 * p + c] = 1.0 / (0.4 * mass * r * r);  // J = 2/5 m R^2 (eq. 2.12)
-  }
+  inv_mass_[p] = 1.0 / mass;
+  inv_inertia_[p] = 1.0 / (0.4 * mass * r * r);  // J = 2/5 m R^2 (eq. 2.12)
 }
 
 void Engine::reset() {
@@ -66,8 +64,8 @@ void Engine::reset() {
   if (n == 0) throw InputError("the state has no particles");
   if (!(s_.walls.length(0) > 0 && s_.walls.length(1) > 0 && s_.walls.length(2) > 0))
     throw InputError("walls do not enclose a volume (each max plane must be above its min plane)");
-  inv_mass3_.resize(3 * n);
-  inv_inertia3_.resize(3 * n);
+  inv_mass_.resize(n);
+  inv_inertia_.resize(n);
   double rmin = 0.0;
   for (size_t p = 0; p < n; ++p) {
     const double r = s_.particles.radius[p];
@@ -147,31 +145,50 @@ void Engine::timed_step() {
 
 void Engine::integrate() {
   Particles& P = s_.particles;
-  const int64_t n = static_cast<int64_t>(P.size()), n3 = 3 * n;
+  const int64_t n = static_cast<int64_t>(P.size());
   const double dt = dt_, lambda = s_.material.damping;
   // Flat views: each component is an independent scalar equation, which
   // lets the loops run in SIMD lanes (Vec3 is three contiguous doubles).
   double* x = flat(P.position.data());
   double* v = flat(P.velocity.data());
   double* w = flat(P.angular_velocity.data());
-  const double* f = flat(P.force.data());
-  const double* t = flat(P.torque.data());
-  const double* im = inv_mass3_.data();
-  const double* ii = inv_inertia3_.data();
-#pragma omp parallel for simd schedule(static) if (n >= kParallelMin)
-  for (int64_t k = 0; k < n3; ++k) {
-    v[k] = damped_kick(v[k], f[k], im[k], lambda, dt);  // eq. 2.13 + 2.27
-    w[k] = damped_kick(w[k], t[k], ii[k], lambda, dt);
-    x[k] += v[k] * dt;                                   // eq. 2.14
-  }
+  double* f = flat(P.force.data());
+  double* t = flat(P.torque.data());
+  const double* inv_mass = inv_mass_.data();
+  const double* inv_inertia = inv_inertia_.data();
   const Vec3* xp = P.position.data();
   const Vec3* x0 = x_at_build_.data();
   const Vec3* x1 = x_at_filter_.data();
+  // One pass in chunks of kChunk particles, so that what a chunk's kick and
+  // drift wrote is still in L1 for its displacement test and its forces are
+  // zeroed (compute_forces adds into zero) while their lines are held:
+  // past the caches every array crosses from memory once per step.
+  constexpr int64_t kChunk = 256;
+  const int64_t chunks = (n + kChunk - 1) / kChunk;
   double max_d2 = max_disp2_, max_f2 = max_fdisp2_;
-#pragma omp parallel for simd schedule(static) reduction(max : max_d2, max_f2) if (n >= kParallelMin)
-  for (int64_t p = 0; p < n; ++p) {
-    max_d2 = std::max(max_d2, norm2(xp[p] - x0[p]));
-    max_f2 = std::max(max_f2, norm2(xp[p] - x1[p]));
+#pragma omp parallel for schedule(static) reduction(max : max_d2, max_f2) if (n >= kParallelMin)
+  for (int64_t b = 0; b < chunks; ++b) {
+    const int64_t p0 = b * kChunk, p1 = std::min(n, p0 + kChunk), k0 = 3 * p0, k1 = 3 * p1;
+    // 1/m and 1/J repeated for the three components (a flat SIMD loop).
+    alignas(64) double im[3 * kChunk], ii[3 * kChunk];
+    for (int64_t p = p0; p < p1; ++p)
+      for (int c = 0; c < 3; ++c) {
+        im[3 * (p - p0) + c] = inv_mass[p];
+        ii[3 * (p - p0) + c] = inv_inertia[p];
+      }
+#pragma omp simd
+    for (int64_t k = k0; k < k1; ++k) {
+      v[k] = damped_kick(v[k], f[k], im[k - k0], lambda, dt);  // eq. 2.13 + 2.27
+      w[k] = damped_kick(w[k], t[k], ii[k - k0], lambda, dt);
+      x[k] += v[k] * dt;                                          // eq. 2.14
+      f[k] = 0.0;
+      t[k] = 0.0;
+    }
+#pragma omp simd reduction(max : max_d2, max_f2)
+    for (int64_t p = p0; p < p1; ++p) {
+      max_d2 = std::max(max_d2, norm2(xp[p] - x0[p]));
+      max_f2 = std::max(max_f2, norm2(xp[p] - x1[p]));
+    }
   }
   max_disp2_ = max_d2;
   max_fdisp2_ = max_f2;
@@ -419,10 +436,6 @@ void Engine::compute_forces(double shear_dt) {
 
   auto sum_range = [&](int t) {
     const int32_t lo = bounds[t], hi = bounds[t + 1];
-    for (int32_t p = lo; p < hi; ++p) {
-      F[p] = Vec3{};
-      T[p] = Vec3{};
-    }
     // First the pairs arriving from lower ranges, on the few particles that
     // have any (serial order: their partners i < lo come first). Which
     // particles those are changes with the ranges (as_j lists ascend in i:
@@ -471,10 +484,6 @@ void Engine::compute_forces(double shear_dt) {
     // instead of a round trip through memory (96 bytes per pair). Same
     // values in the same order as sum_range(0): the same bits.
     constexpr int32_t kBlock = 256;
-    for (int64_t p = 0; p < n; ++p) {
-      F[p] = Vec3{};
-      T[p] = Vec3{};
-    }
     for (int32_t i = 0; i < n;) {
       const int32_t i0 = i, c0 = first[i0];
       while (i < n && first[i] - c0 < kBlock) ++i;
@@ -584,7 +593,11 @@ void Engine::wall_totals() {
   }
 }
 
-void Engine::refresh_forces() { compute_forces(0.0); }
+void Engine::refresh_forces() {
+  std::fill(s_.particles.force.begin(), s_.particles.force.end(), Vec3{});
+  std::fill(s_.particles.torque.begin(), s_.particles.torque.end(), Vec3{});
+  compute_forces(0.0);
+}
 
 void Engine::scale_radii(double factor) {
   Particles& P = s_.particles;
@@ -640,7 +653,7 @@ double Engine::unbalanced_force() const {
 double Engine::kinetic_energy() const {
   const Particles& P = s_.particles;
   return deterministic_sum(P.size(), [&](size_t p) {
-    return 0.5 * norm2(P.velocity[p]) / inv_mass3_[3 * p] + 0.5 * norm2(P.angular_velocity[p]) / inv_inertia3_[3 * p];
+    return 0.5 * norm2(P.velocity[p]) / inv_mass_[p] + 0.5 * norm2(P.angular_velocity[p]) / inv_inertia_[p];
   });
 }
 
@@ -655,7 +668,7 @@ double Engine::kinetic_energy_in(const Vec3& lo, const Vec3& hi, int64_t& count)
   // zero terms outside: the same summation tree as kinetic_energy()
   return deterministic_sum(P.size(), [&](size_t p) {
     if (!inside(p)) return 0.0;
-    return 0.5 * norm2(P.velocity[p]) / inv_mass3_[3 * p] + 0.5 * norm2(P.angular_velocity[p]) / inv_inertia3_[3 * p];
+    return 0.5 * norm2(P.velocity[p]) / inv_mass_[p] + 0.5 * norm2(P.angular_velocity[p]) / inv_inertia_[p];
   });
 }
 

@@ -103,14 +103,16 @@ class Engine {
   bool needs_refilter() const;
   void integrate();
   void move_walls();
+  // Adds the contact, external and wall forces at the current positions into
+  // the particles' force and torque, which must be zero (integrate() leaves
+  // them so).
   void compute_forces(double shear_dt);
   void wall_springs(int32_t lo, int32_t hi, Vec3* force);
   void wall_totals();
 
   State& s_;
   const std::vector<Vec3>* external_force_ = nullptr;
-  // 1/m and 1/J repeated for the three components (flat SIMD loops).
-  std::vector<double> inv_mass3_, inv_inertia3_;
+  std::vector<double> inv_mass_, inv_inertia_;  // per particle, 1/kg and 1/(kg m^2)
   void set_mass(size_t p, double mass, double r);
   double dt_ = 0.0;
 
