@@ -38,15 +38,11 @@ State agitated_lattice() {
   return s;
 }
 
-// blocked_min: particles from which one thread runs the law and the sums in
-// blocks (Engine::set_blocked_min_particles; 0: always, default: never here).
-State run_with_threads(int threads, int steps, int64_t blocked_min = Engine::kBlockedMinParticles,
-                       bool time_phases = false) {
+State run_with_threads(int threads, int steps, bool time_phases = false) {
   const int saved = omp_get_max_threads();
   omp_set_num_threads(threads);
   State s = agitated_lattice();
   Engine e(s);
-  e.set_blocked_min_particles(blocked_min);
   e.time_phases(time_phases);
   e.run(steps);
   if (time_phases) {
@@ -63,28 +59,15 @@ State run_with_threads(int threads, int steps, int64_t blocked_min = Engine::kBl
 
 }  // namespace
 
-TEST(Determinism, OneAndTwoThreadsGiveIdenticalBits) {
-  const State a = run_with_threads(1, 300), b = run_with_threads(2, 300);
-  ASSERT_GT(a.contacts.size(), 4096u);
-  for (size_t p = 0; p < a.particles.size(); ++p)
-    for (int c = 0; c < 3; ++c) {
-      ASSERT_EQ(a.particles.position[p][c], b.particles.position[p][c]) << p;
-      ASSERT_EQ(a.particles.angular_velocity[p][c], b.particles.angular_velocity[p][c]) << p;
-    }
-  for (int w = 0; w < 6; ++w) EXPECT_EQ(a.walls.position[w], b.walls.position[w]);
-  ASSERT_EQ(a.contacts.size(), b.contacts.size());
-  for (size_t c = 0; c < a.contacts.size(); ++c)
-    for (int k = 0; k < 3; ++k) ASSERT_EQ(a.contacts.shear_force[c][k], b.contacts.shear_force[c][k]);
-}
-
-// The blocked single-thread path (the law and the sums in cache-sized blocks
-// of pairs, used past the caches) sums the same values in the same order as
-// the two-pass path and as two threads: the same bits. Timing the phases
+// One thread runs the law and the sums in cache-sized blocks of pairs,
+// several threads in two passes over pair and particle ranges: the same
+// values summed in the same order, hence the same bits. Timing the phases
 // changes nothing either.
-TEST(Determinism, BlockedSumsGiveIdenticalBits) {
-  const State a = run_with_threads(1, 300), b = run_with_threads(1, 300, 0, true), c = run_with_threads(2, 300, 0);
+TEST(Determinism, OneTwoAndThreeThreadsGiveIdenticalBits) {
+  const State a = run_with_threads(1, 300), b = run_with_threads(1, 300, true), c = run_with_threads(2, 300),
+              d = run_with_threads(3, 300);
   ASSERT_GT(a.contacts.size(), 4096u);
-  for (const State* o : {&b, &c}) {
+  for (const State* o : {&b, &c, &d}) {
     for (size_t p = 0; p < a.particles.size(); ++p)
       for (int k = 0; k < 3; ++k) {
         ASSERT_EQ(a.particles.position[p][k], o->particles.position[p][k]) << p;

@@ -269,8 +269,6 @@ void Engine::refilter() {
   filter_pair_list(candidates_, P.position, P.radius, near_skin_, pairs_);
   const size_t np = pairs_.size();
   shear_.resize(np);
-  pair_force_.resize(np);
-  pair_arm_.resize(np);
   touching_.resize(np);
 
   // Carry the shear history over: both lists are sorted by (i, j).
@@ -358,15 +356,45 @@ LAB_FORCE_INLINE void evaluate_pair(const ContactLaw& L, const PairResults& out,
   out.az[o] = touches ? f.arm.z : -0.0;
 }
 
-// The contact law on the pairs [c0, c1), in SIMD lanes.
+// Pairs per block of the single-thread path and per prefetch chunk.
+constexpr int32_t kBlock = 256;
+
+// Software prefetch (to L2) of what the pairs [c0, c1) read of their second
+// members j: in Morton order most j are near their pair's i, whose lines the
+// hardware prefetcher streams, but one pair in ten reaches more than 500
+// particles away; past the caches those misses cost a quarter of the step
+// (tests/bench/README.md, "Scale").
+inline void prefetch_partners(const ContactLaw& L, const int32_t* pj, int64_t c0, int64_t c1) {
+  for (int64_t c = c0; c < c1; ++c) {
+    const int32_t j = pj[c];
+    __builtin_prefetch(L.x + j, 0, 2);
+    __builtin_prefetch(L.v + j, 0, 2);
+    __builtin_prefetch(L.w + j, 0, 2);
+    __builtin_prefetch(L.r + j, 0, 2);
+  }
+}
+// The same for the sums' reactions on j.
+inline void prefetch_reactions(const Vec3* F, const Vec3* T, const int32_t* pj, int64_t c0, int64_t c1) {
+  for (int64_t c = c0; c < c1; ++c) {
+    __builtin_prefetch(F + pj[c], 1, 2);
+    __builtin_prefetch(T + pj[c], 1, 2);
+  }
+}
+
+// The contact law on the pairs [c0, c1), in SIMD lanes, in chunks whose
+// partners are prefetched one chunk ahead.
 void evaluate_pairs(const ContactLaw& L, const int32_t* pi, const int32_t* pj, int64_t c0, int64_t c1,
                     const PairResults& out) {
   // Local copies: the stores through their pointers cannot reach them, so
   // the parameters and pointers are loaded once, not after every store.
   const ContactLaw law = L;
   const PairResults res = out;
+  for (int64_t b0 = c0; b0 < c1; b0 += kBlock) {
+    const int64_t b1 = std::min(c1, b0 + kBlock);
+    prefetch_partners(law, pj, b1, std::min(c1, b1 + kBlock));
 #pragma omp simd
-  for (int64_t c = c0; c < c1; ++c) evaluate_pair(law, res, c, c, pi[c], pj[c]);
+    for (int64_t c = b0; c < b1; ++c) evaluate_pair(law, res, c, c, pi[c], pj[c]);
+  }
 }
 
 // The same with the results of pair c at c - c0 (a block buffer).
@@ -429,6 +457,10 @@ void Engine::compute_forces(double shear_dt) {
   const int32_t* pi = pairs_.i.data();
   const int32_t* aj_start = pairs_.as_j_start.data();
   const int32_t* aj = pairs_.as_j.data();
+  if (threads > 1 && pair_force_.x.size() != size_t(np)) {  // one thread keeps its results per block
+    pair_force_.resize(np);
+    pair_arm_.resize(np);
+  }
   const PairResults res{pair_force_.x.data(), pair_force_.y.data(), pair_force_.z.data(),
                         pair_arm_.x.data(),   pair_arm_.y.data(),   pair_arm_.z.data()};
   const double *pfx = res.fx, *pfy = res.fy, *pfz = res.fz, *pax = res.ax, *pay = res.ay, *paz = res.az;
@@ -461,7 +493,11 @@ void Engine::compute_forces(double shear_dt) {
       F[p] = f;
       T[p] = tq;
     }
+    int64_t prefetched = first[lo];  // reactions prefetched up to this pair, kBlock ahead
     for (int32_t i = lo; i < hi; ++i) {
+      const int64_t ahead = std::min<int64_t>(first[hi], first[i + 1] + kBlock);
+      prefetch_reactions(F, T, pj, prefetched, ahead);
+      prefetched = std::max(prefetched, ahead);
       Vec3 fi = F[i], ti = T[i];
       for (int32_t c = first[i]; c < first[i + 1]; ++c) {
         const Vec3 fc{pfx[c], pfy[c], pfz[c]}, ac{pax[c], pay[c], paz[c]};
@@ -478,12 +514,11 @@ void Engine::compute_forces(double shear_dt) {
     }
   };
 
-  if (threads == 1 && n >= blocked_min_particles_) {
-    // Past the caches, the law and the sums in blocks of about kBlock pairs
-    // (whole particles): the results of a block stay in L1 between the two
-    // instead of a round trip through memory (96 bytes per pair). Same
+  if (threads == 1) {
+    // The law and the sums in blocks of about kBlock pairs (whole
+    // particles): the results of a block stay in L1 between the two instead
+    // of a round trip through the caches or memory (96 bytes per pair). Same
     // values in the same order as sum_range(0): the same bits.
-    constexpr int32_t kBlock = 256;
     for (int32_t i = 0; i < n;) {
       const int32_t i0 = i, c0 = first[i0];
       while (i < n && first[i] - c0 < kBlock) ++i;
@@ -494,6 +529,9 @@ void Engine::compute_forces(double shear_dt) {
       }
       const PairResults b{block_.x.data(), block_.y.data(), block_.z.data(),
                           block_arm_.x.data(), block_arm_.y.data(), block_arm_.z.data()};
+      const int64_t ahead = std::min<int64_t>(np, c1 + kBlock);
+      prefetch_partners(law, pj, c1, ahead);
+      prefetch_reactions(F, T, pj, c1, ahead);
       evaluate_block(law, pi, pj, c0, c1, b);
       for (int32_t q = i0; q < i; ++q) {
         Vec3 fi = F[q], ti = T[q];
@@ -511,10 +549,6 @@ void Engine::compute_forces(double shear_dt) {
         T[q] = ti * r[q];
       }
     }
-    wall_springs(0, static_cast<int32_t>(n), F);
-  } else if (threads == 1) {
-    evaluate_pairs(law, pi, pj, 0, np, res);
-    sum_range(0);
     wall_springs(0, static_cast<int32_t>(n), F);
   } else {
 #pragma omp parallel num_threads(threads)

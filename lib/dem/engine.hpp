@@ -84,13 +84,6 @@ class Engine {
   void time_phases(bool on) { time_phases_ = on; phase_ = PhaseTimes{}; }
   const PhaseTimes& phase_times() const { return phase_; }
 
-  // At one thread and from this many particles on, the contact law and the
-  // per-particle sums run in cache-sized blocks of pairs (see
-  // compute_forces); the results are the same bits either way. Below it, the
-  // two passes are faster (the pair results stay in the caches).
-  void set_blocked_min_particles(int64_t n) { blocked_min_particles_ = n; }
-  static constexpr int64_t kBlockedMinParticles = 100000;
-
   double skin() const { return skin_; }
   int64_t rebuild_count() const { return rebuilds_; }
   int64_t filter_count() const { return filters_; }
@@ -134,12 +127,11 @@ class Engine {
   PairList candidates_;
   PairList pairs_;
   Soa3 shear_;       // per pair: u_tau (eq. 2.21), capped by Coulomb
-  // Per pair, from the last force evaluation: the total force on i (the force
-  // on j is its opposite) and n x F (the torque per unit radius, the same for
-  // both members); -0 for pairs that do not touch.
+  // Several threads: per pair, from the last force evaluation, the total
+  // force on i (the force on j is its opposite) and n x F (the torque per
+  // unit radius, the same for both members); -0 for pairs that do not touch.
   Soa3 pair_force_, pair_arm_;
-  Soa3 block_, block_arm_;  // the blocked path's results of one block (force, n x F)
-  int64_t blocked_min_particles_ = kBlockedMinParticles;
+  Soa3 block_, block_arm_;  // one thread: the results of one block of pairs (force, n x F)
   struct PairOut {
     Vec3 force, arm;
   };

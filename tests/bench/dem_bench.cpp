@@ -54,13 +54,10 @@ std::string cpu_model() {
   return "unknown";
 }
 
-int64_t blocked_min = lab::Engine::kBlockedMinParticles;
-
 Result run(const lab::State& loaded, int threads, int64_t warmup, int64_t steps) {
   omp_set_num_threads(threads);
   lab::State s = loaded;  // fresh copy: every thread count starts from the same state
   lab::Engine e(s);
-  e.set_blocked_min_particles(blocked_min);
   e.run(warmup);
   const int64_t rebuilds0 = e.rebuild_count(), filters0 = e.filter_count();
   const auto t0 = std::chrono::steady_clock::now();
@@ -97,8 +94,6 @@ int main(int argc, char** argv) {
                  "(a shared or virtual machine adds noise, never speed)")->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_option("-o,--out", out, "also write the table to this file");
-  app.add_option("--blocked-min", blocked_min, "particles from which one thread runs the law and the sums in blocks")
-      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
 
   try {

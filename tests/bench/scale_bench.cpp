@@ -91,9 +91,6 @@ int main(int argc, char** argv) {
   app.add_option("--warmup", warmup, "untimed DEM steps first")->capture_default_str();
   app.add_option("--coupled-steps", coupled_steps, "timed coupled steps")->capture_default_str();
   app.add_flag("--dem", dem, "DEM steps");
-  int64_t blocked_min = lab::Engine::kBlockedMinParticles;
-  app.add_option("--blocked-min", blocked_min, "particles from which one thread runs the law and the sums in blocks")
-      ->capture_default_str();
   app.add_flag("--io", io, "state file write and read");
   app.add_flag("--porenet", porenet, "pore network");
   app.add_flag("--flow", flow, "PFV flow");
@@ -124,7 +121,6 @@ int main(int argc, char** argv) {
       std::vector<lab::Vec3> first_positions;
       bool identical = true;
       field("dem_steps", steps);
-      field("blocked_min", blocked_min);
       for (size_t k = 0; k < thread_counts.size(); ++k) {
         const int th = thread_counts[k];
         omp_set_num_threads(th);
@@ -132,7 +128,6 @@ int main(int argc, char** argv) {
         for (int w = 0; w < lab::Walls::count; ++w) s.walls.mode[w] = lab::WallMode::Fixed;
         const double rss_a = rss_bytes();
         lab::Engine e(s);
-        e.set_blocked_min_particles(blocked_min);
         e.run(warmup);
         const int64_t filters0 = e.filter_count(), rebuilds0 = e.rebuild_count();
         e.time_phases(true);
