@@ -84,13 +84,6 @@ class Engine {
   void time_phases(bool on) { time_phases_ = on; phase_ = PhaseTimes{}; }
   const PhaseTimes& phase_times() const { return phase_; }
 
-  // At one thread and from this many particles on, the contact law and the
-  // per-particle sums run in cache-sized blocks of pairs (see
-  // compute_forces); the results are the same bits either way. Below it, the
-  // two passes are faster (the pair results stay in the caches).
-  void set_blocked_min_particles(int64_t n) { blocked_min_particles_ = n; }
-  static constexpr int64_t kBlockedMinParticles = 100000;
-
   double skin() const { return skin_; }
   int64_t rebuild_count() const { return rebuilds_; }
   int64_t filter_count() const { return filters_; }
@@ -103,14 +96,16 @@ class Engine {
   bool needs_refilter() const;
   void integrate();
   void move_walls();
+  // Adds the contact, external and wall forces at the current positions into
+  // the particles' force and torque, which must be zero (integrate() leaves
+  // them so).
   void compute_forces(double shear_dt);
   void wall_springs(int32_t lo, int32_t hi, Vec3* force);
   void wall_totals();
 
   State& s_;
   const std::vector<Vec3>* external_force_ = nullptr;
-  // 1/m and 1/J repeated for the three components (flat SIMD loops).
-  std::vector<double> inv_mass3_, inv_inertia3_;
+  std::vector<double> inv_mass_, inv_inertia_;  // per particle, 1/kg and 1/(kg m^2)
   void set_mass(size_t p, double mass, double r);
   double dt_ = 0.0;
 
@@ -132,12 +127,11 @@ class Engine {
   PairList candidates_;
   PairList pairs_;
   Soa3 shear_;       // per pair: u_tau (eq. 2.21), capped by Coulomb
-  // Per pair, from the last force evaluation: the total force on i (the force
-  // on j is its opposite) and n x F (the torque per unit radius, the same for
-  // both members); -0 for pairs that do not touch.
+  // Several threads: per pair, from the last force evaluation, the total
+  // force on i (the force on j is its opposite) and n x F (the torque per
+  // unit radius, the same for both members); -0 for pairs that do not touch.
   Soa3 pair_force_, pair_arm_;
-  Soa3 block_, block_arm_;  // the blocked path's results of one block (force, n x F)
-  int64_t blocked_min_particles_ = kBlockedMinParticles;
+  Soa3 block_, block_arm_;  // one thread: the results of one block of pairs (force, n x F)
   struct PairOut {
     Vec3 force, arm;
   };
