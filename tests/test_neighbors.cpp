@@ -56,3 +56,37 @@ TEST(Neighbors, FilteredListEqualsTheListBuiltAtTheNarrowSkin) {
   }
   omp_set_num_threads(saved);
 }
+
+// A gap-graded set (fines and coarse grains 8-12 times larger, several
+// radius classes of the grid) and a few spheres outside the binned region
+// (clamped to the border cells): the list holds exactly the pairs that a
+// test of every pair finds, in (i, j) order.
+TEST(Neighbors, GapGradedListEqualsTheBruteForceList) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int n = 2500;
+  std::vector<Vec3> x(n);
+  std::vector<double> r(n);
+  for (int p = 0; p < n; ++p) {
+    x[p] = {u(rng), u(rng), 1.2 * u(rng) - 0.1};  // some below and above the region in z
+    r[p] = p % 40 == 0 ? 0.08 + 0.04 * u(rng) : 0.010 + 0.006 * u(rng);
+  }
+  const double skin = 0.003;
+  PairList list;
+  build_pair_list(x, r, skin, {0, 0, 0}, {1, 1, 1}, list);
+  std::vector<int32_t> bi, bj;
+  for (int32_t i = 0; i < n; ++i)
+    for (int32_t j = i + 1; j < n; ++j) {
+      const double reach = r[i] + r[j] + skin;
+      if (norm2(x[j] - x[i]) < reach * reach) {
+        bi.push_back(i);
+        bj.push_back(j);
+      }
+    }
+  ASSERT_GT(bi.size(), 800u);
+  int coarse_fine = 0;  // the pairs a grid sized by the fines alone would miss
+  for (size_t c = 0; c < bi.size(); ++c) coarse_fine += (bi[c] % 40 == 0) != (bj[c] % 40 == 0);
+  ASSERT_GT(coarse_fine, 300);
+  EXPECT_EQ(list.i, bi);
+  EXPECT_EQ(list.j, bj);
+}

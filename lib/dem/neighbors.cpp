@@ -31,8 +31,10 @@ struct Grid {
 
 // Cells at least h wide; at most about 2 cells per particle so that sparse
 // systems (a pair of spheres in a big box) do not allocate a huge grid.
-void bin(const std::vector<Vec3>& position, double h, const Vec3& lo, const Vec3& hi, Grid& g) {
-  const double max_cells = std::max<double>(64.0, 2.0 * position.size());
+// Bins the particles `members` of `position`.
+void bin(const std::vector<Vec3>& position, const std::vector<int32_t>& members, double h, const Vec3& lo,
+         const Vec3& hi, Grid& g) {
+  const double max_cells = std::max<double>(64.0, 2.0 * members.size());
   const Vec3 len = hi - lo;
   const double vol = std::max(len.x * len.y * len.z, 1e-300);
   h = std::max(h, std::cbrt(vol / max_cells));
@@ -43,42 +45,79 @@ void bin(const std::vector<Vec3>& position, double h, const Vec3& lo, const Vec3
   }
   const size_t ncell = size_t(g.n[0]) * g.n[1] * g.n[2];
   g.start.assign(ncell + 1, 0);
-  std::vector<int32_t> cell_of(position.size());
-  for (size_t p = 0; p < position.size(); ++p) {
-    cell_of[p] = g.cell(position[p]);
-    ++g.start[cell_of[p] + 1];
+  std::vector<int32_t> cell_of(members.size());
+  for (size_t k = 0; k < members.size(); ++k) {
+    cell_of[k] = g.cell(position[members[k]]);
+    ++g.start[cell_of[k] + 1];
   }
   for (size_t c = 0; c < ncell; ++c) g.start[c + 1] += g.start[c];
-  g.order.resize(position.size());
+  g.order.resize(members.size());
   std::vector<int32_t> fill(g.start.begin(), g.start.end() - 1);
-  for (size_t p = 0; p < position.size(); ++p) g.order[fill[cell_of[p]]++] = static_cast<int32_t>(p);
+  for (size_t k = 0; k < members.size(); ++k) g.order[fill[cell_of[k]]++] = members[k];
+}
+
+// Radius classes, each with its own grid (Ogarko and Luding 2012): one
+// grid sized by the largest sphere would make every fine of a widely graded
+// packing scan the hundreds of fines in the 27 cells around it. Class k
+// holds the radii in [r_min 4^k, r_min 4^(k+1)): a packing with
+// r_max < 4 r_min has one class, the plain grid.
+struct Level {
+  Grid grid;
+  double rmax = 0.0;
+};
+
+std::vector<Level> bin_levels(const std::vector<Vec3>& position, const std::vector<double>& radius, double skin,
+                              const Vec3& lo, const Vec3& hi) {
+  const size_t n = radius.size();
+  double rmin = radius.empty() ? 0.0 : radius[0];
+  for (double r : radius) rmin = std::min(rmin, r);
+  auto level_of = [&](double r) { return r > 0 && rmin > 0 ? static_cast<int>(std::log(r / rmin) / std::log(4.0)) : 0; };
+  std::vector<std::vector<int32_t>> members;
+  std::vector<double> rmax;
+  for (size_t p = 0; p < n; ++p) {
+    const size_t k = static_cast<size_t>(std::max(0, level_of(radius[p])));
+    if (k >= members.size()) {
+      members.resize(k + 1);
+      rmax.resize(k + 1, 0.0);
+    }
+    members[k].push_back(static_cast<int32_t>(p));
+    rmax[k] = std::max(rmax[k], radius[p]);
+  }
+  std::vector<Level> levels;
+  for (size_t k = 0; k < members.size(); ++k) {
+    if (members[k].empty()) continue;
+    levels.emplace_back();
+    levels.back().rmax = rmax[k];
+    bin(position, members[k], 2.0 * rmax[k] + skin, lo, hi, levels.back().grid);
+  }
+  return levels;
 }
 
 // Calls visit(j) for every j > i whose gap with i is below the skin, in no
-// particular order.
+// particular order: in each class, the cells within reach of i.
 template <class Visit>
-void scan(const Grid& g, const std::vector<Vec3>& x, const std::vector<double>& r, double skin, int32_t i,
-          Visit&& visit) {
+void scan(const std::vector<Level>& levels, const std::vector<Vec3>& x, const std::vector<double>& r, double skin,
+          int32_t i, Visit&& visit) {
   const Vec3 xi = x[i];
-  const int cx = g.coord(xi.x, 0), cy = g.coord(xi.y, 1), cz = g.coord(xi.z, 2);
-  for (int dz = -1; dz <= 1; ++dz) {
-    const int z = cz + dz;
-    if (z < 0 || z >= g.n[2]) continue;
-    for (int dy = -1; dy <= 1; ++dy) {
-      const int y = cy + dy;
-      if (y < 0 || y >= g.n[1]) continue;
-      for (int dx = -1; dx <= 1; ++dx) {
-        const int xx = cx + dx;
-        if (xx < 0 || xx >= g.n[0]) continue;
-        const int c = (z * g.n[1] + y) * g.n[0] + xx;
-        for (int32_t k = g.start[c]; k < g.start[c + 1]; ++k) {
-          const int32_t j = g.order[k];
-          if (j <= i) continue;
-          const double reach = r[i] + r[j] + skin;
-          if (norm2(x[j] - xi) < reach * reach) visit(j);
-        }
-      }
+  for (const Level& level : levels) {
+    const Grid& g = level.grid;
+    const double reach_i = r[i] + level.rmax + skin;
+    int c0[3], c1[3];
+    for (int ax = 0; ax < 3; ++ax) {
+      c0[ax] = g.coord(xi[ax] - reach_i, ax);
+      c1[ax] = g.coord(xi[ax] + reach_i, ax);
     }
+    for (int z = c0[2]; z <= c1[2]; ++z)
+      for (int y = c0[1]; y <= c1[1]; ++y)
+        for (int xx = c0[0]; xx <= c1[0]; ++xx) {
+          const int c = (z * g.n[1] + y) * g.n[0] + xx;
+          for (int32_t k = g.start[c]; k < g.start[c + 1]; ++k) {
+            const int32_t j = g.order[k];
+            if (j <= i) continue;
+            const double reach = r[i] + r[j] + skin;
+            if (norm2(x[j] - xi) < reach * reach) visit(j);
+          }
+        }
   }
 }
 
@@ -87,10 +126,7 @@ void scan(const Grid& g, const std::vector<Vec3>& x, const std::vector<double>& 
 void build_pair_list(const std::vector<Vec3>& position, const std::vector<double>& radius, double skin,
                      const Vec3& lo, const Vec3& hi, PairList& out) {
   const int32_t n = static_cast<int32_t>(position.size());
-  double rmax = 0.0;
-  for (double r : radius) rmax = std::max(rmax, r);
-  Grid g;
-  bin(position, 2.0 * rmax + skin, lo, hi, g);
+  const std::vector<Level> g = bin_levels(position, radius, skin, lo, hi);
 
   out.first.assign(n + 1, 0);
 #pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
