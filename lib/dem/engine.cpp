@@ -364,8 +364,8 @@ constexpr int32_t kBlock = 256;
 // Software prefetch (to L2) of what the pairs [c0, c1) read of their second
 // members j: in Morton order most j are near their pair's i, whose lines the
 // hardware prefetcher streams, but one pair in ten reaches more than 500
-// particles away; past the caches those misses cost a quarter of the step
-// (tests/bench/README.md, "Scale").
+// particles away; at 250,000 to 1,000,000 spheres those misses cost a
+// third of the step (tests/bench/README.md, "Engine changes kept").
 inline void prefetch_partners(const ContactLaw& L, const int32_t* pj, int64_t c0, int64_t c1) {
   for (int64_t c = c0; c < c1; ++c) {
     const int32_t j = pj[c];
