@@ -68,14 +68,12 @@ struct Level {
 
 std::vector<Level> bin_levels(const std::vector<Vec3>& position, const std::vector<double>& radius, double skin,
                               const Vec3& lo, const Vec3& hi) {
-  const size_t n = radius.size();
-  double rmin = radius.empty() ? 0.0 : radius[0];
-  for (double r : radius) rmin = std::min(rmin, r);
-  auto level_of = [&](double r) { return r > 0 && rmin > 0 ? static_cast<int>(std::log(r / rmin) / std::log(4.0)) : 0; };
+  if (radius.empty()) return {};
+  const double rmin = *std::min_element(radius.begin(), radius.end());
   std::vector<std::vector<int32_t>> members;
   std::vector<double> rmax;
-  for (size_t p = 0; p < n; ++p) {
-    const size_t k = static_cast<size_t>(std::max(0, level_of(radius[p])));
+  for (size_t p = 0; p < radius.size(); ++p) {
+    const size_t k = rmin > 0 ? static_cast<size_t>(std::log(radius[p] / rmin) / std::log(4.0)) : 0;
     if (k >= members.size()) {
       members.resize(k + 1);
       rmax.resize(k + 1, 0.0);
@@ -126,13 +124,13 @@ void scan(const std::vector<Level>& levels, const std::vector<Vec3>& x, const st
 void build_pair_list(const std::vector<Vec3>& position, const std::vector<double>& radius, double skin,
                      const Vec3& lo, const Vec3& hi, PairList& out) {
   const int32_t n = static_cast<int32_t>(position.size());
-  const std::vector<Level> g = bin_levels(position, radius, skin, lo, hi);
+  const std::vector<Level> levels = bin_levels(position, radius, skin, lo, hi);
 
   out.first.assign(n + 1, 0);
 #pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
   for (int32_t i = 0; i < n; ++i) {
     int32_t count = 0;
-    scan(g, position, radius, skin, i, [&](int32_t) { ++count; });
+    scan(levels, position, radius, skin, i, [&](int32_t) { ++count; });
     out.first[i + 1] = count;
   }
   for (int32_t p = 0; p < n; ++p) out.first[p + 1] += out.first[p];
@@ -142,7 +140,7 @@ void build_pair_list(const std::vector<Vec3>& position, const std::vector<double
 #pragma omp parallel for schedule(dynamic, 256) if (n >= kParallelMin)
   for (int32_t i = 0; i < n; ++i) {
     int32_t k = out.first[i];
-    scan(g, position, radius, skin, i, [&](int32_t j) { out.j[k++] = j; });
+    scan(levels, position, radius, skin, i, [&](int32_t j) { out.j[k++] = j; });
     std::sort(out.j.begin() + out.first[i], out.j.begin() + out.first[i + 1]);
     std::fill(out.i.begin() + out.first[i], out.i.begin() + out.first[i + 1], i);
   }
