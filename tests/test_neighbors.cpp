@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <random>
 
+#include "dem/engine.hpp"
 #include "dem/neighbors.hpp"
+#include "test_helpers.hpp"
 
 using namespace lab;
 
@@ -89,4 +91,53 @@ TEST(Neighbors, GapGradedListEqualsTheBruteForceList) {
   ASSERT_GT(coarse_fine, 300);
   EXPECT_EQ(list.i, bi);
   EXPECT_EQ(list.j, bj);
+}
+
+// A gas of spheres flying at a speed that crosses the least skin (a tenth
+// of the smallest radius) in about 4 steps, as the free fines of a
+// gap-graded packing do: the skins grow with the motion, so the list is
+// rebuilt far less often than the least skin would need, and every pair
+// that touches after any step is among the evaluated pairs.
+TEST(Neighbors, AdaptedSkinsKeepEveryTouchingPairListed) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const int m = 12;  // m^3 spheres on a lattice of spacing a
+  const double a = 3e-4, rmin = 0.5e-4, half = m * a / 2;
+  std::vector<Vec3> x;
+  std::vector<double> r;
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j)
+      for (int k = 0; k < m; ++k) {
+        x.push_back({-half + a * (i + 0.5), -half + a * (j + 0.5), -half + a * (k + 0.5)});
+        r.push_back(rmin * (1.3 + 0.3 * u(rng)));
+      }
+  State s = labtest::spheres(x, r, half);
+  Engine e(s);
+  const double least_skin = e.skin();
+  ASSERT_GE(least_skin, 0.1 * rmin);
+  const double speed = least_skin / 2 / (4 * e.timestep());  // half the least skin in 4 steps
+  for (auto& v : s.particles.velocity) v = Vec3{u(rng), u(rng), u(rng)} * (speed / std::sqrt(3.0));
+  const int steps = 2000;
+  const Vec3 lo{-half, -half, -half}, hi{half, half, half};
+  int64_t touching = 0, missing = 0;
+  for (int k = 0; k < steps; ++k) {
+    e.step();
+    PairList overlapping;  // gap below 0: the pairs that touch
+    build_pair_list(s.particles.position, s.particles.radius, 0.0, lo, hi, overlapping);
+    const PairList& listed = e.pairs();
+    for (size_t c = 0; c < overlapping.size(); ++c) {
+      const int32_t i = overlapping.i[c], j = overlapping.j[c];
+      const auto begin = listed.j.begin() + listed.first[i], end = listed.j.begin() + listed.first[i + 1];
+      missing += !std::binary_search(begin, end, j);
+    }
+    touching += overlapping.size();
+  }
+  EXPECT_GT(touching, 2000);  // collisions happen: the check is not empty
+  EXPECT_EQ(missing, 0);
+  // At the least skin the fastest sphere would force a rebuild every ~4
+  // steps, 500 in all; the skins grown to the motion (to the cap, 10 times
+  // the least) need about 70.
+  EXPECT_LT(e.rebuild_count(), 100);
+  EXPECT_GT(e.skin(), 2 * least_skin);
+  EXPECT_LE(e.skin(), *std::min_element(r.begin(), r.end()));  // at most the smallest radius
 }

@@ -21,10 +21,26 @@ namespace {
 // refilter, a pass over the candidates, is cheap enough to run every ~20
 // steps of a quasi-static run. Which pairs are listed does not change any
 // result (a listed pair that does not touch adds -0).
-#ifndef LAB_NEAR_SKIN
-#define LAB_NEAR_SKIN 0.05
-#endif
-constexpr double kNearSkin = LAB_NEAR_SKIN;
+constexpr double kNearSkin = 0.05;
+
+// The skins follow the motion. After each rebuild (refilter) the skin of the
+// next list is scaled by the steps the last one lasted, so that it would
+// have lasted kListSteps (kFilterSteps) steps: the interval is the skin over
+// the fastest particle's speed. The skin stays between a tenth of the
+// smallest radius, where quasi-static runs rebuild every few hundred steps,
+// and the smallest radius; the near skin between kNearSkin of the skin and
+// the skin. In a sample whose free fines fly across their pores (a
+// gap-graded radius expansion), the fixed skin rebuilt every few steps and
+// refiltered every step.
+constexpr double kSkinMin = 0.1, kSkinMax = 1.0;  // of r_min
+constexpr double kListSteps = 100, kFilterSteps = 5;
+
+// The skin for the next list: skin * target / lasted within [lo, hi], at most
+// doubled or halved at once.
+inline double adapted_skin(double skin, int64_t lasted, double target, double lo, double hi) {
+  const double scale = std::clamp(target / std::max<double>(1.0, double(lasted)), 0.5, 2.0);
+  return std::clamp(skin * scale, lo, hi);
+}
 
 // Branch-free sign (the damping test is unpredictable, so a branch would miss half the time).
 inline double sign(double x) { return static_cast<double>((x > 0) - (x < 0)); }
@@ -75,9 +91,7 @@ void Engine::reset() {
   }
   if (s_.timestep <= 0.0) s_.timestep = stable_timestep(m, s_.particles.radius);
   dt_ = s_.timestep;
-  // A tenth of the smallest radius: quasi-static runs rebuild every few
-  // hundred steps while the list holds few non-touching pairs.
-  skin_ = 0.1 * rmin;
+  skin_ = min_skin_ = kSkinMin * rmin;
   near_skin_ = kNearSkin * skin_;
 
   old_pairs_ = PairList{};
@@ -113,13 +127,23 @@ void Engine::step() {
   if (time_phases_) return timed_step();
   integrate();
   move_walls();
-  if (needs_rebuild())
-    rebuild();
-  else if (needs_refilter())
-    refilter();
+  update_lists();
   compute_forces(dt_);
   s_.time += dt_;
   ++s_.step;
+}
+
+void Engine::update_lists() {
+  if (needs_rebuild()) {
+    const double rmin = *std::min_element(s_.particles.radius.begin(), s_.particles.radius.end());
+    min_skin_ = kSkinMin * rmin;
+    skin_ = adapted_skin(skin_, s_.step - rebuilt_at_, kListSteps, min_skin_, kSkinMax * rmin);
+    near_skin_ = std::min(near_skin_, skin_);
+    rebuild();
+  } else if (needs_refilter()) {
+    near_skin_ = adapted_skin(near_skin_, s_.step - filtered_at_, kFilterSteps, kNearSkin * min_skin_, skin_);
+    refilter();
+  }
 }
 
 void Engine::timed_step() {
@@ -129,10 +153,7 @@ void Engine::timed_step() {
   integrate();
   move_walls();
   const auto t1 = clock::now();
-  if (needs_rebuild())
-    rebuild();
-  else if (needs_refilter())
-    refilter();
+  update_lists();
   const auto t2 = clock::now();
   compute_forces(dt_);
   s_.time += dt_;
@@ -255,6 +276,7 @@ void Engine::rebuild() {
   x_at_build_ = P.position;
   max_disp2_ = 0.0;
   radius_growth_ = 0.0;
+  rebuilt_at_ = s_.step;
   ++rebuilds_;
 }
 
@@ -293,6 +315,7 @@ void Engine::refilter() {
   x_at_filter_ = P.position;  // same size: no allocation
   max_fdisp2_ = 0.0;
   radius_growth_filter_ = 0.0;
+  filtered_at_ = s_.step;
   ++filters_;
 }
 
@@ -670,8 +693,7 @@ void Engine::export_contacts() {
 }
 
 double Engine::mean_contact_force() const {
-  const double sum =
-      deterministic_sum(pairs_.size(), [&](size_t c) { return touching_[c] ? norm(pair_result(c).force) : 0.0; });
+  const double sum = pair_sum([&](size_t c) { return touching_[c] ? norm(pair_result(c).force) : 0.0; });
   const double count = static_cast<double>(contact_count() + wall_contacts_);
   return count > 0 ? (sum + wall_contact_force_sum_) / count : 0.0;
 }
@@ -711,7 +733,7 @@ double Engine::kinetic_energy_in(const Vec3& lo, const Vec3& hi, int64_t& count)
 double Engine::elastic_energy() const {
   const Particles& P = s_.particles;
   const double young = s_.material.young, kt_ratio = s_.material.stiffness_ratio;
-  double e = deterministic_sum(pairs_.size(), [&](size_t c) {
+  double e = pair_sum([&](size_t c) {
     const int32_t i = pairs_.i[c], j = pairs_.j[c];
     const double delta = P.radius[i] + P.radius[j] - norm(P.position[j] - P.position[i]);
     if (delta <= 0) return 0.0;

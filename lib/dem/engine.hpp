@@ -9,8 +9,8 @@
 //   2. walls move by their servo (from the wall forces at t);
 //   3. the candidate pair list (gap below the skin) is rebuilt if something
 //      could have come into contact, else the evaluated list (candidates with
-//      gap below a twentieth of the skin) is refreshed from the candidates if a
-//      pair outside it could touch;
+//      gap below the near skin) is refreshed from the candidates if a pair
+//      outside it could touch; both skins follow the motion (engine.cpp);
 //   4. contact forces at x(t + dt), shear increments from v(t + dt/2).
 // The state is therefore consistent at every step boundary (forces match the
 // positions), and saving it and reloading continues bit for bit.
@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "dem/neighbors.hpp"
+#include "dem/reduce.hpp"
 #include "state/state.hpp"
 
 namespace lab {
@@ -90,6 +91,7 @@ class Engine {
   const PairList& pairs() const { return pairs_; }
 
  private:
+  void update_lists();  // rebuild or refilter when needed, with adapted skins
   void rebuild();
   bool needs_rebuild() const;
   void refilter();
@@ -136,6 +138,18 @@ class Engine {
     Vec3 force, arm;
   };
   PairOut pair_result(size_t c) const;
+  // Sum of term(c) >= 0 over the listed pairs, which must be 0 for pairs that
+  // do not touch: summed per first member, then over the particles, so that
+  // the value does not depend on which other pairs the skins let in.
+  template <class Term>
+  double pair_sum(Term&& term) const {
+    const int32_t* first = pairs_.first.data();
+    return deterministic_sum(s_.particles.size(), [&](size_t i) {
+      double s = 0.0;
+      for (int32_t c = first[i]; c < first[i + 1]; ++c) s += term(c);
+      return s;
+    });
+  }
   std::vector<int32_t> range_start_;  // particle range of each thread
   // Per thread, the particles of its range with pairs from lower ranges, ascending.
   std::vector<std::vector<int32_t>> incoming_;
@@ -154,14 +168,16 @@ class Engine {
   double radius_growth_ = 0.0;
   double wall_at_build_[6] = {};
   double max_disp2_ = 0.0;
-  double skin_ = 0.0;
+  double skin_ = 0.0, min_skin_ = 0.0;  // min_skin_: kSkinMin r_min at the last rebuild
   int64_t rebuilds_ = 0;
+  int64_t rebuilt_at_ = 0;  // state step of the last rebuild
   // The same for the near level (pairs_).
   std::vector<Vec3> x_at_filter_;
   double radius_growth_filter_ = 0.0;
   double max_fdisp2_ = 0.0;
   double near_skin_ = 0.0;
   int64_t filters_ = 0;
+  int64_t filtered_at_ = 0;
   int64_t wall_contacts_ = 0;
   bool time_phases_ = false;
   PhaseTimes phase_;
