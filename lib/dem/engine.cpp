@@ -15,24 +15,21 @@ namespace lab {
 
 namespace {
 
-// Near-level skin over the candidate skin (see Engine::refilter). Small:
-// the evaluated list then holds few pairs that do not touch (2.9 per
-// particle for 2.5 touching on the benchmark packing, 3.5 with 0.25), and a
-// refilter, a pass over the candidates, is cheap enough to run every ~20
-// steps of a quasi-static run. Which pairs are listed does not change any
-// result (a listed pair that does not touch adds -0).
-constexpr double kNearSkin = 0.05;
-
 // The skins follow the motion. After each rebuild (refilter) the skin of the
 // next list is scaled by the steps the last one lasted, so that it would
 // have lasted kListSteps (kFilterSteps) steps: the interval is the skin over
 // the fastest particle's speed. The skin stays between a tenth of the
 // smallest radius, where quasi-static runs rebuild every few hundred steps,
-// and the smallest radius; the near skin between kNearSkin of the skin and
-// the skin. In a sample whose free fines fly across their pores (a
-// gap-graded radius expansion), the fixed skin rebuilt every few steps and
-// refiltered every step.
+// and the smallest radius; the near skin between kNearSkin of the least skin
+// and the skin. At its least the evaluated list holds few pairs that do not
+// touch (2.9 per particle for 2.5 touching on the benchmark packing, 3.5 at
+// 0.25 of the skin), and a refilter, a pass over the candidates, comes every
+// ~20 steps of a quasi-static run. In a sample whose free fines fly across
+// their pores (a gap-graded radius expansion), the least skins rebuilt every
+// few steps and refiltered every step. Which pairs are listed does not change
+// any result (a listed pair that does not touch adds -0).
 constexpr double kSkinMin = 0.1, kSkinMax = 1.0;  // of r_min
+constexpr double kNearSkin = 0.05;                // of the least skin
 constexpr double kListSteps = 100, kFilterSteps = 5;
 
 // The skin for the next list: skin * target / lasted within [lo, hi], at most
@@ -178,7 +175,6 @@ void Engine::integrate() {
   const double* inv_mass = inv_mass_.data();
   const double* inv_inertia = inv_inertia_.data();
   const Vec3* xp = P.position.data();
-  const Vec3* x0 = x_at_build_.data();
   const Vec3* x1 = x_at_filter_.data();
   // One pass in chunks of kChunk particles, so that what a chunk's kick and
   // drift wrote is still in L1 for its displacement test and its forces are
@@ -186,8 +182,8 @@ void Engine::integrate() {
   // past the caches every array crosses from memory once per step.
   constexpr int64_t kChunk = 256;
   const int64_t chunks = (n + kChunk - 1) / kChunk;
-  double max_d2 = max_disp2_, max_f2 = max_fdisp2_;
-#pragma omp parallel for schedule(static) reduction(max : max_d2, max_f2) if (n >= kParallelMin)
+  double max_f2 = max_fdisp2_;
+#pragma omp parallel for schedule(static) reduction(max : max_f2) if (n >= kParallelMin)
   for (int64_t b = 0; b < chunks; ++b) {
     const int64_t p0 = b * kChunk, p1 = std::min(n, p0 + kChunk), k0 = 3 * p0, k1 = 3 * p1;
     // 1/m and 1/J repeated for the three components (a flat SIMD loop).
@@ -205,13 +201,9 @@ void Engine::integrate() {
       f[k] = 0.0;
       t[k] = 0.0;
     }
-#pragma omp simd reduction(max : max_d2, max_f2)
-    for (int64_t p = p0; p < p1; ++p) {
-      max_d2 = std::max(max_d2, norm2(xp[p] - x0[p]));
-      max_f2 = std::max(max_f2, norm2(xp[p] - x1[p]));
-    }
+#pragma omp simd reduction(max : max_f2)
+    for (int64_t p = p0; p < p1; ++p) max_f2 = std::max(max_f2, norm2(xp[p] - x1[p]));
   }
-  max_disp2_ = max_d2;
   max_fdisp2_ = max_f2;
 }
 
@@ -237,7 +229,9 @@ void Engine::move_walls() {
 }
 
 bool Engine::needs_rebuild() const {
-  const double surface_motion = std::sqrt(max_disp2_) + radius_growth_;
+  // A particle has moved from its build position by at most its drift up
+  // to the last refresh plus its motion since.
+  const double surface_motion = build_drift_ + std::sqrt(max_fdisp2_) + radius_growth_;
   double wall_motion = 0.0;
   for (int w = 0; w < 6; ++w) wall_motion = std::max(wall_motion, std::abs(s_.walls.position[w] - wall_at_build_[w]));
   // Two particle surfaces approach by at most 2 * surface_motion, a surface and
@@ -274,7 +268,7 @@ void Engine::rebuild() {
     wall_at_build_[w] = s_.walls.position[w];
   }
   x_at_build_ = P.position;
-  max_disp2_ = 0.0;
+  build_drift_ = 0.0;
   radius_growth_ = 0.0;
   rebuilt_at_ = s_.step;
   ++rebuilds_;
@@ -312,7 +306,20 @@ void Engine::refilter() {
     }
     touch_count_[i] = touching;
   }
-  x_at_filter_ = P.position;  // same size: no allocation
+  // The drift since the rebuild is taken here, every few steps, so that the
+  // integration tests every step against one reference only.
+  const bool have_build = x_at_build_.size() == n;
+  x_at_filter_.resize(n);
+  const Vec3* x = P.position.data();
+  const Vec3* x0 = x_at_build_.data();
+  Vec3* x1 = x_at_filter_.data();
+  double drift2 = 0.0;
+#pragma omp parallel for simd reduction(max : drift2) if (int64_t(n) >= kParallelMin)
+  for (int64_t p = 0; p < static_cast<int64_t>(n); ++p) {
+    drift2 = std::max(drift2, have_build ? norm2(x[p] - x0[p]) : 0.0);
+    x1[p] = x[p];
+  }
+  build_drift_ = std::sqrt(drift2);
   max_fdisp2_ = 0.0;
   radius_growth_filter_ = 0.0;
   filtered_at_ = s_.step;

@@ -167,7 +167,7 @@ class Engine {
   std::vector<Vec3> x_at_build_;
   double radius_growth_ = 0.0;
   double wall_at_build_[6] = {};
-  double max_disp2_ = 0.0;
+  double build_drift_ = 0.0;  // max distance from the build positions at the last refresh
   double skin_ = 0.0, min_skin_ = 0.0;  // min_skin_: kSkinMin r_min at the last rebuild
   int64_t rebuilds_ = 0;
   int64_t rebuilt_at_ = 0;  // state step of the last rebuild
