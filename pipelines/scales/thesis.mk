@@ -162,7 +162,12 @@ OUTLOOK_COUNT := 50000
 OUTLOOK_SEED := 3
 OUTLOOK_CONFINING := 20e3
 OUTLOOK_VOID_RATIO :=
-OUTLOOK_SAMPLE_FUNB := 1.5e-2
+# F_unb is a mean over every particle (eq. 4.1), and 99 % of these are free
+# fines with no force at all: at 1.5e-2 the radius expansion stopped with
+# the coarse skeleton far from equilibrium (218 coarse-coarse contacts for
+# 315 coarse grains), and it collapsed under stabilize's servo. At 1e-4 the
+# expansion carries it to a stable skeleton (474 contacts, void ratio 0.436).
+OUTLOOK_SAMPLE_FUNB := 1e-4
 OUTLOOK_STABILIZE_FUNB := 1e-4
 OUTLOOK_GRADIENT := 0.1
 OUTLOOK_DURATION := 1.0
