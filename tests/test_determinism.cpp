@@ -19,14 +19,9 @@ State agitated_lattice() {
   std::uniform_real_distribution<double> u(-1, 1);
   const int n = 20;
   const double a = 2e-3, half = n * a / 2;
-  std::vector<Vec3> x;
+  const std::vector<Vec3> x = labtest::cell_centres(n, a);
   std::vector<double> r;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j)
-      for (int k = 0; k < n; ++k) {
-        x.push_back({-half + a * (i + 0.5), -half + a * (j + 0.5), -half + a * (k + 0.5)});
-        r.push_back(0.5 * a * (1.0 + 0.002 * (1 + u(rng))));
-      }
+  for (size_t p = 0; p < x.size(); ++p) r.push_back(0.5 * a * (1.0 + 0.002 * (1 + u(rng))));
   State s = labtest::spheres(x, r, half);
   for (auto& v : s.particles.velocity) v = {0.01 * u(rng), 0.01 * u(rng), 0.01 * u(rng)};
   for (auto& w : s.particles.angular_velocity) w = {5 * u(rng), 5 * u(rng), 5 * u(rng)};

@@ -21,6 +21,16 @@
 
 namespace labtest {
 
+// The centres of the m^3 cells of side a of the cube [-m a / 2, m a / 2]^3.
+inline std::vector<lab::Vec3> cell_centres(int m, double a) {
+  const double half = m * a / 2;
+  std::vector<lab::Vec3> x;
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < m; ++j)
+      for (int k = 0; k < m; ++k) x.push_back({-half + a * (i + 0.5), -half + a * (j + 0.5), -half + a * (k + 0.5)});
+  return x;
+}
+
 // A state with the given spheres (zero velocity) inside fixed walls at +-half.
 inline lab::State spheres(const std::vector<lab::Vec3>& x, const std::vector<double>& r, double half) {
   lab::State s;

@@ -103,14 +103,9 @@ TEST(Neighbors, AdaptedSkinsKeepEveryTouchingPairListed) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const int m = 12;  // m^3 spheres on a lattice of spacing a
   const double a = 3e-4, rmin = 0.5e-4, half = m * a / 2;
-  std::vector<Vec3> x;
+  const std::vector<Vec3> x = labtest::cell_centres(m, a);
   std::vector<double> r;
-  for (int i = 0; i < m; ++i)
-    for (int j = 0; j < m; ++j)
-      for (int k = 0; k < m; ++k) {
-        x.push_back({-half + a * (i + 0.5), -half + a * (j + 0.5), -half + a * (k + 0.5)});
-        r.push_back(rmin * (1.3 + 0.3 * u(rng)));
-      }
+  for (size_t p = 0; p < x.size(); ++p) r.push_back(rmin * (1.3 + 0.3 * u(rng)));
   State s = labtest::spheres(x, r, half);
   Engine e(s);
   const double least_skin = e.skin();
