@@ -16,7 +16,9 @@ BUILD ?= release
 CXX ?= g++
 
 # Debian 12 packages: compilers/libraries for the build, tools for tests and plots.
-DEB_PACKAGES := g++ make pkg-config libeigen3-dev libcgal-dev libsuitesparse-dev \
+# OpenBLAS for CHOLMOD's supernodal kernels: with the reference BLAS that
+# libsuitesparse-dev pulls in, the factorization is 4x slower (tests/bench/README.md).
+DEB_PACKAGES := g++ make pkg-config libeigen3-dev libcgal-dev libsuitesparse-dev libopenblas0-pthread \
   libhdf5-dev hdf5-tools libcli11-dev libgtest-dev python3-h5py \
   python3-matplotlib python3-numpy help2man man-db
 
