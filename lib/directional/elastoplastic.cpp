@@ -1,6 +1,11 @@
 #include "directional/elastoplastic.hpp"
 
+// GCC 12 warns falsely inside its own AVX-512 headers where Eigen's
+// matrix-vector products inline them (GCC bug 105593: Debian 12 has 12.2).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <Eigen/Dense>
+#pragma GCC diagnostic pop
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
