@@ -254,6 +254,7 @@ void Engine::rebuild() {
     hi[ax] = s_.walls.position[2 * ax + 1] + rmax + skin_;
   }
   build_pair_list(P.position, P.radius, skin_, lo, hi, candidates_);
+  x_at_build_ = P.position;  // first: the refilter then measures no drift
   refilter();
 
   for (int w = 0; w < 6; ++w) {
@@ -267,8 +268,6 @@ void Engine::rebuild() {
     wall_spring_stiffness_[w].resize(wall_candidates_[w].size());
     wall_at_build_[w] = s_.walls.position[w];
   }
-  x_at_build_ = P.position;
-  build_drift_ = 0.0;
   radius_growth_ = 0.0;
   rebuilt_at_ = s_.step;
   ++rebuilds_;
@@ -308,7 +307,6 @@ void Engine::refilter() {
   }
   // The drift since the rebuild is taken here, every few steps, so that the
   // integration tests every step against one reference only.
-  const bool have_build = x_at_build_.size() == n;
   x_at_filter_.resize(n);
   const Vec3* x = P.position.data();
   const Vec3* x0 = x_at_build_.data();
@@ -316,7 +314,7 @@ void Engine::refilter() {
   double drift2 = 0.0;
 #pragma omp parallel for simd reduction(max : drift2) if (int64_t(n) >= kParallelMin)
   for (int64_t p = 0; p < static_cast<int64_t>(n); ++p) {
-    drift2 = std::max(drift2, have_build ? norm2(x[p] - x0[p]) : 0.0);
+    drift2 = std::max(drift2, norm2(x[p] - x0[p]));
     x1[p] = x[p];
   }
   build_drift_ = std::sqrt(drift2);
