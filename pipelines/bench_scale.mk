@@ -26,6 +26,12 @@
 # (default 600), SCALE_DIR.
 # The machine's load (uptime) is recorded with every line: timings taken on a
 # shared machine are noisy.
+#
+#   make bench-scale-lammps -> out/bench-scale/lammps.txt: LAMMPS (pair
+#                         gran/hooke/history, one rank, tests/bench/lammps_bench.py)
+#                         on the same packings, 2e8 / N steps (50-2000) after 20,
+#                         and the table of scale-table.md beside ours (if installed:
+#                         apt-get install lammps)
 
 SCALE_DIR ?= out/bench-scale
 ifeq ($(SCALE_QUICK),1)
@@ -44,7 +50,10 @@ SCALE_OBJ := $(OBJDIR)/tests/bench/scale_pack.o $(OBJDIR)/tests/bench/scale_benc
 SCALE_RADIUS_RATIO_loose := 3.5
 SCALE_RADIUS_RATIO_graded := 10
 
-.PHONY: bench-scale
+.PHONY: bench-scale bench-scale-lammps
+SCALE_LAMMPS := $(SCALE_DIR)/lammps.txt
+SCALE_TABLE = $(BENCH_PYTHON) tests/bench/scale_table.py $(SCALE_DIR)/scale.txt --table $(SCALE_DIR)/scale-table.md \
+  --plot $(SCALE_DIR)/scale.svg $$([ -f $(SCALE_LAMMPS) ] && echo --lammps $(SCALE_LAMMPS))
 
 $(SCALE_PACK_BIN): $(OBJDIR)/tests/bench/scale_pack.o $(OBJDIR)/liblab.a
 	@mkdir -p $(@D)
@@ -89,6 +98,28 @@ bench-scale: $(SCALE_BENCH_BIN) $(SCALE_PACKINGS)
 	    else echo "# flow skipped on $$f: $$why" | tee -a $$out; fi; \
 	  fi; \
 	done; done; rm -f $$out.tmp; \
-	$(BENCH_PYTHON) tests/bench/scale_table.py $$out --table $(SCALE_DIR)/scale-table.md --plot $(SCALE_DIR)/scale.svg
+	$(SCALE_TABLE)
+
+ifeq ($(LAMMPS),)
+bench-scale-lammps:
+	@echo "bench-scale-lammps: no LAMMPS executable (lmp) found. Install it (Debian 12: apt-get install -y lammps)"
+	@echo "or pass LAMMPS=/path/to/lmp; skipping."
+else
+bench-scale-lammps: $(SCALE_PACKINGS)
+	@out=$(SCALE_LAMMPS); rm -f $$out; \
+	echo "# make bench-scale-lammps $$(git describe --always --dirty 2>/dev/null) $$(date -u +%FT%TZ) LAMMPS $$($(LAMMPS) -h | sed -n 's/^Large-scale Atomic.Molecular Massively Parallel Simulator - //p' | head -n1)" > $$out; \
+	for k in $(SCALE_KINDS); do for t in $(SCALE_TILES); do f=$(SCALE_DIR)/$$k-t$$t.h5; \
+	  steps=$$((200000000 / (2000 * t * t * t))); \
+	  steps=$$((steps < 50 ? 50 : steps > 2000 ? 2000 : steps)); \
+	  echo "load=$$(cut -d' ' -f1 /proc/loadavg) $$(date -u +%T) $$k t$$t lammps, $$steps steps" >&2; \
+	  $(BENCH_PYTHON) tests/bench/lammps_bench.py $$f --lmp $(LAMMPS) --steps $$steps --warmup 20 --out $$out.tmp \
+	    >/dev/null || exit 1; \
+	  awk -v k=$$k -v s=$$steps -v load=$$(cut -d' ' -f1 /proc/loadavg) \
+	    'match($$0, /N = [0-9]+/) { n = substr($$0, RSTART + 4, RLENGTH - 4) } \
+	     $$1 == 1 && NF == 5 { print "label=" k " n=" n " lmp_steps=" s " lmp_us=" $$2 " lmp_contacts=" $$3 \
+	       " load=" load " measure=lammps" }' $$out.tmp >> $$out; \
+	done; done; rm -f $$out.tmp; \
+	if [ -f $(SCALE_DIR)/scale.txt ]; then $(SCALE_TABLE); fi
+endif
 
 -include $(SCALE_OBJ:.o=.d)

@@ -1,12 +1,13 @@
 #!/usr/bin/env python3
 """The cost curves of `make bench-scale` (pipelines/bench_scale.mk).
 
-    scale_table.py RESULTS --table OUT.md --plot OUT.svg
+    scale_table.py RESULTS --table OUT.md --plot OUT.svg [--lammps LAMMPS]
         RESULTS: the lines of scale-bench (key=value fields, one packing and
         measure per line; '#' lines are comments and skip notes). Writes a
         Markdown table per measure and a log-log figure of the cost per call
         (or per step) against N with the O(N) line through the smallest
-        DEM point.
+        DEM point. LAMMPS: the lines of `make bench-scale-lammps` (the same
+        form, measure=lammps), tabled beside our one-thread DEM figures.
 
     scale_table.py --fits PACKING.h5 --results RESULTS --budget-gb G
         Exit 0 when the PFV flow is predicted to fit G GB on PACKING (fewer
@@ -158,6 +159,29 @@ def table(rows, notes):
     return '\n'.join(out) + '\n'
 
 
+def lammps_table(rows, lammps, notes):
+    """LAMMPS against our one-thread DEM step on the same packings. A packing
+    that comes apart in LAMMPS (its uniform stiffness is not our law: fewer
+    than 80 % of our contacts) is not a comparable workload and says so."""
+    ours = {(r['label'], r['n']): r for r in rows if r.get('measure') == 'dem'}
+    labels = sorted({r['label'] for r in lammps}, key=lambda s: (s != 'loose', s))
+    out = ['LAMMPS pair gran/hooke/history, 1 MPI rank, on the same packings '
+           f"({'; '.join(notes) if notes else 'make bench-scale-lammps'})\n",
+           '| packing | N | LAMMPS us | ours, 1 thread us | LAMMPS / ours | contacts/particle, LAMMPS / ours | '
+           'comparable |',
+           '|---|---|---|---|---|---|---|']
+    for lab in labels:
+        for r in by(lammps, 'lammps', lab):
+            o = ours.get((lab, r['n']), {})
+            us, c = o.get('t1_us'), o.get('contacts_per_particle')
+            same = c is None or r['lmp_contacts'] >= 0.8 * c
+            out.append('| ' + ' | '.join([
+                lab, f"{int(r['n']):,}", fmt(r['lmp_us']), fmt(us), fmt(r['lmp_us'] / us if us else None, 2),
+                f"{fmt(r['lmp_contacts'])} / {fmt(c)}",
+                'yes' if same else 'no: the packing comes apart in LAMMPS']) + ' |')
+    return '\n'.join(out) + '\n'
+
+
 COSTS = [('dem', 't1_step'), ('dem', 't1_cpu_step'), ('dem', 't2_step'), ('porenet', 'pn_triangulation_s'),
          ('porenet', 'pn_pores_constrictions_s'), ('flow', 'pfv_triangulation_s'), ('flow', 'pfv_assembly_s'),
          ('flow', 'pfv_analysis_s'), ('flow', 'pfv_factorization_s'), ('flow', 'pfv_solve_s'),
@@ -214,12 +238,16 @@ def main():
     ap.add_argument('--results', dest='results_opt')
     ap.add_argument('--budget-gb', type=float, default=16.0)
     ap.add_argument('--budget-s', type=float, default=600.0)
+    ap.add_argument('--lammps')
     args = ap.parse_args()
     if args.fits:
         args.results = args.results_opt
         return fits(args)
     rows, notes = parse(args.results)
     text = table(rows, notes)
+    if args.lammps:
+        lammps, lnotes = parse(args.lammps)
+        text += '\n' + lammps_table(rows, lammps, lnotes)
     if args.table:
         open(args.table, 'w').write(text)
     else:
