@@ -47,6 +47,7 @@ SCALE_FLOW_S ?= 600
 SCALE_PACK_BIN := $(OBJDIR)/bench/scale-pack
 SCALE_BENCH_BIN := $(OBJDIR)/bench/scale-bench
 SCALE_OBJ := $(OBJDIR)/tests/bench/scale_pack.o $(OBJDIR)/tests/bench/scale_bench.o
+SCALE_BASE_COUNT := 2000
 SCALE_RADIUS_RATIO_loose := 3.5
 SCALE_RADIUS_RATIO_graded := 10
 
@@ -66,7 +67,7 @@ $(SCALE_BENCH_BIN): $(OBJDIR)/tests/bench/scale_bench.o $(OBJDIR)/liblab.a
 # The base packings (a cache: not rebuilt when gen-sample changes).
 $(SCALE_DIR)/loose-t1.h5 $(SCALE_DIR)/graded-t1.h5: $(SCALE_DIR)/%-t1.h5: | $(BINDIR)/gen-sample
 	@mkdir -p $(@D)
-	$(BINDIR)/gen-sample --count 2000 --radius-ratio $(SCALE_RADIUS_RATIO_$*) --stress 20e3 --funb 1e-3 --seed 1 \
+	$(BINDIR)/gen-sample --count $(SCALE_BASE_COUNT) --radius-ratio $(SCALE_RADIUS_RATIO_$*) --stress 20e3 --funb 1e-3 --seed 1 \
 	  --threads 1 --quiet -o $@
 
 # Tilings of the base packing: <kind>-t<n>.h5.
@@ -109,7 +110,7 @@ bench-scale-lammps: $(SCALE_PACKINGS)
 	@out=$(SCALE_LAMMPS); rm -f $$out; \
 	echo "# make bench-scale-lammps $$(git describe --always --dirty 2>/dev/null) $$(date -u +%FT%TZ) LAMMPS $$($(LAMMPS) -h | sed -n 's/^Large-scale Atomic.Molecular Massively Parallel Simulator - //p' | head -n1)" > $$out; \
 	for k in $(SCALE_KINDS); do for t in $(SCALE_TILES); do f=$(SCALE_DIR)/$$k-t$$t.h5; \
-	  steps=$$((200000000 / (2000 * t * t * t))); \
+	  steps=$$((200000000 / ($(SCALE_BASE_COUNT) * t * t * t))); \
 	  steps=$$((steps < 50 ? 50 : steps > 2000 ? 2000 : steps)); \
 	  echo "load=$$(cut -d' ' -f1 /proc/loadavg) $$(date -u +%T) $$k t$$t lammps, $$steps steps" >&2; \
 	  $(BENCH_PYTHON) tests/bench/lammps_bench.py $$f --lmp $(LAMMPS) --steps $$steps --warmup 20 --out $$out.tmp \
