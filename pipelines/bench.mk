@@ -22,6 +22,9 @@ YADE ?= yade
 # Needs h5py and numpy: the Debian python3-h5py of `make deps` lives in /usr/bin/python3.
 BENCH_PYTHON ?= $(firstword $(wildcard /usr/bin/python3) python3)
 LAMMPS ?= $(firstword $(shell command -v lmp lmp_serial lmp_stable 2>/dev/null))
+# The recipe of a LAMMPS target when there is none.
+LAMMPS_MISSING = @echo "$@: no LAMMPS executable (lmp) found. Install it (Debian 12: apt-get install -y lammps)"; \
+  echo "or pass LAMMPS=/path/to/lmp; skipping."
 
 .PHONY: bench bench-yade bench-lammps
 
@@ -66,8 +69,7 @@ endif
 
 ifeq ($(LAMMPS),)
 bench-lammps:
-	@echo "bench-lammps: no LAMMPS executable (lmp) found. Install it (Debian 12: apt-get install -y lammps)"
-	@echo "or pass LAMMPS=/path/to/lmp; skipping."
+	$(LAMMPS_MISSING)
 else
 bench-lammps: $(BENCH_PACKING) | $(BENCH_TAG)-dem-bench.txt
 	$(BENCH_PYTHON) tests/bench/lammps_bench.py $(BENCH_PACKING) --lmp $(LAMMPS) --steps $(BENCH_STEPS) \

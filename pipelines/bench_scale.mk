@@ -103,8 +103,7 @@ bench-scale: $(SCALE_BENCH_BIN) $(SCALE_PACKINGS)
 
 ifeq ($(LAMMPS),)
 bench-scale-lammps:
-	@echo "bench-scale-lammps: no LAMMPS executable (lmp) found. Install it (Debian 12: apt-get install -y lammps)"
-	@echo "or pass LAMMPS=/path/to/lmp; skipping."
+	$(LAMMPS_MISSING)
 else
 bench-scale-lammps: $(SCALE_PACKINGS)
 	@out=$(SCALE_LAMMPS); rm -f $$out; \
@@ -113,13 +112,9 @@ bench-scale-lammps: $(SCALE_PACKINGS)
 	  steps=$$((200000000 / ($(SCALE_BASE_COUNT) * t * t * t))); \
 	  steps=$$((steps < 50 ? 50 : steps > 2000 ? 2000 : steps)); \
 	  echo "load=$$(cut -d' ' -f1 /proc/loadavg) $$(date -u +%T) $$k t$$t lammps, $$steps steps" >&2; \
-	  $(BENCH_PYTHON) tests/bench/lammps_bench.py $$f --lmp $(LAMMPS) --steps $$steps --warmup 20 --out $$out.tmp \
-	    >/dev/null || exit 1; \
-	  awk -v k=$$k -v s=$$steps -v load=$$(cut -d' ' -f1 /proc/loadavg) \
-	    'match($$0, /N = [0-9]+/) { n = substr($$0, RSTART + 4, RLENGTH - 4) } \
-	     $$1 == 1 && NF == 5 { print "label=" k " n=" n " lmp_steps=" s " lmp_us=" $$2 " lmp_contacts=" $$3 \
-	       " load=" load " measure=lammps" }' $$out.tmp >> $$out; \
-	done; done; rm -f $$out.tmp; \
+	  $(BENCH_PYTHON) tests/bench/lammps_bench.py $$f --lmp $(LAMMPS) --steps $$steps --warmup 20 \
+	    --label $$k --append-line $$out >/dev/null || exit 1; \
+	done; done; \
 	if [ -f $(SCALE_DIR)/scale.txt ]; then $(SCALE_TABLE); fi
 endif
 

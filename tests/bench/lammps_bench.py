@@ -2,6 +2,7 @@
 #
 #   python3 tests/bench/lammps_bench.py STATE.h5 [--lmp lmp] [--steps K] [--warmup W]
 #           [--ours out/bench/packing-10k-dem-bench.txt] [--out FILE]
+#           [--append-line FILE --label K]
 #
 # Writes the spheres of STATE (diameters, density, positions, velocities,
 # angular velocities) as a LAMMPS data file and runs pair gran/hooke/history
@@ -33,6 +34,9 @@ ap.add_argument("--warmup", type=int, default=500)
 ap.add_argument("--ours", default="")
 ap.add_argument("--out", default="")
 ap.add_argument("--keep", action="store_true", help="keep the LAMMPS input/log directory")
+ap.add_argument("--append-line", default="",
+                help="also append the result as one key=value line (measure=lammps) to this file (make bench-scale-lammps)")
+ap.add_argument("--label", default="-", help="packing label of that line")
 args = ap.parse_args()
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -139,6 +143,11 @@ if args.ours and os.path.exists(args.ours):
                          % (us, ours, us / ours))
             break
 report(lines, args.out)
+if args.append_line:
+    with open(args.append_line, "a") as f:
+        f.write("label=%s n=%d lmp_steps=%d lmp_us=%.6g lmp_contacts=%.6g load=%s measure=lammps\n"
+                % (args.label, n, steps, us, csum / n if csum is not None else float("nan"),
+                   open("/proc/loadavg").read().split()[0]))
 if args.keep:
     print("# LAMMPS inputs and log in", work)
 else:
