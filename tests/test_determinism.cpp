@@ -77,3 +77,39 @@ TEST(Determinism, OneTwoAndThreeThreadsGiveIdenticalBits) {
       for (int q = 0; q < 3; ++q) ASSERT_EQ(a.contacts.shear_force[k][q], o->contacts.shear_force[k][q]);
   }
 }
+
+// The thread count may change at any step (the tools' default lets
+// dem/thread_governor.hpp choose it step by step): 1, 2 and 3 threads in
+// turn, changing every 7 steps, give the bits of one thread throughout; and
+// so does the governor's own choice.
+TEST(Determinism, PerStepThreadCountsGiveIdenticalBits) {
+  const int saved = omp_get_max_threads();
+  auto run = [](bool vary, bool adapt) {
+    State s = agitated_lattice();
+    Engine e(s);
+    e.adapt_threads(adapt);
+    for (int k = 0; k < 300; ++k) {
+      if (vary) omp_set_num_threads(1 + (k / 7) % 3);
+      e.step();
+    }
+    e.export_contacts();
+    return s;
+  };
+  omp_set_num_threads(1);
+  const State a = run(false, false);
+  const State b = run(true, false);
+  omp_set_num_threads(2);
+  const State c = run(false, true);
+  omp_set_num_threads(saved);
+  for (const State* o : {&b, &c}) {
+    for (size_t p = 0; p < a.particles.size(); ++p)
+      for (int k = 0; k < 3; ++k) {
+        ASSERT_EQ(a.particles.position[p][k], o->particles.position[p][k]) << p;
+        ASSERT_EQ(a.particles.angular_velocity[p][k], o->particles.angular_velocity[p][k]) << p;
+        ASSERT_EQ(a.particles.force[p][k], o->particles.force[p][k]) << p;
+      }
+    ASSERT_EQ(a.contacts.size(), o->contacts.size());
+    for (size_t k = 0; k < a.contacts.size(); ++k)
+      for (int q = 0; q < 3; ++q) ASSERT_EQ(a.contacts.shear_force[k][q], o->contacts.shear_force[k][q]);
+  }
+}

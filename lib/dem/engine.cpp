@@ -116,6 +116,18 @@ void Engine::reset() {
 }
 
 void Engine::step() {
+  const int cap = omp_get_max_threads();
+  if (!adapt_threads_ || cap == 1 || static_cast<int64_t>(s_.particles.size()) < kParallelMin) return advance();
+  omp_set_num_threads(governor_.begin_step(cap));
+  struct RestoreCap {  // the caller's limit again, whatever happens in the step
+    int cap;
+    ~RestoreCap() { omp_set_num_threads(cap); }
+  } restore{cap};
+  advance();
+  governor_.end_step();
+}
+
+void Engine::advance() {
   if (time_phases_) return timed_step();
   integrate();
   move_walls();

@@ -18,13 +18,16 @@
 // Parallelism: pairs and particles are split across OpenMP threads, but every
 // sum that reaches the physics is evaluated in a fixed order (partners in
 // increasing index order, fixed-block reductions), so results are identical
-// for any thread count.
+// for any thread count. That is what lets each step choose its thread count
+// by measurement (dem/thread_governor.hpp): up to the caller's
+// omp_get_max_threads(), as many as are fastest on the machine as it is.
 #pragma once
 #include <cstdint>
 #include <vector>
 
 #include "dem/neighbors.hpp"
 #include "dem/reduce.hpp"
+#include "dem/thread_governor.hpp"
 #include "state/state.hpp"
 
 namespace lab {
@@ -84,6 +87,10 @@ class Engine {
   };
   void time_phases(bool on) { time_phases_ = on; phase_ = PhaseTimes{}; }
   const PhaseTimes& phase_times() const { return phase_; }
+  // Each step's thread count chosen by measurement (on by default); off,
+  // every step uses omp_get_max_threads() (benchmarks of a given count).
+  void adapt_threads(bool on) { adapt_threads_ = on; }
+  const ThreadGovernor& thread_governor() const { return governor_; }
 
   double skin() const { return skin_; }
   int64_t rebuild_count() const { return rebuilds_; }
@@ -179,7 +186,10 @@ class Engine {
   int64_t filters_ = 0;
   int64_t filtered_at_ = 0;
   int64_t wall_contacts_ = 0;
+  void advance();  // one step at the current thread count
   bool time_phases_ = false;
+  bool adapt_threads_ = true;
+  ThreadGovernor governor_;
   PhaseTimes phase_;
   void timed_step();
   double wall_contact_force_sum_ = 0.0;

@@ -34,6 +34,9 @@ namespace {
 
 struct Result {
   int threads = 0;
+  bool adaptive = false;  // the tools' default: each step's count chosen by measurement, up to `threads`
+  int chosen = 0;         // adaptive: the count the governor had chosen at the end
+  int64_t trials = 0, changes = 0;
   double seconds = 0.0;
   double us_per_particle_step = 0.0;
   double contacts_per_particle = 0.0;
@@ -54,10 +57,11 @@ std::string cpu_model() {
   return "unknown";
 }
 
-Result run(const lab::State& loaded, int threads, int64_t warmup, int64_t steps) {
+Result run(const lab::State& loaded, int threads, bool adaptive, int64_t warmup, int64_t steps) {
   omp_set_num_threads(threads);
   lab::State s = loaded;  // fresh copy: every thread count starts from the same state
   lab::Engine e(s);
+  e.adapt_threads(adaptive);
   e.run(warmup);
   const int64_t rebuilds0 = e.rebuild_count(), filters0 = e.filter_count();
   const auto t0 = std::chrono::steady_clock::now();
@@ -65,6 +69,10 @@ Result run(const lab::State& loaded, int threads, int64_t warmup, int64_t steps)
   const auto t1 = std::chrono::steady_clock::now();
   Result r;
   r.threads = threads;
+  r.adaptive = adaptive;
+  r.chosen = e.thread_governor().chosen();
+  r.trials = e.thread_governor().trials();
+  r.changes = e.thread_governor().changes();
   r.seconds = std::chrono::duration<double>(t1 - t0).count();
   const double n = static_cast<double>(s.particles.size());
   r.us_per_particle_step = 1e6 * r.seconds / (n * static_cast<double>(steps));
@@ -102,13 +110,19 @@ int main(int argc, char** argv) {
     const size_t n = loaded.particles.size();
     if (n == 0) throw lab::InputError(input + ": no particles");
 
-    std::vector<int> counts{1};
+    // 1 and `all` threads fixed, then `all` as the tools run by default (the
+    // count of each step chosen by measurement, dem/thread_governor.hpp).
+    struct Config {
+      int threads;
+      bool adaptive;
+    };
+    std::vector<Config> configs{{1, false}};
     const int all = max_threads > 0 ? max_threads : omp_get_num_procs();
-    if (all > 1) counts.push_back(all);
-    std::vector<Result> results(counts.size());
+    if (all > 1) configs.insert(configs.end(), {{all, false}, {all, true}});
+    std::vector<Result> results(configs.size());
     for (int k = 0; k < repeat; ++k)
-      for (size_t c = 0; c < counts.size(); ++c) {
-        Result r = run(loaded, counts[c], warmup, steps);
+      for (size_t c = 0; c < configs.size(); ++c) {
+        Result r = run(loaded, configs[c].threads, configs[c].adaptive, warmup, steps);
         if (k == 0 || r.seconds < results[c].seconds) results[c] = std::move(r);
       }
 
@@ -119,12 +133,11 @@ int main(int argc, char** argv) {
       dt = e.timestep();
     }
     bool identical = true;  // the engine promises thread-count independent results
-    if (results.size() > 1) {
-      const auto& a = results.front().final_position;
-      const auto& b = results.back().final_position;
+    const auto& a = results.front().final_position;
+    for (const Result& r : results)
       for (size_t p = 0; p < n; ++p)
-        if (a[p].x != b[p].x || a[p].y != b[p].y || a[p].z != b[p].z) identical = false;
-    }
+        if (a[p].x != r.final_position[p].x || a[p].y != r.final_position[p].y || a[p].z != r.final_position[p].z)
+          identical = false;
 
     std::ostringstream os;
     char buf[512];
@@ -136,15 +149,20 @@ int main(int argc, char** argv) {
     os << buf;
     os << "# threads  us/particle-step  speed-up  contacts/particle  wall-contacts  rebuilds  seconds  listed-pairs/particle  refilters\n";
     for (const Result& r : results) {
-      std::snprintf(buf, sizeof buf, "%9d  %16.4f  %8.2f  %17.3f  %13.0f  %8lld  %7.3f  %21.3f  %9lld\n", r.threads,
+      const std::string label = std::to_string(r.threads) + (r.adaptive ? "-auto" : "");
+      std::snprintf(buf, sizeof buf, "%9s  %16.4f  %8.2f  %17.3f  %13.0f  %8lld  %7.3f  %21.3f  %9lld\n", label.c_str(),
                     r.us_per_particle_step, results.front().us_per_particle_step / r.us_per_particle_step,
                     r.contacts_per_particle, r.wall_contacts, static_cast<long long>(r.rebuilds), r.seconds,
                     r.pairs_per_particle, static_cast<long long>(r.filters));
       os << buf;
     }
+    for (const Result& r : results)
+      if (r.adaptive)
+        os << "# " << r.threads << "-auto: the tools' default, each step's thread count chosen by measurement up to "
+           << r.threads << " (dem/thread_governor.hpp); at the end " << r.chosen << ", after " << r.trials
+           << " trials and " << r.changes << " changes\n";
     if (results.size() > 1)
-      os << "# final positions at " << results.back().threads << " threads "
-         << (identical ? "identical to" : "DIFFER from") << " 1 thread\n";
+      os << "# final positions of every row " << (identical ? "identical to" : "DIFFER from") << " 1 thread\n";
     std::cout << os.str() << std::flush;
     if (!out.empty()) {
       std::ofstream f(out);

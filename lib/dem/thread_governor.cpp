@@ -1,0 +1,74 @@
+#include "dem/thread_governor.hpp"
+
+#include <algorithm>
+
+namespace lab {
+
+int ThreadGovernor::begin_step(int cap) {
+  cap = std::max(1, cap);
+  if (cap != cap_) {
+    *this = ThreadGovernor{};
+    cap_ = cap;
+    for (int t = cap;; t /= 2) {
+      if (ladder_.empty() || ladder_.back() != t) ladder_.push_back(t);
+      if (t == 1) break;
+    }
+  }
+  if (ladder_.size() > 1) start_ = clock::now();
+  return ladder_[current_];
+}
+
+void ThreadGovernor::end_step() {
+  if (ladder_.size() > 1) record_step(std::chrono::duration<double>(clock::now() - start_).count());
+}
+
+void ThreadGovernor::record_step(double seconds) {
+  if (ladder_.size() < 2) return;
+  window_seconds_ += seconds;
+  ++window_steps_;
+  // A trial already far slower than the choice ends at once: on a loaded
+  // machine a step at more threads can take many times the window.
+  const bool losing = current_ != home_ && window_seconds_ > kLosing * home_step_ * double(window_steps_);
+  if (!losing && (window_steps_ < kMinWindowSteps || window_seconds_ < kWindowSeconds)) return;
+  const double per_step = window_seconds_ / static_cast<double>(window_steps_);
+  window_seconds_ = 0;
+  window_steps_ = 0;
+  close_window(per_step);
+}
+
+void ThreadGovernor::close_window(double per_step) {
+  if (current_ != home_) {  // a trial ended
+    ++trials_;
+    if (per_step < kWinMargin * home_step_) {
+      home_ = current_;
+      home_step_ = per_step;
+      ++changes_;
+      interval_ = kMinInterval;
+    } else {
+      interval_ = std::min(2 * interval_, kMaxInterval);
+    }
+    current_ = home_;
+    reference_ = home_step_;
+    since_trial_ = 0;
+    return;
+  }
+  home_step_ = per_step;
+  if (reference_ == 0) reference_ = per_step;
+  // Index 0 is the most threads: "up" is towards it.
+  const size_t last = ladder_.size() - 1;
+  // The load changed: slower steps call a trial at fewer threads, faster
+  // ones a trial at more (where the ladder has them).
+  const bool slower = per_step > kDrift * reference_, faster = kDrift * per_step < reference_;
+  if ((slower && home_ < last) || (faster && home_ > 0)) {
+    reference_ = per_step;
+    since_trial_ = interval_ = kMinInterval;
+    trial_up_ = faster;
+  } else if (slower || faster) {
+    reference_ = per_step;
+  }
+  if (++since_trial_ < interval_) return;
+  current_ = home_ == 0 ? 1 : home_ == last ? last - 1 : trial_up_ ? home_ - 1 : home_ + 1;
+  trial_up_ = !trial_up_;
+}
+
+}  // namespace lab
