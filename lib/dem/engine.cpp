@@ -418,23 +418,8 @@ inline void prefetch_reactions(const Vec3* F, const Vec3* T, const int32_t* pj, 
   }
 }
 
-// The contact law on the pairs [c0, c1), in SIMD lanes, in chunks whose
-// partners are prefetched two chunks ahead.
-void evaluate_pairs(const ContactLaw& L, const int32_t* pi, const int32_t* pj, int64_t c0, int64_t c1,
-                    const PairResults& out) {
-  // Local copies: the stores through their pointers cannot reach them, so
-  // the parameters and pointers are loaded once, not after every store.
-  const ContactLaw law = L;
-  const PairResults res = out;
-  for (int64_t b0 = c0; b0 < c1; b0 += kBlock) {
-    const int64_t b1 = std::min(c1, b0 + kBlock);
-    prefetch_partners(law, pj, std::min(c1, b1 + kBlock), std::min(c1, b1 + 2 * kBlock));
-#pragma omp simd
-    for (int64_t c = b0; c < b1; ++c) evaluate_pair(law, res, c, c, pi[c], pj[c]);
-  }
-}
-
-// The same with the results of pair c at c - c0 (a block buffer).
+// The contact law on the pairs [c0, c1), in SIMD lanes, the results of
+// pair c at c - c0 (a block buffer).
 void evaluate_block(const ContactLaw& L, const int32_t* pi, const int32_t* pj, int64_t c0, int64_t c1,
                     const PairResults& out) {
   const ContactLaw law = L;
@@ -445,18 +430,15 @@ void evaluate_block(const ContactLaw& L, const int32_t* pi, const int32_t* pj, i
 
 }  // namespace
 
-// Two summation paths, kept on purpose: one thread runs the contact law and
-// the per-particle sums together in blocks of about kBlock pairs (the
-// results stay in L1: the faster path at one thread, which the pipelines
-// use); several threads run two passes, the law over pair ranges and then
-// the sums over particle ranges. Both add the same values in the same
-// (serial) order, so the forces are the same bits for any thread count
-// (Determinism.OneTwoAndThreeThreadsGiveIdenticalBits). One path for both
-// was measured slower: the two passes at one thread from 16,000 spheres up
-// (equal at 2,000), and each thread running the blocked sweep over its own
-// range at one thread and at two threads below the largest tilings
-// (lib/README.md "Large packings"; tests/bench/README.md "Engine changes
-// kept", "Engine ideas tried and dropped").
+// One summation path for any thread count: each thread runs the contact law
+// and the per-particle sums of its own particle range together, in blocks of
+// about kBlock pairs whose results stay in L1. The sums add the same values
+// in the same (serial) order as one thread over all particles, so the forces
+// are the same bits for any thread count, and the count may change between
+// steps (Determinism tests). It replaced two paths, the blocked sweep at one
+// thread and two passes (the law over pair ranges, the sums over particle
+// ranges, 96 bytes a pair through the caches) at several: the two passes
+// scaled worse (tests/bench/README.md, "Engine changes kept").
 void Engine::compute_forces(double shear_dt) {
   Particles& P = s_.particles;
   const Material& m = s_.material;
@@ -472,17 +454,15 @@ void Engine::compute_forces(double shear_dt) {
   const int64_t n = static_cast<int64_t>(P.size());
   const int64_t np = static_cast<int64_t>(pairs_.size());
 
-  // Phase 1: every pair, independently (SIMD lanes, threads over equal pair
-  // ranges). Phase 2: each particle sums its contacts in increasing partner
-  // index, first the pairs where it is the second member (partners i < p),
-  // then its own block (partners j > p), in (i, j) order with the results
-  // scattered straight into the sums. Threads own contiguous particle ranges;
-  // a pair whose second member is beyond the range adds to the owner's sum
-  // only, and the owner of that member picks it up first. The order is the
-  // serial one for any number of threads, so the sums are identical bit for
-  // bit.
+  // Each particle sums its contacts in increasing partner index: first the
+  // reactions of the pairs where it is the second member (partners i < p),
+  // then its own pairs (partners j > p). Threads own contiguous particle
+  // ranges; a particle with partners in a lower range ("shared") is summed
+  // again after the barrier from the pair results its partners' owners hand
+  // over, in that order, so that every sum is the serial one.
   const int threads = np < kParallelMin ? 1 : std::max(1, omp_get_max_threads());
-  const bool new_ranges = threads != range_threads_ || ranges_built_at_ != filters_;
+  const bool new_ranges =
+      threads != range_threads_ || ranges_built_at_ != filters_ || (threads > 1 && shared_.size() != size_t(n));
   if (new_ranges) {
     // Particle ranges change only with the pair list; balanced by estimated
     // cost: a touching pair about five times a listed one that does not
@@ -502,82 +482,40 @@ void Engine::compute_forces(double shear_dt) {
       while (t < threads && acc >= total * t / threads) range_start_[t++] = i + 1;
     }
     incoming_.resize(threads);
+    if (threads > 1) shared_.assign(n, 0);
   }
   const int32_t* pi = pairs_.i.data();
   const int32_t* aj_start = pairs_.as_j_start.data();
   const int32_t* aj = pairs_.as_j.data();
-  if (threads > 1 && pair_force_.x.size() != size_t(np)) {  // one thread keeps its results per block
+  if (threads > 1 && pair_force_.x.size() != size_t(np)) {  // the pairs a thread hands over
     pair_force_.resize(np);
     pair_arm_.resize(np);
   }
+  if (blocks_.size() < size_t(threads)) blocks_.resize(threads);
   const PairResults res{pair_force_.x.data(), pair_force_.y.data(), pair_force_.z.data(),
                         pair_arm_.x.data(),   pair_arm_.y.data(),   pair_arm_.z.data()};
-  const double *pfx = res.fx, *pfy = res.fy, *pfz = res.fz, *pax = res.ax, *pay = res.ay, *paz = res.az;
   const int32_t* bounds = range_start_.data();
 
-  auto sum_range = [&](int t) {
-    const int32_t lo = bounds[t], hi = bounds[t + 1];
-    // First the pairs arriving from lower ranges, on the few particles that
-    // have any (serial order: their partners i < lo come first). Which
-    // particles those are changes with the ranges (as_j lists ascend in i:
-    // the first entry tells).
-    std::vector<int32_t>& incoming = incoming_[t];
-    if (new_ranges) {
-      incoming.clear();
-      if (lo > 0)
-        for (int32_t p = lo; p < hi; ++p)
-          if (aj_start[p] < aj_start[p + 1] && pi[aj[aj_start[p]]] < lo) incoming.push_back(p);
-    }
-    for (const int32_t p : incoming) {
-      Vec3 f = F[p], tq = T[p];
-      for (int32_t k = aj_start[p]; k < aj_start[p + 1] && pi[aj[k]] < lo; ++k) {
-        const int32_t c = aj[k];
-        f.x -= pfx[c];  // the reaction: the same bits as adding -F
-        f.y -= pfy[c];
-        f.z -= pfz[c];
-        tq.x += pax[c];
-        tq.y += pay[c];
-        tq.z += paz[c];
-      }
-      F[p] = f;
-      T[p] = tq;
-    }
-    int64_t prefetched = first[lo];  // reactions prefetched up to this pair, two blocks ahead
-    for (int32_t i = lo; i < hi; ++i) {
-      const int64_t ahead = std::min<int64_t>(first[hi], first[i + 1] + 2 * kBlock);
-      prefetch_reactions(F, T, pj, prefetched, ahead);
-      prefetched = std::max(prefetched, ahead);
-      Vec3 fi = F[i], ti = T[i];
-      for (int32_t c = first[i]; c < first[i + 1]; ++c) {
-        const Vec3 fc{pfx[c], pfy[c], pfz[c]}, ac{pax[c], pay[c], paz[c]};
-        fi += fc;
-        ti += ac;
-        const int32_t j = pj[c];
-        if (j >= hi) continue;
-        F[j] -= fc;  // the reaction: the same bits as adding -F
-        T[j] += ac;
-      }
-      if (ext) fi += ext[i];
-      F[i] = fi;
-      T[i] = ti * r[i];
-    }
-  };
-
-  if (threads == 1) {
-    // The law and the sums in blocks of about kBlock pairs (whole
-    // particles): the results of a block stay in L1 between the two instead
-    // of a round trip through the caches or memory (96 bytes per pair). Same
-    // values in the same order as sum_range(0): the same bits.
-    for (int32_t i = 0; i < n;) {
+  // The law and the sums of the particles [lo, hi), in blocks of about
+  // kBlock pairs (whole particles): the results of a block stay in L1
+  // between the two instead of a round trip through the caches or memory
+  // (96 bytes per pair). Reactions on j >= hi belong to the next range; the
+  // pairs of a shared particle (one with partners below lo, whose sum the
+  // barrier must wait for) and those crossing hi are also written to `res`
+  // for the sums after the barrier.
+  auto sweep = [&](auto handover, int32_t lo, int32_t hi, PairBlock& blk) {
+    constexpr bool kHandover = decltype(handover)::value;
+    const uint8_t* shared = shared_.data();
+    for (int32_t i = lo; i < hi;) {
       const int32_t i0 = i, c0 = first[i0];
-      while (i < n && first[i] - c0 < kBlock) ++i;
+      while (i < hi && first[i] - c0 < kBlock) ++i;
       const int32_t c1 = first[i];
-      if (block_.x.size() < size_t(c1 - c0)) {  // grows to the largest block once, then never again
-        block_.resize(c1 - c0);
-        block_arm_.resize(c1 - c0);
+      if (blk.force.x.size() < size_t(c1 - c0)) {  // grows to the largest block once, then never again
+        blk.force.resize(c1 - c0);
+        blk.arm.resize(c1 - c0);
       }
-      const PairResults b{block_.x.data(), block_.y.data(), block_.z.data(),
-                          block_arm_.x.data(), block_arm_.y.data(), block_arm_.z.data()};
+      const PairResults b{blk.force.x.data(), blk.force.y.data(), blk.force.z.data(),
+                          blk.arm.x.data(),   blk.arm.y.data(),   blk.arm.z.data()};
       const int64_t pf0 = std::min<int64_t>(np, c1 + kBlock), pf1 = std::min<int64_t>(np, c1 + 2 * kBlock);
       prefetch_partners(law, pj, pf0, pf1);
       prefetch_reactions(F, T, pj, pf0, pf1);
@@ -590,6 +528,13 @@ void Engine::compute_forces(double shear_dt) {
           fi += fc;
           ti += ac;
           const int32_t j = pj[c];
+          if constexpr (kHandover) {
+            if (j >= hi || shared[q] || shared[j]) {
+              res.fx[c] = fc.x, res.fy[c] = fc.y, res.fz[c] = fc.z;
+              res.ax[c] = ac.x, res.ay[c] = ac.y, res.az[c] = ac.z;
+            }
+            if (j >= hi) continue;
+          }
           F[j] -= fc;  // the reaction: the same bits as adding -F
           T[j] += ac;
         }
@@ -598,15 +543,47 @@ void Engine::compute_forces(double shear_dt) {
         T[q] = ti * r[q];
       }
     }
+  };
+
+  if (threads == 1) {
+    sweep(std::false_type{}, 0, static_cast<int32_t>(n), blocks_[0]);
     wall_springs(0, static_cast<int32_t>(n), F);
   } else {
 #pragma omp parallel num_threads(threads)
     {
       const int t = omp_get_thread_num();
-      evaluate_pairs(law, pi, pj, np * t / threads, np * (t + 1) / threads, res);
+      const int32_t lo = bounds[t], hi = bounds[t + 1];
+      // The shared particles of the range: those with partners below lo
+      // (as_j lists ascend in i: the first entry tells). Which they are
+      // changes with the ranges.
+      std::vector<int32_t>& incoming = incoming_[t];
+      if (new_ranges) {
+        incoming.clear();
+        for (int32_t p = lo; p < hi; ++p) {
+          shared_[p] = lo > 0 && aj_start[p] < aj_start[p + 1] && pi[aj[aj_start[p]]] < lo;
+          if (shared_[p]) incoming.push_back(p);
+        }
+      }
+      sweep(std::true_type{}, lo, hi, blocks_[t]);
 #pragma omp barrier
-      sum_range(t);
-      wall_springs(bounds[t], bounds[t + 1], F);
+      // A shared particle's sum anew, in the serial order: the reactions of
+      // its partners i < p ascending, then its own pairs.
+      for (const int32_t p : incoming) {
+        Vec3 f{0.0, 0.0, 0.0}, tq{0.0, 0.0, 0.0};
+        for (int32_t k = aj_start[p]; k < aj_start[p + 1]; ++k) {
+          const int32_t c = aj[k];
+          f -= Vec3{res.fx[c], res.fy[c], res.fz[c]};
+          tq += Vec3{res.ax[c], res.ay[c], res.az[c]};
+        }
+        for (int32_t c = first[p]; c < first[p + 1]; ++c) {
+          f += Vec3{res.fx[c], res.fy[c], res.fz[c]};
+          tq += Vec3{res.ax[c], res.ay[c], res.az[c]};
+        }
+        if (ext) f += ext[p];
+        F[p] = f;
+        T[p] = tq * r[p];
+      }
+      wall_springs(lo, hi, F);
     }
   }
   wall_totals();

@@ -140,7 +140,11 @@ class Engine {
   // force on i (the force on j is its opposite) and n x F (the torque per
   // unit radius, the same for both members); -0 for pairs that do not touch.
   Soa3 pair_force_, pair_arm_;
-  Soa3 block_, block_arm_;  // one thread: the results of one block of pairs (force, n x F)
+  struct PairBlock {
+    Soa3 force, arm;
+  };
+  std::vector<PairBlock> blocks_;  // per thread: the results of one block of pairs (force, n x F)
+  std::vector<uint8_t> shared_;    // per particle: it has partners in a lower thread's range
   struct PairOut {
     Vec3 force, arm;
   };
