@@ -419,13 +419,84 @@ inline void prefetch_reactions(const Vec3* F, const Vec3* T, const int32_t* pj, 
 }
 
 // The contact law on the pairs [c0, c1), in SIMD lanes, the results of
-// pair c at c - c0 (a block buffer).
-void evaluate_block(const ContactLaw& L, const int32_t* pi, const int32_t* pj, int64_t c0, int64_t c1,
+// pair c at c - c0 (a block buffer). Inlined into each instantiation of
+// the sweep: called from two, GCC no longer inlines it, and one thread is 5 %
+// slower at 54,000 spheres.
+LAB_FORCE_INLINE void evaluate_block(const ContactLaw& L, const int32_t* pi, const int32_t* pj, int64_t c0, int64_t c1,
                     const PairResults& out) {
   const ContactLaw law = L;
   const PairResults res = out;
 #pragma omp simd
   for (int64_t c = c0; c < c1; ++c) evaluate_pair(law, res, c, c - c0, pi[c], pj[c]);
+}
+
+// The law and the sums of the particles [lo, hi), in blocks of about kBlock
+// pairs (whole particles): the results of a block stay in L1 between the two
+// instead of a round trip through the caches or memory (96 bytes per pair).
+// With kHandover (several threads), reactions on j >= hi belong to the next
+// range, and the pairs of a shared particle (one with partners below lo,
+// whose sum must wait for the barrier) and those crossing hi are also written
+// to `handover` for the sums after the barrier.
+struct ForceSweep {
+  ContactLaw law;
+  const int32_t *first, *pi, *pj;
+  Vec3 *F, *T;
+  const double* r;
+  const Vec3* ext;  // external forces, or nullptr
+  PairResults handover;
+  const uint8_t* shared;
+  int64_t np;
+};
+template <bool kHandover, class Block>
+void sweep_range(const ForceSweep& in, int32_t lo, int32_t hi, Block& block) {
+  // Local copies of the pointers: the stores through F and T cannot reach
+  // them, so they stay in registers (read through `in`, one thread is 4 %
+  // slower at 54,000 spheres).
+  const int32_t *const first = in.first, *const pi = in.pi, *const pj = in.pj;
+  Vec3 *const F = in.F, *const T = in.T;
+  const double* const r = in.r;
+  const Vec3* const ext = in.ext;
+  const uint8_t* const shared = in.shared;
+  const PairResults handover = in.handover;
+  const int64_t np = in.np;
+  for (int32_t i = lo; i < hi;) {
+    const int32_t i0 = i, c0 = first[i0];
+    while (i < hi && first[i] - c0 < kBlock) ++i;
+    const int32_t c1 = first[i];
+    if (block.force.x.size() < size_t(c1 - c0)) {  // grows to the largest block once, then never again
+      block.force.resize(c1 - c0);
+      block.arm.resize(c1 - c0);
+    }
+    const PairResults b{block.force.x.data(), block.force.y.data(), block.force.z.data(),
+                        block.arm.x.data(),   block.arm.y.data(),   block.arm.z.data()};
+    const int64_t pf0 = std::min<int64_t>(np, c1 + kBlock), pf1 = std::min<int64_t>(np, c1 + 2 * kBlock);
+    prefetch_partners(in.law, pj, pf0, pf1);
+    prefetch_reactions(F, T, pj, pf0, pf1);
+    evaluate_block(in.law, pi, pj, c0, c1, b);
+    for (int32_t q = i0; q < i; ++q) {
+      Vec3 fi = F[q], ti = T[q];
+      for (int32_t c = first[q]; c < first[q + 1]; ++c) {
+        const int32_t o = c - c0;
+        const Vec3 fc{b.fx[o], b.fy[o], b.fz[o]}, ac{b.ax[o], b.ay[o], b.az[o]};
+        fi += fc;
+        ti += ac;
+        const int32_t j = pj[c];
+        if constexpr (kHandover) {
+          if (j >= hi || shared[q] || shared[j]) {
+            const PairResults& h = handover;
+            h.fx[c] = fc.x, h.fy[c] = fc.y, h.fz[c] = fc.z;
+            h.ax[c] = ac.x, h.ay[c] = ac.y, h.az[c] = ac.z;
+          }
+          if (j >= hi) continue;
+        }
+        F[j] -= fc;  // the reaction: the same bits as adding -F
+        T[j] += ac;
+      }
+      if (ext) fi += ext[q];
+      F[q] = fi;
+      T[q] = ti * r[q];
+    }
+  }
 }
 
 }  // namespace
@@ -495,58 +566,10 @@ void Engine::compute_forces(double shear_dt) {
   const PairResults res{pair_force_.x.data(), pair_force_.y.data(), pair_force_.z.data(),
                         pair_arm_.x.data(),   pair_arm_.y.data(),   pair_arm_.z.data()};
   const int32_t* bounds = range_start_.data();
-
-  // The law and the sums of the particles [lo, hi), in blocks of about
-  // kBlock pairs (whole particles): the results of a block stay in L1
-  // between the two instead of a round trip through the caches or memory
-  // (96 bytes per pair). Reactions on j >= hi belong to the next range; the
-  // pairs of a shared particle (one with partners below lo, whose sum the
-  // barrier must wait for) and those crossing hi are also written to `res`
-  // for the sums after the barrier.
-  auto sweep = [&](auto handover, int32_t lo, int32_t hi, PairBlock& blk) {
-    constexpr bool kHandover = decltype(handover)::value;
-    const uint8_t* shared = shared_.data();
-    for (int32_t i = lo; i < hi;) {
-      const int32_t i0 = i, c0 = first[i0];
-      while (i < hi && first[i] - c0 < kBlock) ++i;
-      const int32_t c1 = first[i];
-      if (blk.force.x.size() < size_t(c1 - c0)) {  // grows to the largest block once, then never again
-        blk.force.resize(c1 - c0);
-        blk.arm.resize(c1 - c0);
-      }
-      const PairResults b{blk.force.x.data(), blk.force.y.data(), blk.force.z.data(),
-                          blk.arm.x.data(),   blk.arm.y.data(),   blk.arm.z.data()};
-      const int64_t pf0 = std::min<int64_t>(np, c1 + kBlock), pf1 = std::min<int64_t>(np, c1 + 2 * kBlock);
-      prefetch_partners(law, pj, pf0, pf1);
-      prefetch_reactions(F, T, pj, pf0, pf1);
-      evaluate_block(law, pi, pj, c0, c1, b);
-      for (int32_t q = i0; q < i; ++q) {
-        Vec3 fi = F[q], ti = T[q];
-        for (int32_t c = first[q]; c < first[q + 1]; ++c) {
-          const int32_t o = c - c0;
-          const Vec3 fc{b.fx[o], b.fy[o], b.fz[o]}, ac{b.ax[o], b.ay[o], b.az[o]};
-          fi += fc;
-          ti += ac;
-          const int32_t j = pj[c];
-          if constexpr (kHandover) {
-            if (j >= hi || shared[q] || shared[j]) {
-              res.fx[c] = fc.x, res.fy[c] = fc.y, res.fz[c] = fc.z;
-              res.ax[c] = ac.x, res.ay[c] = ac.y, res.az[c] = ac.z;
-            }
-            if (j >= hi) continue;
-          }
-          F[j] -= fc;  // the reaction: the same bits as adding -F
-          T[j] += ac;
-        }
-        if (ext) fi += ext[q];
-        F[q] = fi;
-        T[q] = ti * r[q];
-      }
-    }
-  };
+  const ForceSweep sweep{law, first, pi, pj, F, T, r, ext, res, shared_.data(), np};
 
   if (threads == 1) {
-    sweep(std::false_type{}, 0, static_cast<int32_t>(n), blocks_[0]);
+    sweep_range<false>(sweep, 0, static_cast<int32_t>(n), blocks_[0]);
     wall_springs(0, static_cast<int32_t>(n), F);
   } else {
 #pragma omp parallel num_threads(threads)
@@ -564,7 +587,7 @@ void Engine::compute_forces(double shear_dt) {
           if (shared_[p]) incoming.push_back(p);
         }
       }
-      sweep(std::true_type{}, lo, hi, blocks_[t]);
+      sweep_range<true>(sweep, lo, hi, blocks_[t]);
 #pragma omp barrier
       // A shared particle's sum anew, in the serial order: the reactions of
       // its partners i < p ascending, then its own pairs.
