@@ -3,6 +3,8 @@
 #   make bench          our engine, 1 thread and all processors -> out/bench/<packing>-dem-bench.txt
 #   make bench-yade     the same problem in YADE (yade -j1), ratio against our 1-thread figure
 #   make bench-lammps   the same problem in LAMMPS (pair gran/hooke/history), if installed
+#   make bench-shared   `bench` beside a process that keeps one core busy
+#   make bench-timeline one and all threads alternating for 60 s
 #
 # Variables: BENCH_STEPS (timed steps, default 2000), BENCH_WARMUP (default 500),
 # BENCH_THREADS (second thread count, default: all processors), YADE, LAMMPS, BENCH_PYTHON.
@@ -26,7 +28,7 @@ LAMMPS ?= $(firstword $(shell command -v lmp lmp_serial lmp_stable 2>/dev/null))
 LAMMPS_MISSING = @echo "$@: no LAMMPS executable (lmp) found. Install it (Debian 12: apt-get install -y lammps)"; \
   echo "or pass LAMMPS=/path/to/lmp; skipping."
 
-.PHONY: bench bench-yade bench-lammps
+.PHONY: bench bench-yade bench-lammps bench-shared bench-timeline
 
 # The packing is a cache: built once, and not rebuilt when gen-sample changes
 # (order-only prerequisite). Delete the file to regenerate it.
@@ -51,6 +53,21 @@ BENCH_RUN = $(BENCH_BIN) $(BENCH_PACKING) --steps $(BENCH_STEPS) --warmup $(BENC
   --threads $(BENCH_THREADS) --out $(BENCH_TAG)-dem-bench.txt
 bench: $(BENCH_BIN) $(BENCH_PACKING)
 	$(BENCH_RUN)
+
+# The same beside another process that keeps one core busy (a shell loop):
+# fixed thread counts against the tools' default (N-auto), three runs each
+# -> out/bench/<packing>-shared-bench.txt
+bench-shared: $(BENCH_BIN) $(BENCH_PACKING)
+	@sh -c 'while :; do :; done' & busy=$$!; trap "kill $$busy" EXIT; \
+	$(BENCH_BIN) $(BENCH_PACKING) --steps $(BENCH_STEPS) --warmup $(BENCH_WARMUP) --threads $(BENCH_THREADS) \
+	  --repeat 3 --out $(BENCH_TAG)-shared-bench.txt
+
+# 60 s of blocks of 500 steps alternating one and all threads: whether the
+# machine's two-thread speed-up changes in time (tests/bench/README.md,
+# "Sharing the cores")
+bench-timeline: $(BENCH_BIN) $(BENCH_PACKING)
+	$(BENCH_BIN) $(BENCH_PACKING) --warmup $(BENCH_WARMUP) --threads $(BENCH_THREADS) --timeline 60 \
+	  | tee $(BENCH_TAG)-timeline.txt
 
 # The comparisons need our 1-thread figure: made by `bench` only when missing.
 $(BENCH_TAG)-dem-bench.txt: | $(BENCH_BIN) $(BENCH_PACKING)

@@ -101,6 +101,11 @@ int main(int argc, char** argv) {
   app.add_option("--repeat", repeat, "timed runs per thread count, alternating; the fastest is reported "
                  "(a shared or virtual machine adds noise, never speed)")->check(CLI::PositiveNumber)
       ->capture_default_str();
+  double timeline = 0;
+  app.add_option("--timeline", timeline,
+                 "instead of the table: for this many seconds, blocks of 500 steps alternating 1 and all threads "
+                 "(fixed), one line per block (s since start, threads, us per step): how the machine's two-thread "
+                 "speed changes in time")->check(CLI::NonNegativeNumber);
   app.add_option("-o,--out", out, "also write the table to this file");
   CLI11_PARSE(app, argc, argv);
 
@@ -110,6 +115,26 @@ int main(int argc, char** argv) {
     const size_t n = loaded.particles.size();
     if (n == 0) throw lab::InputError(input + ": no particles");
 
+    if (timeline > 0) {
+      const int all = max_threads > 0 ? max_threads : omp_get_num_procs();
+      lab::State s = loaded;
+      lab::Engine e(s);
+      e.adapt_threads(false);
+      e.run(warmup);
+      const auto start = std::chrono::steady_clock::now();
+      auto since = [](std::chrono::steady_clock::time_point a) {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+      };
+      for (int64_t b = 0; since(start) < timeline; ++b) {
+        const int threads = b % 2 ? 1 : all;
+        omp_set_num_threads(threads);
+        const auto t0 = std::chrono::steady_clock::now();
+        const double at = std::chrono::duration<double>(t0 - start).count();
+        e.run(500);
+        std::printf("%8.2f  %2d  %8.1f\n", at, threads, 1e6 * since(t0) / 500);
+      }
+      return 0;
+    }
     // 1 and `all` threads fixed, then `all` as the tools run by default (the
     // count of each step chosen by measurement, dem/thread_governor.hpp).
     struct Config {
