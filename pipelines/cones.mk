@@ -33,39 +33,47 @@ ifneq ($(filter-out $(CH4_ETAS),$(CONES_ETAS)),)
 endif
 
 CONES_DIR := $(CH4_DIR)/cones
-CONES_P := $(CH4_PROBE_P) CONES_COARSE CONES_OFFSET CONES_TOLERANCE CONES_MARGIN CONES_MAX_ROUNDS
 # round 0: CONES_COARSE directions 360/CONES_COARSE apart from CONES_OFFSET, as %g
 CONES_FAN = $(shell awk 'BEGIN { n = $(CONES_COARSE); for (k = 0; k < n; k++) { t = $(CONES_OFFSET) + 360 * k / n; \
   t -= 360 * int(t / 360); if (t < 0) t += 360; printf "%g\n", t } }' | sort -g)
 
 # The search of one state: rounds until w2env asks for nothing more. Every
 # round rewrites its files; the probes stay (up to date on a rerun). Each
-# round's wall time goes to eta<v>/rounds.tsv: round, directions, probes made
+# round's wall time goes to <search>/rounds.tsv: round, directions, probes made
 # (newer than the round's start), seconds of the probes' sub-make and of
 # w2env (no tool records its wall time in its output).
+# $(call cone_search,SEARCH_DIR,STATE_DIR,PROBE_PREFIX,PARAM_DIR,PARAM_VARS,SUB_MAKE_ARGS)
+#   SEARCH_DIR/<name>.h5 from the state STATE_DIR/<name>.h5 with the probes
+#   PROBE_PREFIX<name>/theta<t>.h5, which a rule of the sub-make must make
+#   (SUB_MAKE_ARGS: variables it needs for that, with $$* for <name>);
+#   PARAM_VARS: the probe parameters (stamps in PARAM_DIR).
 # (the command is echoed as make echoes a recipe's)
 CONES_W2ENV = $(call tool,w2env) $$files --next-directions $$d/round$$((k + 1)).txt --search-round $$k \
   --edge-tolerance $(CONES_TOLERANCE) --margin $(CONES_MARGIN) -o $$d/envelope$$k.h5
-$(CONES_DIR)/eta%.h5: $(CH4_DIR)/stable/eta%.h5 $(call params,$(CH4_DIR),$(CONES_P)) | $(BINDIR)/probe $(BINDIR)/w2env
-	@set -e; d=$(CONES_DIR)/eta$*; rm -rf $$d; mkdir -p $$d; \
-	printf '%s\n' $(CONES_FAN) > $$d/round0.txt; all=; k=0; last=; \
-	printf 'round\tdirections\tprobes_made\tprobe_s\tw2env_s\n' > $$d/rounds.tsv; \
-	while [ -s $$d/round$$k.txt ]; do \
-	  if [ $$k -ge $(CONES_MAX_ROUNDS) ]; then echo "cones: eta$*: stopped after $(CONES_MAX_ROUNDS) rounds (CONES_MAX_ROUNDS)"; break; fi; \
-	  all="$$all $$(cat $$d/round$$k.txt)"; \
-	  files=$$(for t in $$all; do printf '%s ' $(CH4_DIR)/probe/eta$*/theta$$t.h5; done); \
-	  echo "cones: eta$* round $$k: $$(wc -l < $$d/round$$k.txt) directions"; \
-	  touch $$d/.round_start; t0=$$(date +%s.%N); \
-	  $(MAKE) --no-print-directory cones-probes CONES_PROBES="$$files"; \
-	  t1=$$(date +%s.%N); made=$$(find $$files -newer $$d/.round_start | wc -l); \
-	  echo "$(CONES_W2ENV)"; $(CONES_W2ENV); \
-	  t2=$$(date +%s.%N); \
-	  awk -v k=$$k -v n=$$(wc -l < $$d/round$$k.txt) -v m=$$made -v a=$$t0 -v b=$$t1 -v c=$$t2 \
-	    'BEGIN { printf "%d\t%d\t%d\t%.2f\t%.2f\n", k, n, m, b - a, c - b }' >> $$d/rounds.tsv; \
-	  last=$$d/envelope$$k.h5; k=$$((k + 1)); \
-	done; rm -f $$d/.round_start; \
-	[ -n "$$last" ] || { echo "error: cones: eta$*: no round ran (CONES_MAX_ROUNDS = $(CONES_MAX_ROUNDS))" >&2; exit 1; }; \
-	cp $$last $@.tmp && mv $@.tmp $@
+define cone_search
+$(1)/%.h5: $(2)/%.h5 $(call params,$(4),$(5) $(CONES_SEARCH_P)) | $(BINDIR)/probe $(BINDIR)/w2env
+	@set -e; d=$(1)/$$*; rm -rf $$$$d; mkdir -p $$$$d; \
+	printf '%s\n' $$(CONES_FAN) > $$$$d/round0.txt; all=; k=0; last=; \
+	printf 'round\tdirections\tprobes_made\tprobe_s\tw2env_s\n' > $$$$d/rounds.tsv; \
+	while [ -s $$$$d/round$$$$k.txt ]; do \
+	  if [ $$$$k -ge $(CONES_MAX_ROUNDS) ]; then echo "cones: $$*: stopped after $(CONES_MAX_ROUNDS) rounds (CONES_MAX_ROUNDS)"; break; fi; \
+	  all="$$$$all $$$$(cat $$$$d/round$$$$k.txt)"; \
+	  files=$$$$(for t in $$$$all; do printf '%s ' $(3)$$*/theta$$$$t.h5; done); \
+	  echo "cones: $$* round $$$$k: $$$$(wc -l < $$$$d/round$$$$k.txt) directions"; \
+	  touch $$$$d/.round_start; t0=$$$$(date +%s.%N); \
+	  $$(MAKE) --no-print-directory cones-probes CONES_PROBES="$$$$files" $(6); \
+	  t1=$$$$(date +%s.%N); made=$$$$(find $$$$files -newer $$$$d/.round_start | wc -l); \
+	  echo "$$(CONES_W2ENV)"; $$(CONES_W2ENV); \
+	  t2=$$$$(date +%s.%N); \
+	  awk -v k=$$$$k -v n=$$$$(wc -l < $$$$d/round$$$$k.txt) -v m=$$$$made -v a=$$$$t0 -v b=$$$$t1 -v c=$$$$t2 \
+	    'BEGIN { printf "%d\t%d\t%d\t%.2f\t%.2f\n", k, n, m, b - a, c - b }' >> $$$$d/rounds.tsv; \
+	  last=$$$$d/envelope$$$$k.h5; k=$$$$((k + 1)); \
+	done; rm -f $$$$d/.round_start; \
+	[ -n "$$$$last" ] || { echo "error: cones: $$*: no round ran (CONES_MAX_ROUNDS = $(CONES_MAX_ROUNDS))" >&2; exit 1; }; \
+	cp $$$$last $$@.tmp && mv $$@.tmp $$@
+endef
+CONES_SEARCH_P := CONES_COARSE CONES_OFFSET CONES_TOLERANCE CONES_MARGIN CONES_MAX_ROUNDS
+$(eval $(call cone_search,$(CONES_DIR),$(CH4_DIR)/stable,$(CH4_DIR)/probe/,$(CH4_DIR),$(CH4_PROBE_P),))
 
 # the probes of a round (the sub-make's goal: no "is up to date" line per probe)
 .PHONY: cones-probes

@@ -231,3 +231,69 @@ def grading_rows(states, thesis_of=None, eroded=False):
             rows.append(head + [name, fmt(g.get(value), ".3g"), grading_threshold(g, key), g.get(f"{key}_verdict", "n/a"),
                                 thesis_of(label, key) if thesis_of else "-"])
     return rows, found
+
+
+# ---- stability maps (pipelines/stabmap.mk, data-schema/stabmap-v1.schema)
+def stability_map(path):
+    """The map of a sample as a dict: its root attributes and /points columns (arrays); None when absent."""
+    if not path or not os.path.isfile(path):
+        return None
+    with h5py.File(path, "r") as f:
+        m = {k: attr(f, k) for k in f.attrs}
+        m["points"] = {k: f["points"][k][()] for k in f["points"]}
+    return m
+
+
+def stability_map_axes(fig, path, extra=(), title=None):
+    """Cone width (left) and W2n min (right) against eta for the map at path, eta_c dotted and its bracket shaded;
+    each map of `extra` (eroded samples: one point each) as labelled triangles. Returns the map's dict."""
+    m = stability_map(path)
+    if m is None:
+        raise NotComputed(f"{path} (make stability-map)")
+    axes = (fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2))
+    p = m["points"]
+    uns = p["unstable"].astype(bool)
+    for ax, key, label in ((axes[0], "cone_width", "total cone width (deg)"), (axes[1], "w2n_min", "min W2n")):
+        ax.plot(p["eta"], p[key], "-", color="0.6", lw=0.8)
+        ax.plot(p["eta"][~uns], p[key][~uns], "o", mfc="none", color="tab:blue", label="no cone")
+        ax.plot(p["eta"][uns], p[key][uns], "o", color="tab:red", label="cone")
+        for e in extra:
+            x = stability_map(e)
+            if x is not None:
+                q = x["points"]
+                ax.plot(q["eta"], q[key], "^", ms=8, mfc="none" if not q["unstable"].any() else "tab:orange",
+                        color="tab:orange", label=x["sample"].replace("after_", "after flow ").replace("_", " "))
+        if m.get("bracket_stable") is not None:
+            reference(ax.axvspan(m["bracket_stable"], m["bracket_unstable"], color="tab:red", alpha=0.15))
+        if m.get("eta_c") is not None:
+            reference(ax.axvline(m["eta_c"], color="tab:red", ls=":", lw=1))
+        ax.set_xlabel("stress ratio eta = q/p")
+        ax.set_ylabel(label)
+    reference(axes[1].axhline(0.0, color="red", ls="--", lw=0.8))
+    axes[0].legend(fontsize=7, loc="upper left")
+    if title:
+        axes[0].set_title(title, fontsize=9)
+    fig.subplots_adjust(wspace=0.35)
+    return m
+
+
+def stability_map_text(m):
+    """eta_c with its bracket, as the report's headline shows it."""
+    s = m.get("status")
+    if s == "bracketed" or s == "open":
+        return f"{m['eta_c']:g} (bracket [{m['bracket_stable']:g}, {m['bracket_unstable']:g}]" + \
+            (", bisection stopped at its round limit)" if s == "open" else ")")
+    if s == "below":
+        return f"at or below {m['eta_c']:g} (a cone at the smallest eta visited)"
+    return f"none up to eta = {m['eta_max']:g}"
+
+
+def stability_map_cost_row(label, m):
+    """A row of the cost table: sample, eta_c, etas visited (new states), bisection rounds, probes, seconds."""
+    p = m["points"]
+    return [label, stability_map_text(m), f"{len(p['eta'])} ({int(m['new_state_count'])})", f"{int(m['round_count'])}",
+            f"{int(m['probe_count'])}", fmt(m["prepare_seconds"], ".0f"), fmt(m["search_seconds"], ".0f")]
+
+
+STABILITY_MAP_COST_HEADER = ["sample", "eta_c (bracket)", "etas visited (new states)", "bisection rounds", "probes",
+                             "new states: wall s", "cone searches: wall s"]

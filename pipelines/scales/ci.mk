@@ -119,3 +119,10 @@ OUTLOOK_DURATION := 0.002
 OUTLOOK_SAVE_TIMES := 0.001
 OUTLOOK_THETAS := 0 90 180 270
 OUTLOOK_PROBE_FUNB := 1e-2
+
+# ---- Stability maps: a bracket of 0.05 (one or two rounds), the graded
+# sample reaches the thesis's 0.9 (this sample peaks at 1.01); no dense map
+# (it would add chapter 3's sample to chapter 4's report)
+STABMAP_TOLERANCE := 0.05
+STABMAP_GRADED_ETAS := 0.9
+STABMAP_DENSE_ETAS :=

@@ -65,3 +65,9 @@ OUTLOOK_DURATION := 0.02
 OUTLOOK_SAVE_TIMES := 0.005 0.01 0.015
 OUTLOOK_THETAS := $(CH4_THETAS)
 OUTLOOK_PROBE_FUNB := 1e-3
+
+# stability maps: to 0.01; the graded sample up to the thesis's 0.9, the dense
+# one (chapter 3's densest) at three stress ratios
+STABMAP_TOLERANCE := 0.01
+STABMAP_GRADED_ETAS := 0.8 0.9
+STABMAP_DENSE_ETAS := 0.3 0.45 0.6

@@ -176,3 +176,15 @@ OUTLOOK_THETAS := $(CH4_THETAS)
 OUTLOOK_PROBE_MAGNITUDE := 1e3
 OUTLOOK_PROBE_RATE := 300e3
 OUTLOOK_PROBE_FUNB := 1e-4
+
+# ---- Stability maps (pipelines/stabmap.mk): eta_c of the first cone bisected
+# to STABMAP_TOLERANCE from the chapters' states (CH4_ETAS, CH5_ETAS, up to
+# the graded sample's 0.9) and these extra states, new ones (a triaxial run
+# from the sample to past the first crossing of eta, stabilize, cone search)
+STABMAP_TOLERANCE := 0.01
+STABMAP_MAX_ROUNDS := 8
+STABMAP_LOOSE_ETAS :=
+STABMAP_GRADED_ETAS :=
+# chapter 3's densest sample along its triaxial path (none reused: chapter 3
+# saves states by strain and stabilizes none)
+STABMAP_DENSE_ETAS := 0.3 0.4 0.5 0.6 0.7

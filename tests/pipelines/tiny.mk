@@ -34,3 +34,5 @@ CH4_TRANSIENT_THETAS :=
 CH4_SLIDING_MAGNITUDES :=
 CH4_STIFFNESS_SCALES :=
 CH4_MICRO_MAGNITUDES :=
+# no stability map (tests/pipelines/test_stability_map.sh asks for one)
+STABMAP_SAMPLES :=
