@@ -21,9 +21,9 @@ stable (no cone) to unstable (a cone: W2n < 0 in some direction).
 
 The bracket: with the points sorted by eta, eta_c is the smallest unstable
 eta above a stable one, the stable end the largest stable eta below it. The
-next eta is the multiple of T strictly inside the bracket nearest its middle,
-so the visited etas stay on one grid whatever the bracket (a state made for
-one run is reused by the next) and the bracket halves each round.
+next eta is the bracket's middle: the bracket halves each round, and the
+etas visited do not depend on T (a smaller T continues the bisection of a
+larger one with the states it made).
 """
 import argparse
 import math
@@ -117,15 +117,14 @@ def bracket(points):
 
 
 def next_eta(points, tol):
-    """The next eta to visit, or None: the multiple of tol strictly inside the bracket nearest its middle."""
+    """The next eta to visit, or None: the middle of the bracket (to the 6 digits of the saved states' names)."""
     status, lo, hi = bracket(points)
     if status != "bracketed" or hi - lo <= tol * (1 + 1e-9):
         return None
-    inside = [k * tol for k in range(math.floor(lo / tol) - 1, math.ceil(hi / tol) + 2)
-              if lo + 1e-9 * tol < k * tol < hi - 1e-9 * tol]
-    mid = 0.5 * (lo + hi)
-    v = min(inside, key=lambda x: (abs(x - mid), x))
-    return float(f"{round(v, 10):.10g}")
+    v = float(f"{0.5 * (lo + hi):.6g}")
+    if not lo < v < hi:
+        raise SystemExit(f"stabmap.py: the bracket [{lo:g}, {hi:g}] is narrower than the names' 6 digits")
+    return v
 
 
 def cmd_stop_strain(args):
