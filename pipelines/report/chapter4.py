@@ -7,9 +7,10 @@ from functools import cached_property
 import h5py
 import numpy as np
 
-from common import (GRADING_HEADER, cite, cone_text, envelope_rows, eta_of, fmt, grading_rows, last, polar_envelopes,
+from common import (GRADING_HEADER, STABILITY_MAP_COST_HEADER, cite, stability_map_axes, stability_map_cost_row,
+                    stability_map_text, cone_text, envelope_rows, eta_of, fmt, grading_rows, last, polar_envelopes,
                     psd_axes, strain_stress, triaxial_axes)
-from common import w2_zero
+from common import stability_map as stability_map_of, w2_zero
 from h5util import attr, cone, cones_of, dataset, envelope, files, history, number, run_attr, sorted_by
 from ledger import Context, NotComputed, Registry, Verdict, angle, holds, reference, text, unknown, versus, worst
 from thesis import VALUES, number as thesis_number, numbers as thesis_numbers
@@ -190,6 +191,63 @@ def directional_analyses(c):
     c.headline("cone range at that eta", cone_text(first[1]) if first else "none",
                "{first_cone_direction}; {first_cone_range}",
                verdict=cone_around(first[1], thesis_number("first_cone_direction")) if first else holds(False, "no cone"))
+    return rows
+
+
+STABILITY_MAPS = (("loose", "stabmap/loose/map.h5"), ("dense (chapter 3)", "stabmap/dense/map.h5"))
+
+
+@reg.figure("Fig. 4.3", size=(10, 4))
+def stability_map(c, fig):
+    """stability map: cone width and W2n min against the stress ratio (beyond the thesis)
+
+    The cone search (cones.mk: a coarse fan, then probes where W2n changes sign, edges to {ours_edge} deg) at the
+    chapter's stabilized states and at new ones along the same triaxial path (a triaxial run from the sample saved
+    at eta, stabilized as the chapter's), the stress ratio eta_c of the first cone (W2n < 0) bisected to
+    {ours_tol}: dotted, its bracket shaded; open circles: no cone, filled: a cone. The loose sample (chapter 4's)
+    and, when the scale maps it, chapter 3's densest sample along its triaxial path, stabilized and probed as
+    chapter 4's (pipelines/stabmap.mk). Thesis: the first cone at eta about {first_cone_eta}, {first_cone_direction},
+    from 9 states 0.05 apart."""
+    paths = [(label, c.path(rel)) for label, rel in STABILITY_MAPS]
+    drawn = stability_map_axes(fig, paths)
+    if "dense (chapter 3)" not in drawn:
+        c.partial("the dense sample's map (STABMAP_DENSE_ETAS empty at this scale: chapter 3's sample not mapped)")
+    m = drawn["loose"] if "loose" in drawn else None
+    if m is None:
+        raise NotComputed("stabmap/loose/map.h5 (make stability-map)")
+    lo, hi = m.get("bracket_stable"), m.get("bracket_unstable")
+    thesis_eta = thesis_number("first_cone_eta")
+    c.headline("eta_c of the first cone, bisected (loose)", stability_map_text(m), "{first_cone_eta}",
+               verdict=(holds(lo < thesis_eta <= hi, f"the thesis's {thesis_eta:g} "
+                              + ("in" if lo < thesis_eta <= hi else "outside") + " the bracket")
+                        if m["status"] in ("bracketed", "open") else versus(hi, thesis_eta) if hi is not None
+                        else holds(False, "no cone")))
+    if "dense (chapter 3)" in drawn:
+        c.headline("eta_c of the first cone, bisected (dense)", stability_map_text(drawn["dense (chapter 3)"]),
+                   verdict=unknown("the thesis maps no dense sample"))
+    return {"ours_tol": f"{m['tolerance']:g}", "ours_edge": _cones_tolerance(c)}
+
+
+def _cones_tolerance(c):
+    p = c.path(".params", "CONES_TOLERANCE.param")
+    return open(p).read().strip() if os.path.exists(p) else "1"
+
+
+@reg.table("Fig. 4.3", header=STABILITY_MAP_COST_HEADER)
+def stability_map_cost(c):
+    """Stability maps: eta_c and the cost
+
+    Per sample: eta_c with its bracket, the stress ratios visited (of them new states: a triaxial run from the sample
+    to past the first crossing of eta, and stabilize), the bisection rounds, the probes of all the cone searches,
+    and the wall seconds of the new states' preparation and of the searches (their probes and w2env), this run's
+    (a reused state's preparation is the chapter's, not counted)."""
+    rows = []
+    for label, rel in STABILITY_MAPS:
+        m = stability_map_of(c.path(rel))
+        if m is not None:
+            rows.append(stability_map_cost_row(label, m))
+    if not rows:
+        raise NotComputed("stabmap/*/map.h5 (make stability-map)")
     return rows
 
 

@@ -8,10 +8,11 @@ from functools import cached_property
 import h5py
 import numpy as np
 
-from common import (GRADING_ERODED_HEADER, cite, cone_text, envelope_rows, find, fmt, grading_rows, passing_size,
+from common import (GRADING_ERODED_HEADER, STABILITY_MAP_COST_HEADER, stability_map as stability_map_of,
+                    stability_map_axes, stability_map_cost_row, stability_map_text, cite, cone_text, envelope_rows, find, fmt, grading_rows, passing_size,
                     polar_envelopes, profile_deviation, psd_axes, triaxial_axes)
 from h5util import attr, cones_of, dataset, envelope, files, history, number, run_attr, sorted_by
-from ledger import Context, Registry, holds, reference, unknown, versus, worst
+from ledger import Context, NotComputed, Registry, holds, reference, unknown, versus, worst
 from thesis import VALUES, number as thesis_number, numbers as thesis_numbers
 
 FLOW_THETA = {"x": 0.0, "z": 90.0, "-x": 180.0, "-z": 270.0}  # the (e_x, e_z) plane of transport --sweep
@@ -555,6 +556,53 @@ def directional_analyses_before_flow(c):
     c.headline("first eta with a cone (graded)", fmt(first[0], "g") if first else "none", "{ch5_first_cone_eta}",
                verdict=versus(first[0], thesis_number("ch5_first_cone_eta")) if first else
                holds(False, f"no cone up to eta = {max(v for v, _ in c.envs):g}"))
+    return rows
+
+
+def eroded_maps(c):
+    """(label, map file) of the eroded samples (stabmap/after_<run>/map.h5: one point each, at the flow's eta)."""
+    out = []
+    for p in sorted(files(c.dir, "stabmap/after_*/map.h5")):
+        run = os.path.basename(os.path.dirname(p))[len("after_"):]
+        m = re.fullmatch(r"eta([^_]+)_I([^_]+)_(\w+)", run)
+        out.append((f"eroded, eta {m.group(1)}, I = {m.group(2)}, {m.group(3)}" if m else run, p))
+    return out
+
+
+@reg.figure("Fig. 5.19", size=(10, 4))
+def stability_map(c, fig):
+    """stability map of the graded sample, before and after erosion (beyond the thesis)
+
+    The cone search (cones.mk) at the chapter's stabilized states and at new ones on the same triaxial path up to
+    eta = {ours_max}, the stress ratio eta_c of the first cone (W2n < 0) bisected to {ours_tol} (dotted, its
+    bracket shaded; open circles: no cone, filled: a cone); triangles: the eroded samples re-stabilized after each
+    flow (graded/after/), searched at the flow's eta only: no triaxial path continues from an eroded state (that
+    would take a triaxial test that starts from a stabilized anisotropic state, pipelines/README.md, "Stability
+    maps"). Thesis: {ch5_first_cone_eta}."""
+    m = stability_map_axes(fig, [("graded", c.path("stabmap", "graded", "map.h5"))], extra=eroded_maps(c))["graded"]
+    thesis_eta = thesis_number("ch5_first_cone_eta")
+    lo, hi = m.get("bracket_stable"), m.get("bracket_unstable")
+    c.headline("eta_c of the first cone, bisected (graded)", stability_map_text(m), "{ch5_first_cone_eta}",
+               verdict=(holds(lo < thesis_eta <= hi, f"the thesis's {thesis_eta:g} "
+                              + ("in" if lo < thesis_eta <= hi else "outside") + " the bracket")
+                        if m["status"] in ("bracketed", "open") else versus(hi, thesis_eta) if hi is not None
+                        else holds(m["eta_max"] < thesis_eta, f"no cone up to eta = {m['eta_max']:g}")))
+    return {"ours_tol": f"{m['tolerance']:g}", "ours_max": f"{m['eta_max']:g}"}
+
+
+@reg.table("Fig. 5.19", header=STABILITY_MAP_COST_HEADER)
+def stability_map_cost(c):
+    """Stability maps of the graded sample and of the eroded samples: eta_c and the cost
+
+    As chapter 4's table: the stress ratios visited (new states), bisection rounds, probes, wall seconds of the new
+    states' preparation and of the cone searches; an eroded sample has one point, the chapter's state."""
+    rows = []
+    for label, p in [("graded", c.path("stabmap", "graded", "map.h5"))] + eroded_maps(c):
+        m = stability_map_of(p)
+        if m is not None:
+            rows.append(stability_map_cost_row(label, m))
+    if not rows:
+        raise NotComputed("stabmap/graded/map.h5 (make stability-map)")
     return rows
 
 

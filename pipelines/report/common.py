@@ -244,37 +244,45 @@ def stability_map(path):
     return m
 
 
-def stability_map_axes(fig, path, extra=(), title=None):
-    """Cone width (left) and W2n min (right) against eta for the map at path, eta_c dotted and its bracket shaded;
-    each map of `extra` (eroded samples: one point each) as labelled triangles. Returns the map's dict."""
-    m = stability_map(path)
-    if m is None:
-        raise NotComputed(f"{path} (make stability-map)")
+def stability_map_axes(fig, maps, extra=()):
+    """Cone width (left) and W2n min (right) against eta of each map (label, path): open circles no cone, filled a
+    cone, eta_c dotted and its bracket shaded in the map's colour; each map of `extra` (label, path: the eroded
+    samples, one point each) as triangles. Returns {label: map dict} of the maps drawn."""
+    drawn = {}
+    for label, path in maps:
+        m = stability_map(path)
+        if m is not None:
+            drawn[label] = m
+    if not drawn:
+        raise NotComputed(", ".join(p for _, p in maps) + " (make stability-map)")
     axes = (fig.add_subplot(1, 2, 1), fig.add_subplot(1, 2, 2))
-    p = m["points"]
-    uns = p["unstable"].astype(bool)
-    for ax, key, label in ((axes[0], "cone_width", "total cone width (deg)"), (axes[1], "w2n_min", "min W2n")):
-        ax.plot(p["eta"], p[key], "-", color="0.6", lw=0.8)
-        ax.plot(p["eta"][~uns], p[key][~uns], "o", mfc="none", color="tab:blue", label="no cone")
-        ax.plot(p["eta"][uns], p[key][uns], "o", color="tab:red", label="cone")
-        for e in extra:
-            x = stability_map(e)
-            if x is not None:
-                q = x["points"]
-                ax.plot(q["eta"], q[key], "^", ms=8, mfc="none" if not q["unstable"].any() else "tab:orange",
-                        color="tab:orange", label=x["sample"].replace("after_", "after flow ").replace("_", " "))
-        if m.get("bracket_stable") is not None:
-            reference(ax.axvspan(m["bracket_stable"], m["bracket_unstable"], color="tab:red", alpha=0.15))
-        if m.get("eta_c") is not None:
-            reference(ax.axvline(m["eta_c"], color="tab:red", ls=":", lw=1))
+    colours = ("tab:blue", "tab:green", "tab:purple")
+    for (label, m), col in zip(drawn.items(), colours):
+        p = m["points"]
+        uns = p["unstable"].astype(bool)
+        for ax, key in ((axes[0], "cone_width"), (axes[1], "w2n_min")):
+            ax.plot(p["eta"], p[key], "-", color=col, lw=0.8, alpha=0.6)
+            ax.plot(p["eta"][~uns], p[key][~uns], "o", mfc="none", color=col, label=f"{label}: stable")
+            ax.plot(p["eta"][uns], p[key][uns], "o", color=col, label=f"{label}: unstable")
+            if m.get("bracket_stable") is not None:
+                reference(ax.axvspan(m["bracket_stable"], m["bracket_unstable"], color=col, alpha=0.15))
+            if m.get("eta_c") is not None:
+                reference(ax.axvline(m["eta_c"], color=col, ls=":", lw=1))
+    for label, path in extra:
+        x = stability_map(path)
+        if x is None:
+            continue
+        q = x["points"]
+        for ax, key in ((axes[0], "cone_width"), (axes[1], "w2n_min")):
+            ax.plot(q["eta"], q[key], "^", ms=7, color="tab:orange", mfc="tab:orange" if q["unstable"].any() else "none",
+                    label=label)
+    for ax, ylabel in ((axes[0], "total cone width (deg)"), (axes[1], "min W2n of the search's probes")):
         ax.set_xlabel("stress ratio eta = q/p")
-        ax.set_ylabel(label)
+        ax.set_ylabel(ylabel)
     reference(axes[1].axhline(0.0, color="red", ls="--", lw=0.8))
-    axes[0].legend(fontsize=7, loc="upper left")
-    if title:
-        axes[0].set_title(title, fontsize=9)
+    axes[0].legend(fontsize=6, loc="upper left")
     fig.subplots_adjust(wspace=0.35)
-    return m
+    return drawn
 
 
 def stability_map_text(m):

@@ -47,6 +47,38 @@ def envelope(path, eta, elastic=False):
                 f.attrs[k] = v
 
 
+def stability_map(path, sample, etas, unstable, tol=0.05):
+    """A stability map (data-schema/stabmap-v1.schema) with the flip of w2n_curve: a cone from eta 0.3 on."""
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    etas, uns = np.array(etas, float), np.array(unstable, np.int64)
+    flips = [k for k in range(1, len(etas)) if uns[k] and not uns[k - 1]]
+    with h5py.File(path, "w") as f:
+        a = f.attrs
+        a["schema"], a["schema_version"], a["sample"] = "granular-lab/stabmap", np.int64(1), sample
+        a["status"] = "bracketed" if flips else ("below" if uns[0] else "none")
+        a["tolerance"], a["margin"], a["eta_max"] = tol, 0.0, etas.max()
+        if flips:
+            a["bracket_stable"], a["bracket_unstable"] = etas[flips[0] - 1], etas[flips[0]]
+            a["eta_c"] = etas[flips[0]]
+        elif uns[0]:
+            a["eta_c"] = a["bracket_unstable"] = etas[0]
+        a["round_count"] = np.int64(1 if len(etas) > 1 else 0)
+        a["point_count"], a["new_state_count"], a["probe_count"] = np.int64(len(etas)), np.int64(1), np.int64(14 * len(etas))
+        a["prepare_seconds"], a["search_seconds"] = 3.0, 20.0
+        g = f.create_group("points")
+        cols = dict(eta=etas, stress_ratio=etas + 0.002, round=np.int64(np.arange(len(etas)) == 1), reused=np.int64(np.arange(len(etas)) != 1),
+                    unstable=uns, cone_count=uns, cone_width=90.0 * uns, w2n_min=np.where(uns, -0.2, 0.4),
+                    theta_w2n_min=np.full(len(etas), 225.0), probe_count=np.full(len(etas), 14, np.int64),
+                    search_done=np.ones(len(etas), np.int64), prepare_seconds=3.0 * (np.arange(len(etas)) == 1),
+                    search_seconds=np.full(len(etas), 20.0 / len(etas)))
+        for k, v in cols.items():
+            g[k] = v
+            g[k].attrs["unit"] = "deg" if k in ("cone_width", "theta_w2n_min") else "s" if k.endswith("seconds") else "1"
+        c = f.create_group("cones")
+        k = np.nonzero(uns)[0]
+        c["point"], c["start"], c["end"] = k.astype(np.int64), np.full(len(k), 180.0), np.full(len(k), 270.0)
+
+
 def model(path, eta, reference=None, phi=110.0, dphi=30.0, eps_p=1e-3):
     """w2env with a fitted model (--elastic --eps-p-factors) or a refit (--reference):
     the model of eq. 4.10 and 4.18 sampled at the probe directions and on the 0.5 deg grid."""
@@ -254,6 +286,8 @@ def main():
     d4 = os.path.join(root, "chapter4", "synth")
     for f in ("sample.h5", "triaxial.h5", "stable/eta0.2.h5", "stable/eta0.3.h5"):
         cp(os.path.join(src, f), os.path.join(d4, f))
+    stability_map(os.path.join(d4, "stabmap", "loose", "map.h5"), "loose", [0.2, 0.25, 0.3], [0, 0, 1])
+    stability_map(os.path.join(d4, "stabmap", "dense", "map.h5"), "dense", [0.2, 0.3, 0.35], [0, 1, 1])
     os.makedirs(os.path.join(d4, ".params"), exist_ok=True)
     open(os.path.join(d4, ".params", "CH4_SWEEP_ETA.param"), "w").write("0.3\n")
     for e, s in st.items():
@@ -495,6 +529,8 @@ def main():
             f["sweep/d_true"] = 1.1 * f["sweep/d_short"][()]
     cp(st["0.3"], os.path.join(g, "after", key + ".h5"))
     envelope(os.path.join(d5, "envelope", f"after_{key}.h5"), 0.5)
+    stability_map(os.path.join(d5, "stabmap", "graded", "map.h5"), "graded", [0, 0.25, 0.3], [0, 0, 1])
+    stability_map(os.path.join(d5, "stabmap", f"after_{key}", "map.h5"), f"after_{key}", [0.3], [1])
 
     # ---- outlook (sec. 6.2.1): the state before, one during and the end of a
     # flow that took the smallest tenth of the particles, then the envelope
