@@ -214,7 +214,7 @@ def cmd_plot(args):
     import matplotlib.pyplot as plt
     from common import stability_map_axes
     fig = plt.figure(figsize=(9, 3.6))
-    stability_map_axes(fig, args.maps[0], extra=args.maps[1:])
+    stability_map_axes(fig, [(os.path.basename(os.path.dirname(p)), p) for p in args.maps])
     tmp = args.output + ".tmp.svg"
     fig.savefig(tmp)
     os.replace(tmp, args.output)

@@ -46,6 +46,30 @@ grep -E 'report.html:' "$out/log" || true
 ${PYTHON:-/usr/bin/python3} tests/pipelines/check_ledger.py "$out"/chapter{3,4,5}/ci "$out"/outlook/ci \
   || fail "ledger: not every figure function drawn at SCALE=ci"
 
+# the stability maps (pipelines/stabmap.mk, made by the chapter reports): the loose
+# sample's bisected to STABMAP_TOLERANCE when a flip exists, the graded one up to eta = 0.9
+${PYTHON:-/usr/bin/python3} - "$out"/chapter4/ci "$out"/chapter5/ci <<'PY' || fail "stability maps"
+import glob, os, sys
+import h5py
+c4, c5 = sys.argv[1:]
+maps = [os.path.join(c4, "stabmap", "loose", "map.h5"), os.path.join(c5, "stabmap", "graded", "map.h5")]
+maps += sorted(glob.glob(os.path.join(c5, "stabmap", "after_*", "map.h5")))
+assert len(maps) > 2, "no eroded sample's map"
+for p in maps:
+    with h5py.File(p, "r") as f:
+        a = f.attrs
+        assert a["schema"] == "granular-lab/stabmap", p
+        if a["status"] == "bracketed":
+            assert a["bracket_unstable"] - a["bracket_stable"] <= a["tolerance"] * (1 + 1e-9), p
+        assert a["status"] != "open", f"{p}: the bisection stopped at its round limit"
+        if a["sample"] == "graded":
+            assert a["eta_max"] >= 0.9 - 1e-9, f"{p}: the graded map stops at {a['eta_max']}"
+        print(f"stability map {a['sample']}: {a['status']}" + (f", eta_c {a['eta_c']:g}" if "eta_c" in a else "")
+              + (f" in [{a['bracket_stable']:g}, {a['bracket_unstable']:g}]" if "bracket_stable" in a else "")
+              + f", {a['point_count']} etas ({a['new_state_count']} new), {a['probe_count']} probes, "
+              f"{a['prepare_seconds']:.0f} s new states, {a['search_seconds']:.0f} s searches")
+PY
+
 # every chapter shows at least one ParaView picture, drawn (a PNG that is
 # not one colour, its figure in the ledger drawn)
 ${PYTHON:-/usr/bin/python3} - "$out"/chapter{3,4,5}/ci "$out"/outlook/ci <<'PY' || fail "ParaView pictures"
