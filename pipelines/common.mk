@@ -48,6 +48,11 @@ space := $(empty) $(empty)
 # 0.2 0.35 -> 0.2,0.35
 csv = $(subst $(space),$(comma),$(strip $(1)))
 
+# Non-empty under make -n: a recipe that runs a sub-make (so make -n runs it)
+# and decides its next step from its own results prints what it would do
+# instead (cones.mk's rounds, stabmap.mk's bisection).
+dry_run = $(findstring n,$(firstword -$(MAKEFLAGS)))
+
 # The command of a tool: RUN prefix, binary, common flags.
 tool = $(RUN) $(BINDIR)/$(1) $(QUIET) $(if $(THREADS),--threads $(THREADS))
 # Order-only prerequisite on the tools a target runs.

@@ -52,7 +52,8 @@ CONES_W2ENV = $(call tool,w2env) $$files --next-directions $$d/round$$((k + 1)).
   --edge-tolerance $(CONES_TOLERANCE) --margin $(CONES_MARGIN) -o $$d/envelope$$k.h5
 define cone_search
 $(1)/%.h5: $(2)/%.h5 $(call params,$(4),$(5) $(CONES_SEARCH_P)) | $(BINDIR)/probe $(BINDIR)/w2env
-	@set -e; d=$(1)/$$*; rm -rf $$$$d; mkdir -p $$$$d; \
+	@$$(if $$(dry_run),echo "cones: $$*: the search's probe rounds from $$< (not run by make -n)"; exit 0;) \
+	set -e; d=$(1)/$$*; rm -rf $$$$d; mkdir -p $$$$d; \
 	printf '%s\n' $$(CONES_FAN) > $$$$d/round0.txt; all=; k=0; last=; \
 	printf 'round\tdirections\tprobes_made\tprobe_s\tw2env_s\n' > $$$$d/rounds.tsv; \
 	while [ -s $$$$d/round$$$$k.txt ]; do \

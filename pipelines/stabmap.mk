@@ -134,7 +134,8 @@ stabmap_probes = $(call directional,$(STABMAP_$(1)_DIR),eta$(2),$(STABMAP_$(1)_D
 # within STABMAP_TOLERANCE or STABMAP_MAX_ROUNDS rounds ran.
 define stabmap_map
 $(STABMAP_$(1)_DIR)/map.h5: $(STABMAP_$(1)_REUSED) $(foreach e,$(STABMAP_$(1)_NEW),$(STABMAP_$(1)_DIR)/cones/eta$(e).h5) $(STABMAP_PY) $(call params,$(STABMAP_$(1)_DIR),$(STABMAP_P))
-	@set -e; d=$(STABMAP_$(1)_DIR)/bisection; rm -rf $$$$d; mkdir -p $$$$d; lim=; k=1; \
+	@$$(if $$(dry_run),echo "stabmap: $(1): the bisection's rounds (not run by make -n)"; exit 0;) \
+	set -e; d=$(STABMAP_$(1)_DIR)/bisection; rm -rf $$$$d; mkdir -p $$$$d; lim=; k=1; \
 	pts="$(foreach f,$(STABMAP_$(1)_REUSED),0$(comma)1$(comma)$(f)) $(foreach e,$(STABMAP_$(1)_NEW),0$(comma)0$(comma)$(STABMAP_$(1)_DIR)/cones/eta$(e).h5)"; \
 	while :; do \
 	  $(PYTHON) $(STABMAP_PY) next --tolerance $(STABMAP_TOLERANCE) --margin $(STABMAP_MARGIN) $$$$pts -o $$$$d/round$$$$k.txt; \
