@@ -262,8 +262,10 @@ def stability_map_axes(fig, maps, extra=()):
         uns = p["unstable"].astype(bool)
         for ax, key in ((axes[0], "cone_width"), (axes[1], "w2n_min")):
             ax.plot(p["eta"], p[key], "-", color=col, lw=0.8, alpha=0.6)
-            ax.plot(p["eta"][~uns], p[key][~uns], "o", mfc="none", color=col, label=f"{label}: stable")
-            ax.plot(p["eta"][uns], p[key][uns], "o", color=col, label=f"{label}: unstable")
+            if (~uns).any():
+                ax.plot(p["eta"][~uns], p[key][~uns], "o", mfc="none", color=col, label=f"{label}: stable")
+            if uns.any():
+                ax.plot(p["eta"][uns], p[key][uns], "o", color=col, label=f"{label}: unstable")
             if m.get("bracket_stable") is not None:
                 reference(ax.axvspan(m["bracket_stable"], m["bracket_unstable"], color=col, alpha=0.15))
             if m.get("eta_c") is not None:
