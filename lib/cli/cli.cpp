@@ -144,7 +144,7 @@ void check_numeric_text(CLI::App& app) {
 
 void add_common(CLI::App& app, Common& c, bool seeded) {
   app.add_option("-o,--out", c.out, "output HDF5 file (written atomically)")->required();
-  app.add_option("--threads", c.threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")
+  app.add_option("--threads", c.threads, "OpenMP threads at most (default: OMP_NUM_THREADS or all cores); DEM steps use as many of them as their timing finds fastest (the results do not depend on it)")
       ->check(range(0, 4096));
   app.add_flag("--quiet", c.quiet, "no progress line on stderr");
   app.set_version_flag("--version", std::string(kVersion));
