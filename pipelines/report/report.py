@@ -37,11 +37,14 @@ import chapter3  # noqa: E402
 import chapter4  # noqa: E402
 import chapter5  # noqa: E402
 import cones  # noqa: E402
+import convergence  # noqa: E402
 import outlook  # noqa: E402
 import ledger as lg  # noqa: E402
 
-# 6: the outlook, sec. 6.2.1; cones: the cone search against chapter 4's fixed fan (make cones)
-REGISTRIES = {"3": chapter3.reg, "4": chapter4.reg, "5": chapter5.reg, "6": outlook.reg, "cones": cones.reg}
+# 6: the outlook, sec. 6.2.1; cones: the cone search against chapter 4's fixed fan (make cones);
+# convergence: the convergence ladders (make convergence)
+REGISTRIES = {"3": chapter3.reg, "4": chapter4.reg, "5": chapter5.reg, "6": outlook.reg, "cones": cones.reg,
+              "convergence": convergence.reg}
 STYLE = ("body{font-family:sans-serif;max-width:60em;margin:2em auto;padding:0 1em}"
          "figure{margin:2em 0}img{max-width:100%}figcaption{font-size:.92em;color:#333}"
          "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #aaa;padding:.25em .6em;text-align:left}"

@@ -119,3 +119,15 @@ OUTLOOK_DURATION := 0.002
 OUTLOOK_SAVE_TIMES := 0.001
 OUTLOOK_THETAS := 0 90 180 270
 OUTLOOK_PROBE_FUNB := 1e-2
+
+# ---- Convergence ladders (make convergence; in make test-chapters) ----
+# two rungs of a few hundred spheres, two draws at the small one, chapter 4
+# also at F_unb 1e-2 (ci's 1e-3 is the rung n300_s0 itself)
+CONV_COUNTS := 300 600
+CONV_DRAWS := 0 1
+CONV_DRAWN_COUNTS := 300
+CONV_FUNBS := 1e-2 1e-3
+CONV_FUNB_COUNT := 300
+CONV_CH4_ETAS := 0.35 0.45
+CONV_CH4_THETAS := 210.5
+CONV_LOOSE_DIRECTIONS := z

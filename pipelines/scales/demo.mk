@@ -65,3 +65,15 @@ OUTLOOK_DURATION := 0.02
 OUTLOOK_SAVE_TIMES := 0.005 0.01 0.015
 OUTLOOK_THETAS := $(CH4_THETAS)
 OUTLOOK_PROBE_FUNB := 1e-3
+
+# convergence ladder: 1,000 (three draws), 2,000 (the demo's chapter 4
+# sample: its rung n2000_s0 is that experiment), 5,000; chapter 4 at F_unb
+# 1e-3, 1e-4 (the rung n1000_s0) and 1e-5 at N = 1,000
+CONV_COUNTS := 1000 2000 5000
+CONV_DRAWS := 0 1 2
+CONV_DRAWN_COUNTS := 1000
+CONV_FUNBS := 1e-3 1e-4 1e-5
+CONV_FUNB_COUNT := 1000
+CONV_CH4_ETAS := 0.35 0.45 0.55
+CONV_CH4_THETAS := 30.5 210.5
+CONV_LOOSE_DIRECTIONS := z x

@@ -176,3 +176,24 @@ OUTLOOK_THETAS := $(CH4_THETAS)
 OUTLOOK_PROBE_MAGNITUDE := 1e3
 OUTLOOK_PROBE_RATE := 300e3
 OUTLOOK_PROBE_FUNB := 1e-4
+
+# ---- Convergence ladders (make convergence, pipelines/convergence.mk) ----
+# Each rung is the chapters' own experiment with the count, the seed (draw
+# k: the chapter's seed + k) and, on the tolerance ladder, chapter 4's F_unb
+# changed: N up to the thesis's 10,000, three draws at the small rungs (a
+# small sample is one draw of a random packing), and chapter 4 at F_unb
+# 1e-3, 1e-4 (1e-5 is the rung n10000_s0 itself) at N = 10,000.
+CONV_COUNTS := 1000 2000 5000 10000
+CONV_DRAWS := 0 1 2
+CONV_DRAWN_COUNTS := 1000 2000
+CONV_FUNBS := 1e-3 1e-4 1e-5
+CONV_FUNB_COUNT := 10000
+CONV_EXPERIMENTS := ch4 loose ch3
+CONV_FUNB_EXPERIMENTS := ch4
+# the states around the thesis's first cone (0.45) and the loose sample's (0.35)
+CONV_CH4_ETAS := 0.35 0.45 0.5 0.55
+CONV_CH4_THETAS := 30.5 210.5
+CONV_LOOSE_DIRECTIONS := z x
+# chapter 3's numbers are those of the isotropic state (eps_zz = 0), saved
+# before the axial stage: the rungs stop the test soon after it
+CONV_CH3_AXIAL_STRAIN := 0.005

@@ -21,7 +21,9 @@
 # chapters, timed apart): every state's search done with its edges
 # bracketed within the tolerance, its report out/cones/ci/report.html with
 # every function drawn and the "search vs fixed fan" table one filled row
-# per CONES_ETAS state, its figure loaded in Chromium. The 3D pictures: paraview and xvfb are installed when
+# per CONES_ETAS state, its figure loaded in Chromium. The convergence ladders (`make convergence
+# SCALE=ci`, timed apart, tests/pipelines/check_convergence.py): every rung with its files and wall
+# time, its report with every function drawn, its figures loaded in Chromium. The 3D pictures: paraview and xvfb are installed when
 # missing (pvbatch renders the pictures headless on an Xvfb of its own), and each
 # chapter draws at least one. Prints the wall time of the chapters.
 set -euo pipefail
@@ -170,15 +172,26 @@ for r in rows:
     print(f"cones: eta {r[0]}: search {r[1]}; fixed fan {r[3]}; probes (search / fan) {r[4]}; same cones: {r[7]}")
 PY
 
+# the convergence ladders (pipelines/convergence.mk) at ci, timed apart: every rung of the ladder with its
+# files and wall time, the report with every function drawn and a row per number in Table 1
+start=$(date +%s)
+make --no-print-directory convergence SCALE=ci OUT_ROOT="$out" THREADS=1 -j"${JOBS:-2}" > "$out/log-convergence" 2>&1 \
+  || { tail -40 "$out/log-convergence"; fail "make convergence SCALE=ci failed"; }
+echo "convergence SCALE=ci: $(( $(date +%s) - start )) s wall (-j${JOBS:-2}, THREADS=1)"
+${PYTHON:-/usr/bin/python3} tests/pipelines/check_convergence.py "$out/convergence/ci" \
+  $(make --no-print-directory -s SCALE=ci OUT_ROOT="$out" --eval 'print-%: ; @echo $($*)' print-CONV_RUNGS) \
+  || fail "convergence: the ladder and its report"
+
 if ! command -v chromium >/dev/null; then
   echo "installing Debian package chromium"
   SUDO=$([ "$(id -u)" = 0 ] || echo sudo)
   $SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq chromium
 fi
-for ch in 3 4 5 outlook cones; do
+for ch in 3 4 5 outlook cones convergence; do
   rep="$out/chapter$ch/ci/report.html"
   [ "$ch" = outlook ] && rep="$out/outlook/ci/report.html"
   [ "$ch" = cones ] && rep="$out/cones/ci/report.html"
+  [ "$ch" = convergence ] && rep="$out/convergence/ci/report.html"
   [ -f "$rep" ] || fail "no $rep"
   nimg=$(grep -o "<img " "$rep" | wc -l)
   [ "$nimg" -ge 1 ] || fail "chapter $ch: no figure in the report"
