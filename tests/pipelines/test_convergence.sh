@@ -14,11 +14,13 @@ out=$(mktemp -d "${TMPDIR:-/tmp}/lab-convergence.XXXXXX")
 [ "${KEEP_OUT:-0}" = 1 ] || trap 'rm -rf "$out"' EXIT
 M=(make --no-print-directory convergence SCALE=tiny SCALE_FILE=tests/pipelines/tiny.mk OUT_ROOT="$out" THREADS=1 -j2
    CONV_COUNTS="100 150" CONV_DRAWN_COUNTS=100 CONV_FUNBS=2e-2 CONV_FUNB_COUNT=100 CONV_EXPERIMENTS=ch4
-   CONV_CH4_ETAS="0.2 0.3" CONV_CH4_THETAS="0 180")
+   CONV_CH4_ETAS="0.1 0.2" CONV_CH4_THETAS="0 180")
 C="$out/convergence/tiny"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 snap() { (cd "$out" && find . \( -name '*.h5' -o -name '*.tsv' -o -name report.html \) -printf '%p %T@\n' | sort); }
 changed() { { diff <(echo "$1") <(echo "$2") || true; } | sed -n 's/^> \.\/\([^ ]*\) .*/\1/p' | sort; }
+# the command line a tool recorded in its output (/provenance@command_line)
+command_of() { /usr/bin/python3 -c 'import h5py, sys; print(h5py.File(sys.argv[1], "r")["provenance"].attrs["command_line"])' "$1"; }
 tools_run() { grep -Eo 'bin/(gen-sample|triaxial|stabilize|probe|w2env|chains|porenet|seep|erode) ' "$1" | sort | uniq -c || true; }
 
 echo "1. first make convergence"
@@ -26,7 +28,7 @@ echo "1. first make convergence"
 for r in n150_s0:150:1: n100_s0:100:1: n100_s1:100:2: n100_s0_f2e-2:100:1:2e-2; do
   IFS=: read -r name n seed funb <<<"$r"
   d="$C/$name/chapter4/tiny"
-  for f in sample.h5 triaxial.h5 stable/eta0.2.h5 stable/eta0.3.h5 probe/eta0.2/theta0.h5 probe/eta0.3/theta180.h5; do
+  for f in sample.h5 triaxial.h5 stable/eta0.1.h5 stable/eta0.2.h5 probe/eta0.1/theta0.h5 probe/eta0.2/theta180.h5; do
     [ -f "$d/$f" ] || fail "$name: missing $d/$f"
   done
   [ "$(cat "$d/.params/CH4_COUNT.param")" = "$n" ] || fail "$name: CH4_COUNT $(cat "$d/.params/CH4_COUNT.param")"
@@ -35,7 +37,7 @@ for r in n150_s0:150:1: n100_s0:100:1: n100_s1:100:2: n100_s0_f2e-2:100:1:2e-2; 
   [ "$(cat "$d/.params/CH4_PROBE_FUNB.param")" = "$want" ] || fail "$name: CH4_PROBE_FUNB"
   [ "$(cat "$d/.params/CH4_SAMPLE_FUNB.param")" = "$want" ] || fail "$name: CH4_SAMPLE_FUNB"
   [ "$(sed -n 2p "$C/$name/time_ch4.tsv" | cut -f3,4)" = "$(printf '8\t8')" ] || fail "$name: time_ch4.tsv $(cat "$C/$name/time_ch4.tsv")"
-  grep -q -- "--count $n .*--seed $seed .*-o $d/sample.h5" "$out/log1" || fail "$name: no gen-sample with its count and seed"
+  command_of "$d/sample.h5" | grep -q -- "--count $n .*--seed $seed " || fail "$name: sample not made with its count and seed"
 done
 [ -f "$C/report.html" ] || fail "no report"
 /usr/bin/python3 - "$C" <<'PY' || fail "the convergence report"
@@ -65,8 +67,8 @@ r = by[("chapter 4: void ratio of the sample at 20 kPa", "sample")]
 assert r[2] == f"{np.mean(e):.3g} ({min(e):.3g} to {max(e):.3g}, 2 draws)", (r[2], e)
 assert r[3] == f"{value('n150_s0', 'sample.h5', 'void_ratio'):.3g}", r[3]
 assert r[4] == f"{value('n100_s0_f2e-2', 'sample.h5', 'void_ratio'):.3g}", r[4]
-w = by[("chapter 4: normalized second-order work of the 5 kPa probe", "eta = 0.3, theta = 180 deg")]
-assert w[3] == f"{value('n150_s0', 'probe/eta0.3/theta180.h5', 'w2_normalized'):.3g}", w[3]
+w = by[("chapter 4: normalized second-order work of the 5 kPa probe", "eta = 0.2, theta = 180 deg")]
+assert w[3] == f"{value('n150_s0', 'probe/eta0.2/theta180.h5', 'w2_normalized'):.3g}", w[3]
 # a verdict in every row: stops moving (or why not), converged at the scale's N (150)
 assert all(x[-3] and x[-2] and x[-1] for x in rows), rows
 rt = page.split("<h3 id='rungs'>")[1].split("</table>")[0]
@@ -89,7 +91,7 @@ s3=$(snap)
 other=$(changed "$s1" "$s3" | grep -Ev '^convergence/tiny/(n100_s2/|report.html$)' || true)
 [ -z "$other" ] || fail "a new draw changed other rungs' files: $other"
 changed "$s1" "$s3" | grep -qx 'convergence/tiny/report.html' || fail "report not redrawn"
-[ -f "$C/n100_s2/chapter4/tiny/probe/eta0.3/theta180.h5" ] || fail "no rung n100_s2"
-grep -q -- "--count 100 .*--seed 3 " "$out/log3" || fail "the new draw's gen-sample has not seed 3"
+[ -f "$C/n100_s2/chapter4/tiny/probe/eta0.2/theta180.h5" ] || fail "no rung n100_s2"
+command_of "$C/n100_s2/chapter4/tiny/sample.h5" | grep -q -- "--count 100 .*--seed 3 " || fail "the new draw's sample has not seed 3"
 [ "$(grep -c 'bin/gen-sample ' "$out/log3")" = 1 ] || fail "more than the new rung's gen-sample ran"
 echo "test_convergence: passed"
