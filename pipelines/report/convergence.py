@@ -450,6 +450,8 @@ def draw_quantity(c, fig, q):
         for r in rec:
             if r["series"] == label:
                 ax.plot([r["n"]], [r["value"]], "*", color=col, ms=11, mec="k", mew=0.5)
+    if rec:
+        ax.plot([], [], "*", color="0.5", ms=11, mec="k", mew=0.5, label="recorded thesis-scale run")
     if q.zero:
         reference(ax.axhline(0, color="r", ls=":", lw=1))
     ax.set_xscale("log")
@@ -493,6 +495,10 @@ def tolerance(c, fig):
             p = sorted((c.own_funb(r), v) for r, v in pts if r in rungs and math.isfinite(v))
             if p:
                 ax.plot([f for f, _ in p], [v for _, v in p], "o-", color=f"C{j % 10}", label=label, ms=4)
+            none = [c.own_funb(r) for r, v in pts if r in rungs and not math.isfinite(v)]
+            if none:  # undefined at that tolerance (no state unstable): crosses along the top
+                ax.plot(none, [0.97] * len(none), "x", color=f"C{j % 10}", ms=7, transform=ax.get_xaxis_transform(),
+                        label=f"{label}: none")
             for r in c.recorded:
                 if r["quantity"] == q.key and r["series"] == label:
                     ax.plot([float(r["funb"])], [r["value"]], "*", color=f"C{j % 10}", ms=10, mec="k", mew=0.5)
