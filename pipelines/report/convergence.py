@@ -533,7 +533,10 @@ def numbers(c):
     own N, and whether it converges to the thesis value (module docstring of pipelines/report/convergence.py)."""
     c.need([r.dir for r in c.rungs], "the ladder's rungs (make convergence)")
     ns = sorted({r.n for r in c.rungs if r.funb is None})
-    fr = sorted({c.own_funb(r) for r in c.rungs if r.funb}, reverse=True)
+    # the tolerance ladder: its rungs and the rung n<N>_s0 at the scale's own tolerance
+    tol = [r for r in c.rungs if r.funb]
+    tol += [r for r in c.rungs if tol and r.funb is None and r.n == tol[0].n and r.draw == 0]
+    fr = sorted({c.own_funb(r) for r in tol}, reverse=True)
     head = (["number", "series"] + [f"N = {n:,}" for n in ns] + [f"F_unb {f:g}" for f in fr]
             + ["recorded thesis-scale run", "thesis", "stops moving at", "converged at the scale's N",
                "converges to the thesis value"])
@@ -549,7 +552,7 @@ def numbers(c):
                              for r in rec) or "-"
             ftol = []
             for f in fr:
-                v = [x for r, x in pts if (r.funb and float(r.funb) == f)]
+                v = [x for r, x in pts if r in tol and c.own_funb(r) == f]
                 ftol.append(("none" if not math.isfinite(v[0]) else format(v[0], q.spec)) if v else "-")
             if n_stop is None:
                 conv = "no" if why.startswith("still") else "not known: " + why

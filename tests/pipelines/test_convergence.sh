@@ -57,7 +57,8 @@ page = open(os.path.join(d, "report.html")).read()
 table = page.split("<h3 id='numbers'>")[1].split("</table>")[0]
 cells = [[html.unescape(c) for c in re.findall(r"<t[dh]>(.*?)</t[dh]>", r)] for r in re.findall(r"<tr>(.*?)</tr>", table)]
 head, rows = cells[0], cells[1:]
-assert head[2:5] == ["N = 100", "N = 150", "F_unb 0.02"], head
+# the tolerance ladder: its rung and n100_s0 at tiny.mk's own 1e-2
+assert head[2:6] == ["N = 100", "N = 150", "F_unb 0.02", "F_unb 0.01"], head
 by = {(r[0], r[1]): r for r in rows}
 def value(rung, path, name):
     with h5py.File(os.path.join(d, rung, "chapter4", "tiny", path), "r") as f:
@@ -67,6 +68,7 @@ r = by[("chapter 4: void ratio of the sample at 20 kPa", "sample")]
 assert r[2] == f"{np.mean(e):.3g} ({min(e):.3g} to {max(e):.3g}, 2 draws)", (r[2], e)
 assert r[3] == f"{value('n150_s0', 'sample.h5', 'void_ratio'):.3g}", r[3]
 assert r[4] == f"{value('n100_s0_f2e-2', 'sample.h5', 'void_ratio'):.3g}", r[4]
+assert r[5] == f"{value('n100_s0', 'sample.h5', 'void_ratio'):.3g}", r[5]
 w = by[("chapter 4: normalized second-order work of the 5 kPa probe", "eta = 0.2, theta = 180 deg")]
 assert w[3] == f"{value('n150_s0', 'probe/eta0.2/theta180.h5', 'w2_normalized'):.3g}", w[3]
 # a verdict in every row: stops moving (or why not), converged at the scale's N (150)
