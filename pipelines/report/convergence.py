@@ -520,7 +520,9 @@ def _cell(lad, n, spec, pts=()):
     if not v:  # a rung whose number is undefined (no state unstable along 210.5 deg): none
         return "none" if any(r.n == n and r.funb is None for r, _ in pts) else "-"
     s = format(float(np.mean(v)), spec)
-    return s + (f" ({format(min(v), spec)} to {format(max(v), spec)}, {len(v)} draws)" if len(v) > 1 else "")
+    s += f" ({format(min(v), spec)} to {format(max(v), spec)}, {len(v)} draws)" if len(v) > 1 else ""
+    undefined = sum(1 for r, x in pts if r.n == n and r.funb is None and not math.isfinite(x))
+    return s + (f"; none in {undefined} more draw{'s' if undefined > 1 else ''}" if undefined else "")
 
 
 @reg.table("Table 1")
@@ -547,6 +549,10 @@ def numbers(c):
             lad = ladder(pts)
             n_stop, why = stops_moving(lad)
             t = q.thesis(label, c)
+            # rungs where the number is undefined in every draw (no state unstable): a change of its own
+            undefined = sorted({r.n for r, v in pts if r.funb is None} - {n for n, _ in lad})
+            if undefined and (not lad or undefined[-1] > lad[0][0]):
+                n_stop, why = None, "still moving: none at N = " + ", ".join(f"{n:,}" for n in undefined)
             rec = [r for r in c.recorded if r["quantity"] == q.key and r["series"] == label]
             recs = "; ".join(f"{format(r['value'], q.spec)} (N = {r['n']:,}, F_unb {r['funb']}, {r['date']})"
                              for r in rec) or "-"
@@ -561,6 +567,8 @@ def numbers(c):
             else:
                 conv = "yes" if n_stop <= own else f"no (stops at N = {n_stop:,} > {own:,})"
             tv = thesis_verdict(lad, t)
+            if undefined and t is not None and (not lad or undefined[-1] > lad[-1][0]):
+                tv = f"differs at N = {undefined[-1]:,} (none)"
             if rec and t is not None:
                 tv += "; the recorded run " + ("agrees" if agrees(rec[0]["value"], t) else "differs")
             rows.append([q.title.split(": ", 1)[0] + ": " + q.title.split(": ", 1)[1]
