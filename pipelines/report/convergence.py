@@ -551,7 +551,9 @@ def numbers(c):
             t = q.thesis(label, c)
             # rungs where the number is undefined in every draw (no state unstable): a change of its own
             undefined = sorted({r.n for r, v in pts if r.funb is None} - {n for n, _ in lad})
-            if undefined and (not lad or undefined[-1] > lad[0][0]):
+            if undefined and not lad:  # none at every rung: it does not move
+                n_stop, why = undefined[0], f"none at every N (N = {undefined[0]:,})"
+            elif undefined and undefined[-1] > lad[0][0]:
                 n_stop, why = None, "still moving: none at N = " + ", ".join(f"{n:,}" for n in undefined)
             rec = [r for r in c.recorded if r["quantity"] == q.key and r["series"] == label]
             recs = "; ".join(f"{format(r['value'], q.spec)} (N = {r['n']:,}, F_unb {r['funb']}, {r['date']})"
