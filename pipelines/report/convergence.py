@@ -388,8 +388,8 @@ def thesis_verdict(lad, thesis):
     d0, d1 = distance(means[0], thesis), distance(means[-1], thesis)
     s0 = spreads(lad)[0] or 0.0
     if len(lad) > 1 and d0 - d1 > s0:  # closer by more than the first rung's seed spread
-        return f"differs at N = {lad[-1][0]:,}; moving towards it (distance {d0:.3g} -> {d1:.3g})"
-    return f"differs at N = {lad[-1][0]:,}" + (f"; not moving towards it (distance {d0:.3g} -> {d1:.3g})"
+        return f"differs at N = {lad[-1][0]:,}; moving towards it (distance {d0:.4g} -> {d1:.4g})"
+    return f"differs at N = {lad[-1][0]:,}" + (f"; not moving towards it (distance {d0:.4g} -> {d1:.4g})"
                                               if len(lad) > 1 else "")
 
 
