@@ -126,3 +126,14 @@ OUTLOOK_PROBE_FUNB := 1e-2
 STABMAP_TOLERANCE := 0.05
 STABMAP_GRADED_ETAS := 0.9
 STABMAP_DENSE_ETAS :=
+# ---- Convergence ladders (make convergence; in make test-chapters) ----
+# two rungs of a few hundred spheres, two draws at the small one, chapter 4
+# also at F_unb 1e-2 (ci's 1e-3 is the rung n300_s0 itself)
+CONV_COUNTS := 300 600
+CONV_DRAWS := 0 1
+CONV_DRAWN_COUNTS := 300
+CONV_FUNBS := 1e-2 1e-3
+CONV_FUNB_COUNT := 300
+CONV_CH4_ETAS := 0.35 0.45
+CONV_CH4_THETAS := 210.5
+CONV_LOOSE_DIRECTIONS := z
