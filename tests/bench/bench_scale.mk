@@ -20,8 +20,17 @@
 # predicted by power laws through the two sizes below it, fit SCALE_FLOW_GB
 # and SCALE_FLOW_S seconds; otherwise a line says why it was skipped.
 #
+# Two gap-graded kinds are built from the studies' PSD tables instead, from
+# a base of SCALE_PSD_COUNT spheres (a 2,000-sphere sample of them holds
+# a few dozen coarse grains): `outlook` (pipelines/scales/psd-outlook.txt,
+# the outlook's gap-graded soil) and `ch5psd` (psd-chapter5.txt, chapter
+# 5.2's widely graded one), tiled SCALE_PSD_TILES times (default "1 2 3":
+# 10,000, 80,000 and 270,000 spheres). The base's gen-sample wall time and
+# steps, and a stabilize of it at 20 kPa to F_unb 1e-4, are recorded as
+# measure=prepare and measure=stabilize lines of scale.txt.
+#
 # Variables: SCALE_TILES (default "1 2 3 5 8"; SCALE_QUICK=1: "1 2 3"),
-# SCALE_KINDS (default "loose graded"), SCALE_RELAX (default 200),
+# SCALE_KINDS (default "loose graded outlook ch5psd"), SCALE_RELAX (default 200),
 # SCALE_THREADS (default "1,2"), SCALE_FLOW_GB (default 16), SCALE_FLOW_S
 # (default 600), SCALE_DIR.
 # The machine's load (uptime) is recorded with every line: timings taken on a
@@ -39,7 +48,13 @@ SCALE_TILES ?= 1 2 3
 else
 SCALE_TILES ?= 1 2 3 5 8
 endif
-SCALE_KINDS ?= loose graded
+SCALE_KINDS ?= loose graded outlook ch5psd
+SCALE_PSD_COUNT ?= 10000
+SCALE_PSD_TILES ?= 1 2 3
+SCALE_PSD_outlook := pipelines/scales/psd-outlook.txt
+SCALE_PSD_ch5psd := pipelines/scales/psd-chapter5.txt
+# the tiles of a kind: the PSD kinds their own
+scale_tiles = $(if $(SCALE_PSD_$(1)),$(SCALE_PSD_TILES),$(SCALE_TILES))
 SCALE_RELAX ?= 200
 SCALE_THREADS ?= 1,2
 SCALE_FLOW_GB ?= 16
@@ -70,13 +85,33 @@ $(SCALE_DIR)/loose-t1.h5 $(SCALE_DIR)/graded-t1.h5: $(SCALE_DIR)/%-t1.h5: | $(BI
 	$(BINDIR)/gen-sample --count $(SCALE_BASE_COUNT) --radius-ratio $(SCALE_RADIUS_RATIO_$*) --stress 20e3 --funb 1e-3 --seed 1 \
 	  --threads 1 --quiet -o $@
 
+# The gap-graded bases: gen-sample timed (measure=prepare), then stabilize
+# to F_unb 1e-4 at 20 kPa timed (measure=stabilize), lines kept beside the
+# base for bench-scale's table.
+$(SCALE_DIR)/outlook-t1.h5 $(SCALE_DIR)/ch5psd-t1.h5: $(SCALE_DIR)/%-t1.h5: | $(BINDIR)/gen-sample $(BINDIR)/stabilize
+	@mkdir -p $(@D)
+	@set -e; n=$(SCALE_PSD_COUNT); \
+	/usr/bin/time -f "%e %U" -o $@.prep.time $(BINDIR)/gen-sample --count $$n --psd $(SCALE_PSD_$*) \
+	  --stress 20e3 --funb 1.5e-2 --seed 3 --threads 1 --quiet -o $@.tmp.h5; \
+	/usr/bin/time -f "%e %U" -o $@.stab.time $(BINDIR)/stabilize $@.tmp.h5 --eta 0 --confining 20e3 --funb 1e-4 \
+	  --threads 1 --quiet -o $@.stab.h5; \
+	steps() { h5dump -a /run/run_steps $$1 2>/dev/null | sed -n 's/.*(0): *\([0-9]*\).*/\1/p' | head -n1; }; \
+	echo "label=$* n=$$n measure=prepare threads=1 wall_s=$$(cut -d' ' -f1 $@.prep.time) steps=$$(steps $@.tmp.h5)" > $@.cost; \
+	echo "label=$* n=$$n measure=stabilize threads=1 wall_s=$$(cut -d' ' -f1 $@.stab.time) steps=$$(steps $@.stab.h5)" >> $@.cost; \
+	rm -f $@.prep.time $@.stab.time $@.tmp.h5 $(@:.h5=.tmp.xmf); mv $@.stab.h5 $@; mv $(@:.h5=.stab.xmf) $(@:.h5=.xmf)
+
 # Tilings of the base packing: <kind>-t<n>.h5.
 $(SCALE_DIR)/loose-t%.h5: | $(SCALE_DIR)/loose-t1.h5 $(SCALE_PACK_BIN)
 	$(SCALE_PACK_BIN) $(SCALE_DIR)/loose-t1.h5 --tile $* --relax $(SCALE_RELAX) -o $@
 $(SCALE_DIR)/graded-t%.h5: | $(SCALE_DIR)/graded-t1.h5 $(SCALE_PACK_BIN)
 	$(SCALE_PACK_BIN) $(SCALE_DIR)/graded-t1.h5 --tile $* --relax $(SCALE_RELAX) -o $@
+$(SCALE_DIR)/outlook-t%.h5: | $(SCALE_DIR)/outlook-t1.h5 $(SCALE_PACK_BIN)
+	$(SCALE_PACK_BIN) $(SCALE_DIR)/outlook-t1.h5 --tile $* --relax $(SCALE_RELAX) -o $@
+$(SCALE_DIR)/ch5psd-t%.h5: | $(SCALE_DIR)/ch5psd-t1.h5 $(SCALE_PACK_BIN)
+	$(SCALE_PACK_BIN) $(SCALE_DIR)/ch5psd-t1.h5 --tile $* --relax $(SCALE_RELAX) -o $@
 
-SCALE_PACKINGS := $(foreach k,$(SCALE_KINDS),$(foreach t,$(SCALE_TILES),$(SCALE_DIR)/$(k)-t$(t).h5))
+SCALE_RUNS := $(foreach k,$(SCALE_KINDS),$(foreach t,$(call scale_tiles,$(k)),$(k)-t$(t)))
+SCALE_PACKINGS := $(foreach r,$(SCALE_RUNS),$(SCALE_DIR)/$(r).h5)
 
 # One process per packing and measure, so that the resident memory of each
 # measure is its own. The DEM, state file and porenet measures run on every
@@ -85,7 +120,8 @@ bench-scale: $(SCALE_BENCH_BIN) $(SCALE_PACKINGS)
 	@mkdir -p $(SCALE_DIR)
 	@out=$(SCALE_DIR)/scale.txt; rm -f $$out; \
 	echo "# make bench-scale $$(git describe --always --dirty 2>/dev/null) $$(date -u +%FT%TZ) $$(nproc) processors" > $$out; \
-	for k in $(SCALE_KINDS); do for t in $(SCALE_TILES); do f=$(SCALE_DIR)/$$k-t$$t.h5; \
+	for kt in $(SCALE_RUNS); do k=$${kt%-t*}; t=$${kt##*-t}; f=$(SCALE_DIR)/$$kt.h5; \
+	  [ $$t != 1 ] || [ ! -f $(SCALE_DIR)/$$kt.cost ] || cat $(SCALE_DIR)/$$kt.cost >> $$out; \
 	  for m in dem io porenet; do \
 	    echo "load=$$(cut -d' ' -f1 /proc/loadavg) $$(date -u +%T) $$k t$$t --$$m" >&2; \
 	    $(SCALE_BENCH_BIN) $$f --label $$k --$$m --threads $(SCALE_THREADS) --out $$out.tmp >/dev/null || exit 1; \
@@ -98,7 +134,7 @@ bench-scale: $(SCALE_BENCH_BIN) $(SCALE_PACKINGS)
 	      echo "$$(tail -n1 $$out.tmp) load=$$(cut -d' ' -f1 /proc/loadavg) measure=flow" >> $$out; \
 	    else echo "# flow skipped on $$f: $$why" | tee -a $$out; fi; \
 	  fi; \
-	done; done; rm -f $$out.tmp; \
+	done; rm -f $$out.tmp; \
 	$(SCALE_TABLE)
 
 ifeq ($(LAMMPS),)
@@ -108,13 +144,14 @@ else
 bench-scale-lammps: $(SCALE_PACKINGS)
 	@out=$(SCALE_LAMMPS); rm -f $$out; \
 	echo "# make bench-scale-lammps $$(git describe --always --dirty 2>/dev/null) $$(date -u +%FT%TZ) LAMMPS $$($(LAMMPS) -h | sed -n 's/^Large-scale Atomic.Molecular Massively Parallel Simulator - //p' | head -n1)" > $$out; \
-	for k in $(SCALE_KINDS); do for t in $(SCALE_TILES); do f=$(SCALE_DIR)/$$k-t$$t.h5; \
-	  steps=$$((200000000 / ($(SCALE_BASE_COUNT) * t * t * t))); \
+	for kt in $(SCALE_RUNS); do k=$${kt%-t*}; t=$${kt##*-t}; f=$(SCALE_DIR)/$$kt.h5; \
+	  n=$$(h5dump -H -d /particles/radius $$f | sed -n 's/.*DATASPACE  SIMPLE { ( \([0-9]*\) ).*/\1/p' | head -n1); \
+	  steps=$$((200000000 / n)); \
 	  steps=$$((steps < 50 ? 50 : steps > 2000 ? 2000 : steps)); \
 	  echo "load=$$(cut -d' ' -f1 /proc/loadavg) $$(date -u +%T) $$k t$$t lammps, $$steps steps" >&2; \
 	  $(BENCH_PYTHON) tests/bench/lammps_bench.py $$f --lmp $(LAMMPS) --steps $$steps --warmup 20 \
 	    --label $$k --append-line $$out >/dev/null || exit 1; \
-	done; done; \
+	done; \
 	if [ -f $(SCALE_DIR)/scale.txt ]; then $(SCALE_TABLE); fi
 endif
 

@@ -141,6 +141,17 @@ def table(rows, notes):
                                           fmt(r['pfv_solve_s']),
                                           f"{fmt(r['pfv_coupled_step_s'])} ({fmt(r['pfv_coupled_dem_s'])})",
                                           fmt(r['pfv_rss_gb'])]) + ' |')
+    prep = [r for lab in labels for m in ('prepare', 'stabilize') for r in by(rows, m, lab)]
+    if prep:
+        out.append('')
+        out.append('Preparation of the gap-graded bases (1 thread): gen-sample to 20 kPa and F_unb 1.5e-2, '
+                   'then stabilize at 20 kPa to F_unb 1e-4; the us per particle-step of the whole run\n')
+        out.append('| packing | N | stage | wall s | steps | us per particle-step |')
+        out.append('|---|---|---|---|---|---|')
+        for r in prep:
+            per = 1e6 * r['wall_s'] / (r['n'] * r['steps']) if r.get('steps') else None
+            out.append('| ' + ' | '.join([r['label'], f"{int(r['n']):,}", r['measure'], fmt(r['wall_s']),
+                                          fmt(r.get('steps')), fmt(per)]) + ' |')
     skips = [n for n in notes if 'skipped' in n]
     if skips:
         out.append('')
