@@ -90,15 +90,15 @@ $(SCALE_DIR)/loose-t1.h5 $(SCALE_DIR)/graded-t1.h5: $(SCALE_DIR)/%-t1.h5: | $(BI
 # base for bench-scale's table.
 $(SCALE_DIR)/outlook-t1.h5 $(SCALE_DIR)/ch5psd-t1.h5: $(SCALE_DIR)/%-t1.h5: | $(BINDIR)/gen-sample $(BINDIR)/stabilize
 	@mkdir -p $(@D)
-	@set -e; n=$(SCALE_PSD_COUNT); \
-	/usr/bin/time -f "%e %U" -o $@.prep.time $(BINDIR)/gen-sample --count $$n --psd $(SCALE_PSD_$*) \
-	  --stress 20e3 --funb 1.5e-2 --seed 3 --threads 1 --quiet -o $@.tmp.h5; \
-	/usr/bin/time -f "%e %U" -o $@.stab.time $(BINDIR)/stabilize $@.tmp.h5 --eta 0 --confining 20e3 --funb 1e-4 \
-	  --threads 1 --quiet -o $@.stab.h5; \
-	steps() { h5dump -a /run/run_steps $$1 2>/dev/null | sed -n 's/.*(0): *\([0-9]*\).*/\1/p' | head -n1; }; \
-	echo "label=$* n=$$n measure=prepare threads=1 wall_s=$$(cut -d' ' -f1 $@.prep.time) steps=$$(steps $@.tmp.h5)" > $@.cost; \
-	echo "label=$* n=$$n measure=stabilize threads=1 wall_s=$$(cut -d' ' -f1 $@.stab.time) steps=$$(steps $@.stab.h5)" >> $@.cost; \
-	rm -f $@.prep.time $@.stab.time $@.tmp.h5 $(@:.h5=.tmp.xmf); mv $@.stab.h5 $@; mv $(@:.h5=.stab.xmf) $(@:.h5=.xmf)
+	@set -e; n=$(SCALE_PSD_COUNT); base=$(@:.h5=); rm -f $$base-gen.* $$base-stab.*; \
+	/usr/bin/time -f "%e %U" -o $$base-gen.time $(BINDIR)/gen-sample --count $$n --psd $(SCALE_PSD_$*) \
+	  --stress 20e3 --funb 1.5e-2 --seed 3 --threads 1 --quiet -o $$base-gen.h5; \
+	/usr/bin/time -f "%e %U" -o $$base-stab.time $(BINDIR)/stabilize $$base-gen.h5 --eta 0 --confining 20e3 --funb 1e-4 \
+	  --threads 1 --quiet -o $$base-stab.h5; \
+	steps() { h5dump -a /run/run_steps $$1 | sed -n 's/.*(0): *\([0-9]*\).*/\1/p' | head -n1; }; \
+	echo "label=$* n=$$n measure=prepare threads=1 wall_s=$$(cut -d' ' -f1 $$base-gen.time) steps=$$(steps $$base-gen.h5)" > $$base.cost; \
+	echo "label=$* n=$$n measure=stabilize threads=1 wall_s=$$(cut -d' ' -f1 $$base-stab.time) steps=$$(steps $$base-stab.h5)" >> $$base.cost; \
+	mv $$base-stab.h5 $@; mv $$base-stab.xmf $(@:.h5=.xmf); rm -f $$base-gen.* $$base-stab.time
 
 # Tilings of the base packing: <kind>-t<n>.h5.
 $(SCALE_DIR)/loose-t%.h5: | $(SCALE_DIR)/loose-t1.h5 $(SCALE_PACK_BIN)
@@ -121,7 +121,7 @@ bench-scale: $(SCALE_BENCH_BIN) $(SCALE_PACKINGS)
 	@out=$(SCALE_DIR)/scale.txt; rm -f $$out; \
 	echo "# make bench-scale $$(git describe --always --dirty 2>/dev/null) $$(date -u +%FT%TZ) $$(nproc) processors" > $$out; \
 	for kt in $(SCALE_RUNS); do k=$${kt%-t*}; t=$${kt##*-t}; f=$(SCALE_DIR)/$$kt.h5; \
-	  [ $$t != 1 ] || [ ! -f $(SCALE_DIR)/$$kt.cost ] || cat $(SCALE_DIR)/$$kt.cost >> $$out; \
+	  [ ! -f $(SCALE_DIR)/$$kt.cost ] || cat $(SCALE_DIR)/$$kt.cost >> $$out; \
 	  for m in dem io porenet; do \
 	    echo "load=$$(cut -d' ' -f1 /proc/loadavg) $$(date -u +%T) $$k t$$t --$$m" >&2; \
 	    $(SCALE_BENCH_BIN) $$f --label $$k --$$m --threads $(SCALE_THREADS) --out $$out.tmp >/dev/null || exit 1; \
