@@ -25,7 +25,7 @@ inline const State& packing() {
     omp_set_num_threads(1);
     prepare_sample(st, spec, RunOptions{});
     omp_set_num_threads(threads);
-    // As cli::start_state: the next tool starts without the previous results.
+    // As cli::DynamicRun::start: the next tool starts without the previous results.
     st.run_values.clear();
     st.run_text.clear();
     st.history = History{};

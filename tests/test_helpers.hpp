@@ -148,7 +148,7 @@ inline void expect_same_particles(const lab::State& a, const lab::State& b) {
 // programs also test equilibrium and record history.
 template <class Run>
 void expect_crash_resume_exact(lab::State start, const std::string& ckpt, Run&& run_program) {
-  start.run_values.clear();  // a new run, as cli::start_state makes it
+  start.run_values.clear();  // a new run, as cli::DynamicRun::start makes it
   start.history = lab::History{};
   lab::RunOptions with_ckpt;
   with_ckpt.max_steps = 2500;

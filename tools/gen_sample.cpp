@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "cli/cli.hpp"
+#include "core/error.hpp"
 #include "dem/measures.hpp"
 #include "dem/sample_prep.hpp"
 #include "io/state_file.hpp"
@@ -20,7 +21,8 @@ int main(int argc, char** argv) {
                c.name()};
   SampleSpec spec;
   std::string psd;
-  app.add_option("--count", spec.count, "number of spheres")->check(cli::positive())->capture_default_str();
+  app.add_option("--count", spec.count, "number of spheres")->check(cli::at_least(2))
+      ->check(cli::size(kMinBytesPerSphere, "sphere"))->capture_default_str();
   app.add_option("--radius-ratio", spec.radius_ratio, "r_max / r_min, uniform by number")
       ->check(cli::range(1.0, 1000.0))->capture_default_str();
   app.add_option("--psd", psd, "mass-passing PSD table: lines 'radius_m passing_fraction' (replaces --radius-ratio)")
@@ -43,15 +45,15 @@ int main(int argc, char** argv) {
   return cli::run_tool(app, c, argc, argv, [&]() {
     spec.seed = *c.seed;
     if (!psd.empty()) spec.psd = read_psd_table(psd);
-    const std::string fp = cli::fingerprint(argc, argv);
-    const Provenance prov = c.provenance(psd.empty() ? std::vector<std::string>{} : std::vector<std::string>{psd},
-                                         static_cast<int64_t>(spec.seed));
-    auto write = [&](const std::string& path, const State& s) { write_state(path, s, prov); };
+    if (const RadiusProblem p = unrepresentable_radius(spec))
+      throw UsageError(std::string(p.parameter == "mean_radius" ? "--mean-radius" : psd.empty() ? "--min-radius" : "--psd") +
+                       ": " + p.what);
+    const cli::DynamicRun run(c, psd.empty() ? std::vector<std::string>{} : std::vector<std::string>{psd},
+                              static_cast<int64_t>(spec.seed));
     State s;
-    if (!cli::load_checkpoint(c, fp, s)) s = make_cloud(spec);
-    const RunOptions options = cli::run_options(c, fp, write);
-    const bool ok = prepare_sample(s, spec, options);
-    cli::finish_dynamic(c, options, fp, s, ok, write);
+    if (!run.resume(s)) s = make_cloud(spec);
+    const bool ok = prepare_sample(s, spec, run.options);
+    run.finish(s, ok);
     const SampleProgress progress(s);
     if (spec.void_ratio > 0 && !progress.void_ratio_reached.get_or(true))
       std::fprintf(stderr, "warning: void ratio %g not reached: %.4f with friction down to %.2f deg\n",

@@ -63,10 +63,8 @@ int main(int argc, char** argv) {
     prefix = cli::save_prefix(prefix, c.out);
     c.outputs.states(prefix, probe_save_labels(spec));
     c.outputs.check();
-    const std::string fp = cli::fingerprint(argc, argv);
-    const Provenance prov = c.provenance({input});
-    auto write = [&](const std::string& path, const State& s) { write_state(path, s, prov); };
-    State s = cli::start_state(c, fp, input);
+    const cli::DynamicRun run(c, {input});
+    State s = run.start(input);
     if (!RunProgress(s).resumed()) {
       const auto sigma = wall_stress(s.walls);
       if (!(sigma[0] > 0 && sigma[4] > 0 && sigma[8] > 0))
@@ -83,14 +81,9 @@ int main(int argc, char** argv) {
         throw InputError(input + msg);
       }
     }
-    const RunOptions options = cli::run_options(c, fp, write);
     ProbeRecord record;
-    const bool ok = run_probe(s, spec, options, [&](const std::string& label, const State& saved) {
-      write(c.outputs.saved_state(label), saved);
-    }, record);
-    cli::finish_dynamic(c, options, fp, s, ok, [&](const std::string& path, const State& st) {
-      write_state(path, st, prov, [&](H5Writer& w) { write_probe_attributes(w, record); });
-    });
+    const bool ok = run_probe(s, spec, run.options, run.save, record);
+    run.finish(s, ok, [&](H5Writer& w) { write_probe_attributes(w, record); });
     const ProbeResult& r = record.result;
     std::printf("%s: theta %.2f deg, |ds| %.4g Pa, W2 %.4g Pa, W2n %.4f, |de| %.3e, equilibrium %s\n", c.out.c_str(),
                 r.theta_deg, frobenius(r.dsigma), second_order_work(r.dsigma, r.dstrain),

@@ -5,6 +5,7 @@
 
 #include "cli/cli.hpp"
 #include "core/error.hpp"
+#include "dem/engine.hpp"
 #include "flow/seep.hpp"
 #include "flow/seep_file.hpp"
 #include "io/h5.hpp"
@@ -112,23 +113,20 @@ int main(int argc, char** argv) {
     save_prefix = cli::save_prefix(save_prefix, c.out);
     c.outputs.states(save_prefix, seep_save_labels(spec));
     c.outputs.check();
-    const std::string fp = cli::fingerprint(argc, argv);
-    const Provenance prov = c.provenance({input});
-    State s = cli::start_state(c, fp, input);
-    // A resumed coupled run continues from the driver state of its checkpoint.
+    cli::DynamicRun run(c, {input});
+    State s = run.start(input);
+    if (const double dt = run_timestep(s); spec.burst_every > 0 && spec.burst_every < dt) {
+      char msg[160];
+      std::snprintf(msg, sizeof msg, "--burst-every: %g s is shorter than the time step %g s", spec.burst_every, dt);
+      throw UsageError(msg);
+    }
+    // A resumed coupled run continues from the driver state of its checkpoint,
+    // and each checkpoint carries it.
     SeepCarry carry;
     if (spec.coupled && SeepProgress(s).resumed()) carry = read_seep_carry(cli::checkpoint_path(c.out));
-    auto save = [&](const std::string& label, const State& st) { write_state(c.outputs.saved_state(label), st, prov); };
-    const RunOptions options = cli::run_options(c, fp, [&](const std::string& p, const State& st) {
-      write_state(p, st, prov, [&](H5Writer& w) { write_seep_carry(w, carry); });
-    });
-    const SeepResult r = run_seep(s, spec, options, save, spec.coupled ? &carry : nullptr);
-    if (options.progress) std::fputc('\n', stderr);
-    write_state(c.out, s, prov, [&](H5Writer& w) { write_seep_output(w, spec, r); });
-    if (spec.coupled) {
-      if (r.target_reached) cli::remove_checkpoint(c.out, fp);
-      else options.checkpoint(s);
-    }
+    run.checkpoint_extra = [&](H5Writer& w) { write_seep_carry(w, carry); };
+    const SeepResult r = run_seep(s, spec, run.options, run.save, spec.coupled ? &carry : nullptr);
+    run.finish(s, r.target_reached, [&](H5Writer& w) { write_seep_output(w, spec, r); });
     std::printf("%s: p0 %.4g Pa, permeability %.4e m^2, flux in %.4e out %.4e m^3/s", c.out.c_str(),
                 r.upstream_pressure, r.permeability, r.flux_in, r.flux_out);
     if (spec.coupled)

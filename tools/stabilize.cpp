@@ -30,10 +30,8 @@ int main(int argc, char** argv) {
 
   return cli::run_tool(app, c, argc, argv, [&]() {
     c.state_file = input;  // prefixes the messages of a StateError
-    const std::string fp = cli::fingerprint(argc, argv);
-    const Provenance prov = c.provenance({input});
-    auto write = [&](const std::string& path, const State& s) { write_state(path, s, prov); };
-    State s = cli::start_state(c, fp, input);
+    const cli::DynamicRun run(c, {input});
+    State s = run.start(input);
     if (eta >= 0) {
       spec.stress = {confining, confining, axial_stress_for_eta(confining, eta)};
     } else {
@@ -50,9 +48,8 @@ int main(int argc, char** argv) {
       spec.stress = {kept.x, kept.y, kept.z};
     }
     progress.target_stress = Vec3{spec.stress[0], spec.stress[1], spec.stress[2]};
-    const RunOptions options = cli::run_options(c, fp, write);
-    const bool ok = run_stabilize(s, spec, options);
-    cli::finish_dynamic(c, options, fp, s, ok, write);
+    const bool ok = run_stabilize(s, spec, run.options);
+    run.finish(s, ok);
     std::printf("%s: delayed strain (%.3e, %.3e, %.3e), volumetric %.3e, F_unb %.3g, target %s\n", c.out.c_str(),
                 progress.delayed_strain_xx.get(), progress.delayed_strain_yy.get(),
                 progress.delayed_strain_zz.get(), progress.delayed_strain_v.get(), progress.funb.get(),

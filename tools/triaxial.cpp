@@ -46,15 +46,10 @@ int main(int argc, char** argv) {
     prefix = cli::save_prefix(prefix, c.out);
     c.outputs.states(prefix, triaxial_save_labels(spec));
     c.outputs.check();
-    const std::string fp = cli::fingerprint(argc, argv);
-    const Provenance prov = c.provenance({input});
-    auto write = [&](const std::string& path, const State& s) { write_state(path, s, prov); };
-    State s = cli::start_state(c, fp, input);
-    const RunOptions options = cli::run_options(c, fp, write);
-    const bool ok = run_triaxial(s, spec, options, [&](const std::string& label, const State& saved) {
-      write(c.outputs.saved_state(label), saved);
-    });
-    cli::finish_dynamic(c, options, fp, s, ok, write);
+    const cli::DynamicRun run(c, {input});
+    State s = run.start(input);
+    const bool ok = run_triaxial(s, spec, run.options, run.save);
+    run.finish(s, ok);
     const TriaxialProgress progress(s);
     std::printf("%s: eps_zz %.4f, eta %.4f (peak %.4f), void ratio %.4f, %d states saved, target %s\n",
                 c.out.c_str(), wall_strain(s.walls, s.reference_length)[8], invariants(wall_stress(s.walls)).eta,

@@ -64,9 +64,11 @@ CLI::Validator positive() {
   return numeric("> 0", [](double x) { return x > 0 ? std::string() : g(x) + " is not > 0"; });
 }
 
-CLI::Validator non_negative() {
-  return numeric(">= 0", [](double x) { return x >= 0 ? std::string() : g(x) + " is not >= 0"; });
+CLI::Validator at_least(double lo) {
+  return numeric(">= " + g(lo), [lo](double x) { return x >= lo ? std::string() : g(x) + " is not >= " + g(lo); });
 }
+
+CLI::Validator non_negative() { return at_least(0); }
 
 CLI::Validator range(double lo, double hi) {
   const std::string bounds = "[" + g(lo) + ", " + g(hi) + "]";
@@ -336,76 +338,6 @@ std::string save_prefix(const std::string& prefix, const std::string& out) {
   return out;
 }
 
-RunOptions run_options(const Common& c, const std::string& fp,
-                       const std::function<void(const std::string&, const State&)>& write) {
-  const std::string tool = c.name();
-  RunOptions o;
-  o.max_steps = c.max_steps;
-  o.checkpoint_every = c.checkpoint_every;
-  const std::string ckpt = checkpoint_path(c.out);
-  o.checkpoint = [ckpt, fp, write](const State& s) {
-    State copy = s;
-    RunProgress(copy).checkpoint_of = fp;
-    write(ckpt, copy);
-  };
-  if (!c.quiet) {
-    // A terminal gets one line rewritten twice a second; a log file (make,
-    // srun, nohup) a new line every 30 s, so that short runs leave none.
-    const bool tty = isatty(STDERR_FILENO);
-    const double period = tty ? 0.5 : 30.0;
-    auto start = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
-    auto last = std::make_shared<double>(tty ? -1.0 : 0.0);
-    o.progress = [tool, start, last, tty, period](const State& s, double funb, double fraction) {
-      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - *start).count();
-      if (elapsed - *last < period) return;
-      *last = elapsed;
-      const auto sig = wall_stress(s.walls);
-      char eta[32] = "?";
-      if (fraction > 0) std::snprintf(eta, sizeof eta, "%.0fs", elapsed * (1.0 - fraction) / fraction);
-      std::fprintf(stderr, "%s%s: step %lld  t %.4g s  F_unb %.2e  stress (%.4g, %.4g, %.4g) kPa  ETA %s%s",
-                   tty ? "\r" : "", tool.c_str(), static_cast<long long>(s.step), s.time, funb, sig[0] / 1e3,
-                   sig[4] / 1e3, sig[8] / 1e3, eta, tty ? "   " : "\n");
-      std::fflush(stderr);
-    };
-  }
-  return o;
-}
-
-bool load_checkpoint(const Common& c, const std::string& fp, State& state) {
-  if (!c.resume) return false;
-  const std::string ckpt = checkpoint_path(c.out);
-  if (access(ckpt.c_str(), F_OK) != 0) return false;
-  auto start_anew = [&](const std::string& why) {
-    if (!c.quiet) std::fprintf(stderr, "note: %s: %s; starting anew (the run's checkpoints replace it)\n",
-                               ckpt.c_str(), why.c_str());
-    return false;
-  };
-  State s;
-  try {
-    s = read_state(ckpt);
-  } catch (const InputError& e) {
-    return start_anew(std::string("unreadable (") + e.what() + ")");
-  }
-  {
-    RunProgress progress(s);
-    if (!progress.checkpoint_of.has() || progress.checkpoint_of.get() != fp)
-      return start_anew("written by another command or from input files that have changed since");
-    progress.checkpoint_of.erase();
-  }
-  state = std::move(s);
-  return true;
-}
-
-State start_state(const Common& c, const std::string& fp, const std::string& input) {
-  State s;
-  if (load_checkpoint(c, fp, s)) return s;
-  s = read_state(input);
-  s.run_values.clear();
-  s.run_text.clear();
-  s.history = History{};
-  return s;
-}
-
 std::vector<double> parse_list(const std::string& text, const std::string& flag) {
   std::vector<double> v;
   // Commas separate items: an empty one ("0,,0.1", "0,0.1,", ",0.1") is an error.
@@ -438,11 +370,97 @@ std::vector<double> parse_list(const std::string& text, const std::string& flag)
 
 namespace lab::cli {
 
-void finish_dynamic(const Common& c, const RunOptions& options, const std::string& fp, const State& state,
-                    bool target_reached, const std::function<void(const std::string&, const State&)>& write) {
+// ---------------------------------------------------------------- dynamic runs
+
+namespace {
+
+RunOptions run_options(const Common& c, const std::string& fp, const DynamicRun& run) {
+  const std::string tool = c.name();
+  RunOptions o;
+  o.max_steps = c.max_steps;
+  o.checkpoint_every = c.checkpoint_every;
+  const std::string ckpt = checkpoint_path(c.out);
+  o.checkpoint = [ckpt, fp, &run](const State& s) {
+    State copy = s;
+    RunProgress(copy).checkpoint_of = fp;
+    run.write(ckpt, copy, run.checkpoint_extra);
+  };
+  if (!c.quiet) {
+    // A terminal gets one line rewritten twice a second; a log file (make,
+    // srun, nohup) a new line every 30 s, so that short runs leave none.
+    const bool tty = isatty(STDERR_FILENO);
+    const double period = tty ? 0.5 : 30.0;
+    auto start = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
+    auto last = std::make_shared<double>(tty ? -1.0 : 0.0);
+    o.progress = [tool, start, last, tty, period](const State& s, double funb, double fraction) {
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - *start).count();
+      if (elapsed - *last < period) return;
+      *last = elapsed;
+      const auto sig = wall_stress(s.walls);
+      char eta[32] = "?";
+      if (fraction > 0) std::snprintf(eta, sizeof eta, "%.0fs", elapsed * (1.0 - fraction) / fraction);
+      std::fprintf(stderr, "%s%s: step %lld  t %.4g s  F_unb %.2e  stress (%.4g, %.4g, %.4g) kPa  ETA %s%s",
+                   tty ? "\r" : "", tool.c_str(), static_cast<long long>(s.step), s.time, funb, sig[0] / 1e3,
+                   sig[4] / 1e3, sig[8] / 1e3, eta, tty ? "   " : "\n");
+      std::fflush(stderr);
+    };
+  }
+  return o;
+}
+
+}  // namespace
+
+DynamicRun::DynamicRun(Common& c, std::vector<std::string> inputs, std::optional<int64_t> seed)
+    : c_(c),
+      fingerprint(cli::fingerprint(c.argc, c.argv)),
+      provenance(c.provenance(std::move(inputs), seed)),
+      options(run_options(c, fingerprint, *this)),
+      save([this](const std::string& label, const State& s) { write(c_.outputs.saved_state(label), s); }) {}
+
+void DynamicRun::write(const std::string& path, const State& state,
+                       const std::function<void(H5Writer&)>& extra) const {
+  write_state(path, state, provenance, extra);
+}
+
+bool DynamicRun::resume(State& state) const {
+  if (!c_.resume) return false;
+  const std::string ckpt = checkpoint_path(c_.out);
+  if (access(ckpt.c_str(), F_OK) != 0) return false;
+  auto start_anew = [&](const std::string& why) {
+    if (!c_.quiet) std::fprintf(stderr, "note: %s: %s; starting anew (the run's checkpoints replace it)\n",
+                                ckpt.c_str(), why.c_str());
+    return false;
+  };
+  State s;
+  try {
+    s = read_state(ckpt);
+  } catch (const InputError& e) {
+    return start_anew(std::string("unreadable (") + e.what() + ")");
+  }
+  {
+    RunProgress progress(s);
+    if (!progress.checkpoint_of.has() || progress.checkpoint_of.get() != fingerprint)
+      return start_anew("written by another command or from input files that have changed since");
+    progress.checkpoint_of.erase();
+  }
+  state = std::move(s);
+  return true;
+}
+
+State DynamicRun::start(const std::string& input) const {
+  State s;
+  if (resume(s)) return s;
+  s = read_state(input);
+  s.run_values.clear();
+  s.run_text.clear();
+  s.history = History{};
+  return s;
+}
+
+void DynamicRun::finish(const State& state, bool target_reached, const std::function<void(H5Writer&)>& extra) const {
   if (options.progress && isatty(STDERR_FILENO)) std::fputc('\n', stderr);
-  write(c.out, state);
-  if (target_reached) remove_checkpoint(c.out, fp);
+  write(c_.out, state, extra);
+  if (target_reached) remove_checkpoint(c_.out, fingerprint);
   else options.checkpoint(state);
 }
 

@@ -30,6 +30,7 @@ inline constexpr int kExitUsage = 2;
 // its bounds as %g ("--rate: -1 is not > 0").
 CLI::Validator positive();                   // > 0
 CLI::Validator non_negative();               // >= 0
+CLI::Validator at_least(double lo);          // >= lo
 CLI::Validator range(double lo, double hi);  // [lo, hi]
 // A size flag (bins, rows): > 0, and `bytes_each` x the value must fit in
 // this machine's physical memory ("--profile-bins: 2e+09: needs at least
@@ -124,7 +125,8 @@ struct Common {
 };
 
 // Adds --out/-o, --threads, --quiet, --version (and --seed when `seeded`,
-// and --max-steps, --checkpoint-every, --resume for dynamic tools).
+// and --max-steps, --checkpoint-every, --resume for dynamic tools:
+// DynamicRun).
 void add_common(CLI::App& app, Common& c, bool seeded = false);
 
 // Runs a tool body: parses with CLI11 (help/version exit 0), refuses a
@@ -157,35 +159,55 @@ void remove_checkpoint(const std::string& out, const std::string& fingerprint);
 // else the output path without ".h5".
 std::string save_prefix(const std::string& prefix, const std::string& out);
 
-// RunOptions for a dynamic tool: budget, checkpoint writer (atomic, tagged
-// with the fingerprint) and a progress line on stderr when it is a terminal.
-RunOptions run_options(const Common& c, const std::string& fingerprint,
-                       const std::function<void(const std::string&, const State&)>& write);
-
-// Loads the checkpoint when --resume is given and one exists for this
-// command and these inputs; returns false (state untouched) otherwise. A
-// checkpoint of another command or of other inputs, or one that cannot be
-// read, is left in place with a note on stderr: the run starts anew and its
-// own checkpoints replace it.
-bool load_checkpoint(const Common& c, const std::string& fingerprint, State& state);
-
-// The state a dynamic tool starts from: its checkpoint when resuming, else
-// the input file with the previous tool's results (/run, /history) cleared.
-State start_state(const Common& c, const std::string& fingerprint, const std::string& input);
-
 // Parses "0.1,0.2 0.3" (commas or spaces) into finite numbers; UsageError
 // naming `flag` otherwise, also for an empty item ("0,,0.1", "0,0.1,").
 std::vector<double> parse_list(const std::string& text, const std::string& flag);
 
-}  // namespace lab::cli
+// The plumbing of one run of a dynamic tool, stated once: the fingerprint a
+// checkpoint must match (fingerprint()), the provenance of every file it
+// writes, the writer, the start state, the run options and the finishing
+// step. Built in the tool's body (after run_tool has parsed the command line);
+// not copyable (the run options refer to it).
+class DynamicRun {
+  Common& c_;  // first: the members below are built from it
 
-namespace lab::cli {
+ public:
+  // `inputs` are recorded in /provenance with their SHA-256; `seed` when the
+  // run has one.
+  DynamicRun(Common& c, std::vector<std::string> inputs, std::optional<int64_t> seed = std::nullopt);
+  DynamicRun(const DynamicRun&) = delete;
+  DynamicRun& operator=(const DynamicRun&) = delete;
 
-// Writes the output of a dynamic tool. When the target was not reached (step
-// budget used up) a checkpoint is also left so that --resume can go on;
-// otherwise the command's checkpoint (and its .xmf) is removed
-// (remove_checkpoint).
-void finish_dynamic(const Common& c, const RunOptions& options, const std::string& fingerprint, const State& state,
-                    bool target_reached, const std::function<void(const std::string&, const State&)>& write);
+  const std::string fingerprint;
+  const Provenance provenance;
+  // Added to every checkpoint (a coupled seep's flow state); may be set or
+  // changed at any time before the run writes one.
+  std::function<void(H5Writer&)> checkpoint_extra;
+  // Budget (--max-steps), the checkpoint writer (--checkpoint-every: atomic,
+  // tagged with the fingerprint, with checkpoint_extra) and a progress line on
+  // stderr unless --quiet (a terminal: one line rewritten twice a second; a
+  // log file: a new line every 30 s, so that short runs leave none).
+  const RunOptions options;
+  // Writes the state saved under `label` (Outputs::saved_state) with the
+  // provenance: the SaveState of the loading programs.
+  const SaveState save;
+
+  // Writes `state` to `path` with the provenance and `extra`.
+  void write(const std::string& path, const State& state, const std::function<void(H5Writer&)>& extra = {}) const;
+  // Loads the checkpoint when --resume is given and one exists for this
+  // command and these inputs; returns false (state untouched) otherwise. A
+  // checkpoint of another command or of other inputs, or one that cannot be
+  // read, is left in place with a note on stderr: the run starts anew and its
+  // own checkpoints replace it.
+  bool resume(State& state) const;
+  // The state the run starts from: its checkpoint when resuming, else the
+  // input file with the previous tool's results (/run, /history) cleared.
+  State start(const std::string& input) const;
+  // Writes the output (with `extra`). When the target was not reached (step
+  // budget used up) a checkpoint is also left so that --resume can go on;
+  // otherwise the command's checkpoint (and its .xmf) is removed
+  // (remove_checkpoint).
+  void finish(const State& state, bool target_reached, const std::function<void(H5Writer&)>& extra = {}) const;
+};
 
 }  // namespace lab::cli

@@ -59,6 +59,10 @@ double stable_timestep(const Material& m, const std::vector<double>& radius) {
   return m.timestep_safety * rmin * std::sqrt(m.density / m.young);  // eq. 2.26
 }
 
+double run_timestep(const State& s) {
+  return s.timestep > 0.0 ? s.timestep : stable_timestep(s.material, s.particles.radius);
+}
+
 Engine::Engine(State& state) : s_(state) { reset(); }
 
 void Engine::set_mass(size_t p, double mass, double r) {
@@ -81,7 +85,7 @@ void Engine::reset() {
     set_mass(p, mass, r);
     rmin = p == 0 ? r : std::min(rmin, r);
   }
-  if (s_.timestep <= 0.0) s_.timestep = stable_timestep(m, s_.particles.radius);
+  s_.timestep = run_timestep(s_);
   dt_ = s_.timestep;
   skin_ = min_skin_ = kSkinMin * rmin;
   near_skin_ = kNearSkin * skin_;

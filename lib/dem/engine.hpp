@@ -31,6 +31,9 @@ namespace lab {
 
 // Critical-step estimate of eq. 2.26 times the material's safety factor.
 double stable_timestep(const Material& m, const std::vector<double>& radius);
+// The time step an Engine on `state` takes: the state's own when set (a
+// continued run keeps it), else stable_timestep.
+double run_timestep(const State& state);
 
 class Engine {
  public:

@@ -102,46 +102,28 @@ std::vector<std::pair<double, double>> read_psd_table(const std::string& path) {
   return t;
 }
 
-namespace {
-
-// A lower bound of the memory one sphere takes in a run (its state alone is
-// 17 doubles; the engine's arrays and pair lists add more): a count that
-// cannot fit is refused before anything is allocated.
-constexpr double kMinBytesPerSphere = 256;
-
-void check_fits_in_memory(int64_t count) {
-  const std::string why =
-      memory_shortfall("--count " + std::to_string(count), double(count), kMinBytesPerSphere, "sphere");
-  if (!why.empty()) throw UsageError(why);
-}
-
-// The radii drawn (and, with --mean-radius, rescaled) must have a finite
-// normal mass and moment of inertia (state/state.hpp): refused before
-// anything runs, naming the flag, instead of a cell grid of inf / inf cells.
-void check_radii(const SampleSpec& spec) {
+// The radii drawn (and, with a mean radius, rescaled) must have a finite
+// normal mass and moment of inertia: refused before anything runs instead of
+// a cell grid of inf / inf cells.
+RadiusProblem unrepresentable_radius(const SampleSpec& spec) {
   const double lo = spec.psd.empty() ? spec.min_radius : spec.psd.front().first;
   const double hi = spec.psd.empty() ? spec.min_radius * spec.radius_ratio : spec.psd.back().first;
-  const char* flag = spec.psd.empty() ? "--min-radius" : "--psd";
-  auto refuse = [&](const std::string& flag_text, double r) {
+  auto problem = [&](const char* parameter, double r) {
     char msg[300];
-    std::snprintf(msg, sizeof msg, "%s: gives spheres of radius %g m, whose mass or moment of inertia (density %g kg/m^3) "
+    std::snprintf(msg, sizeof msg, "gives spheres of radius %g m, whose mass or moment of inertia (density %g kg/m^3) "
                   "is not a finite normal double (radii must lie within about [1e-61, 1e60] m)",
-                  flag_text.c_str(), r, spec.material.density);
-    throw UsageError(msg);
+                  r, spec.material.density);
+    return RadiusProblem{parameter, msg};
   };
-  char value[64];
-  std::snprintf(value, sizeof value, " %g", spec.psd.empty() ? spec.min_radius : lo);
   for (double r : {lo, hi})
-    if (!radius_representable(r, spec.material.density)) refuse(flag + std::string(spec.psd.empty() ? value : ""), r);
+    if (!radius_representable(r, spec.material.density)) return problem(spec.psd.empty() ? "min_radius" : "psd", r);
   if (spec.mean_radius > 0) {
     // The mean lies in [lo, hi]: the rescaled radii lie within these bounds.
-    std::snprintf(value, sizeof value, "--mean-radius %g", spec.mean_radius);
     for (double r : {spec.mean_radius * lo / hi, spec.mean_radius * hi / lo})
-      if (!radius_representable(r, spec.material.density)) refuse(value, r);
+      if (!radius_representable(r, spec.material.density)) return problem("mean_radius", r);
   }
+  return {};
 }
-
-}  // namespace
 
 std::vector<size_t> morton_order(const std::vector<Vec3>& pos, const Vec3& lo, double edge) {
   std::vector<uint64_t> key(pos.size());
@@ -157,10 +139,13 @@ std::vector<size_t> morton_order(const std::vector<Vec3>& pos, const Vec3& lo, d
 }
 
 State make_cloud(const SampleSpec& spec) {
-  if (spec.count < 2) throw UsageError("--count must be at least 2");
-  check_fits_in_memory(spec.count);
-  if (spec.psd.empty() && !(spec.radius_ratio >= 1.0)) throw UsageError("--radius-ratio must be >= 1");
-  check_radii(spec);
+  // The spec's own bounds, in its terms: the tool checks its flags before.
+  if (spec.count < 2) throw InputError("sample: needs at least 2 spheres");
+  const std::string memory =
+      memory_shortfall("sample of " + std::to_string(spec.count) + " spheres", double(spec.count), kMinBytesPerSphere, "sphere");
+  if (!memory.empty()) throw InputError(memory);
+  if (spec.psd.empty() && !(spec.radius_ratio >= 1.0)) throw InputError("sample: the radius ratio must be >= 1");
+  if (const RadiusProblem p = unrepresentable_radius(spec)) throw InputError("SampleSpec." + p.parameter + " " + p.what);
   std::mt19937_64 rng(spec.seed);
   std::vector<double> radius = spec.psd.empty() ? uniform_radii(spec, rng) : psd_radii(spec, rng);
   std::sort(radius.begin(), radius.end(), std::greater<>());  // big ones first: easier packing

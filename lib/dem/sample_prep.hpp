@@ -3,6 +3,7 @@
 // F_unb, optional densification by friction reduction, rescaling.
 #pragma once
 #include <cstdint>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -27,6 +28,22 @@ struct SampleSpec {
   uint64_t seed = 1;
   Material material;
 };
+
+// A lower bound of the memory one sphere takes in a run (its state alone is
+// 17 doubles; the engine's arrays and pair lists add more): a count that
+// cannot fit is refused before anything is allocated.
+constexpr double kMinBytesPerSphere = 256;
+
+// A radius the spec would give (drawn, or rescaled to mean_radius) whose
+// mass or moment of inertia is not a finite normal double at the material's
+// density (state/state.hpp): `parameter` names the SampleSpec member that
+// gives it ("min_radius", "psd" or "mean_radius"; empty: none), `what` says
+// why ("gives spheres of radius 1e+308 m, whose ...").
+struct RadiusProblem {
+  std::string parameter, what;
+  explicit operator bool() const { return !parameter.empty(); }
+};
+RadiusProblem unrepresentable_radius(const SampleSpec& spec);
 
 // Draws the radii (uniform or PSD) and places them without overlap in a cube
 // sized for the initial solid fraction; particles are numbered in Morton

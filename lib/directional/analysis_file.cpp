@@ -158,7 +158,7 @@ ReferenceModel read_reference_model(const std::string& path) {
   H5Reader r(path);
   validate_against_schema(r, kW2envSchemaName);
   if (!r.has_attr("/", "E_h") || !r.has_attr("/", "phi_deg"))
-    throw InputError(path + ": /@E_h: no fitted model (a reference needs w2env --elastic, or a refit)");
+    throw InputError(path + ": /@E_h: no fitted model (a reference is an envelope fitted to elastic probes, or a refit)");
   ReferenceModel m;
   m.elastic = {r.attr_double("/", "E_h"), r.attr_double("/", "E_v"), r.attr_double("/", "nu")};
   m.plastic = {r.attr_double("/", "phi_deg") / kDeg, r.attr_double("/", "dphi_deg") / kDeg, r.attr_double("/", "eps_p")};

@@ -345,11 +345,11 @@ void CoupledRun::save_due(bool last) {
 }
 
 void CoupledRun::run(SeepResult& res) {
-  if (spec_.burst_every > 0 && spec_.burst_every < dt_)
-  {
+  if (spec_.burst_every > 0 && spec_.burst_every < dt_) {
     char msg[160];
-    std::snprintf(msg, sizeof msg, "--burst-every: %g s is shorter than the time step %g s", spec_.burst_every, dt_);
-    throw UsageError(msg);
+    std::snprintf(msg, sizeof msg, "seep: the dense-saving interval %g s is shorter than the time step %g s",
+                  spec_.burst_every, dt_);
+    throw InputError(msg);
   }
   if (fresh_) start_fresh();
   else resume();

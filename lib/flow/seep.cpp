@@ -47,9 +47,11 @@ void record_results(State& s, const SeepResult& r) {
 SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, const SaveState& save,
                     SeepCarry* carry) {
   const double start = now();
-  if (!(spec.gradient >= 0) || !std::isfinite(spec.gradient)) throw InputError("--gradient must be >= 0");
-  if (spec.axis < 0 || spec.axis > 2) throw InputError("--direction must be x, y or z");
-  if (!(spec.viscosity > 0)) throw InputError("--viscosity must be > 0");
+  // The spec's own bounds, in its terms: the tool checks its flags before.
+  if (!(spec.gradient >= 0) || !std::isfinite(spec.gradient))
+    throw InputError("seep: the hydraulic gradient must be finite and >= 0");
+  if (spec.axis < 0 || spec.axis > 2) throw InputError("seep: the flow axis must be 0, 1 or 2 (x, y or z)");
+  if (!(spec.viscosity > 0)) throw InputError("seep: the fluid viscosity must be > 0");
   if (s.particles.size() < 4) throw InputError("seep: needs at least 4 particles");
   SeepResult res;
   // Coupled: p0 is that of the box at the start of the run, kept when the
@@ -82,9 +84,9 @@ SeepResult run_seep(State& s, const SeepSpec& spec, const RunOptions& options, c
     return res;
   }
 
-  if (!(spec.duration > 0)) throw InputError("--duration must be > 0 in coupled mode");
+  if (!(spec.duration > 0)) throw InputError("seep: a coupled run needs a duration > 0");
   if (!(spec.burst_every >= 0) || !(spec.burst_tail >= 0) || !(spec.burst_energy >= 0))
-    throw InputError("--burst-every, --burst-tail and --burst-energy must be >= 0");
+    throw InputError("seep: the dense-saving interval, tail and energy threshold must be >= 0");
   const bool fresh = !progress.resumed();
   if (!fresh && !(carry && carry->valid))
     throw InputError("seep: resumed coupled run without its flow state (/seep_resume missing from the checkpoint)");

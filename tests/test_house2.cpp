@@ -1,0 +1,84 @@
+// The library speaks in its own terms and the tools in their flags; one
+// meaning per flag name; one expression per angle conversion.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <string>
+
+#include "core/error.hpp"
+#include "dem/sample_prep.hpp"
+#include "flow/seep.hpp"
+#include "io/h5.hpp"
+#include "io/state_file.hpp"
+#include "test_helpers.hpp"
+
+using namespace lab;
+using labtest::Result;
+using labtest::run;
+
+namespace {
+
+// The one-line usage error of `cmd`: exit 2, "error: " first, one line.
+void expect_usage_error(const std::string& cmd, const std::string& starts_with) {
+  const Result r = run(cmd);
+  EXPECT_EQ(r.exit_code, 2) << cmd << ": " << r.err;
+  EXPECT_EQ(r.err.rfind("error: " + starts_with, 0), 0u) << cmd << ": " << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << cmd << ": " << r.err;
+}
+
+std::string library_message(const std::function<void()>& call) {
+  try {
+    call();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+class House2 : public labtest::ScratchSuite<House2> {
+ protected:
+  static void SetUpTestSuite() {
+    make_dir("house2");
+    const Result a = run(labtest::bin("gen-sample") + " --count 100 --funb 1e-2 --seed 1 --quiet -o " + path("s.h5"));
+    ASSERT_EQ(a.exit_code, 0) << a.err;
+    const Result b = run(labtest::bin("porenet") + " " + path("s.h5") + " --quiet -o " + path("net.h5"));
+    ASSERT_EQ(b.exit_code, 0) << b.err;
+  }
+};
+
+// A spec the library refuses is named in the library's terms (no flag); the
+// tools refuse the same values first, as usage errors naming their flags.
+TEST_F(House2, SpecViolationsInTheLibrarysWordsAndFlagsInTheTools) {
+  SampleSpec one;
+  one.count = 1;
+  const std::string count = library_message([&] { make_cloud(one); });
+  EXPECT_NE(count.find("needs at least 2 spheres"), std::string::npos) << count;
+  SampleSpec huge;
+  huge.min_radius = 1e308;
+  const std::string radius = library_message([&] { make_cloud(huge); });
+  EXPECT_EQ(radius.rfind("SampleSpec.min_radius gives spheres of radius", 0), 0u) << radius;
+  huge.min_radius = 1e-3;
+  huge.mean_radius = 1e150;
+  EXPECT_EQ(unrepresentable_radius(huge).parameter, "mean_radius");
+  EXPECT_FALSE(unrepresentable_radius(SampleSpec{}));
+
+  State s = read_state(path("s.h5"));
+  SeepSpec seep;
+  seep.gradient = -1;
+  const std::string gradient = library_message([&] { run_seep(s, seep, RunOptions{}, nullptr, nullptr); });
+  EXPECT_EQ(gradient, "seep: the hydraulic gradient must be finite and >= 0");
+  for (const std::string& m : {count, radius, gradient}) EXPECT_EQ(m.find("--"), std::string::npos) << m;
+
+  const std::string gen = labtest::bin("gen-sample") + " --seed 1 --quiet -o " + path("g.h5");
+  expect_usage_error(gen + " --count 1", "--count: 1 is not >= 2");
+  expect_usage_error(gen + " --count 100 --min-radius 1e308", "--min-radius: gives spheres of radius");
+  expect_usage_error(gen + " --count 100 --mean-radius 1e150", "--mean-radius: gives spheres of radius");
+  expect_usage_error(labtest::bin("seep") + " " + path("s.h5") + " --gradient -1 --direction x -o " + path("f.h5"),
+                     "--gradient: -1 is not >= 0");
+}
+
+}  // namespace
