@@ -50,6 +50,25 @@ class House2 : public labtest::ScratchSuite<House2> {
   }
 };
 
+// transport's pressure gradient (Pa/m) is --pressure-gradient; --gradient,
+// seep's dimensionless I, is refused there, with or without a value, by a
+// line naming the new flag, and nothing is written.
+TEST_F(House2, TransportRefusesTheOldGradientSpelling) {
+  const std::string transport = labtest::bin("transport") + " " + path("net.h5") + " --radii 0,0.2 --paths 0 --quiet";
+  for (const char* old : {" --gradient 2", " --gradient=2", " --gradient"}) {
+    expect_usage_error(transport + old + " -o " + path("old.h5"), "--gradient: renamed --pressure-gradient (Pa/m");
+    EXPECT_FALSE(std::filesystem::exists(path("old.h5"))) << old;
+  }
+  const Result help = run("{ " + labtest::bin("transport") + " --help > " + path("help.txt") + "; }");
+  ASSERT_EQ(help.exit_code, 0);
+  std::ifstream in(path("help.txt"));
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("--pressure-gradient was --gradient"), std::string::npos) << text;
+  // The new spelling is taken, in Pa/m, and recorded.
+  ASSERT_EQ(run(transport + " --pressure-gradient 2.5 -o " + path("new.h5")).exit_code, 0);
+  EXPECT_EQ(H5Reader(path("new.h5")).attr_double("/", "gradient"), 2.5);
+}
+
 // A spec the library refuses is named in the library's terms (no flag); the
 // tools refuse the same values first, as usage errors naming their flags.
 TEST_F(House2, SpecViolationsInTheLibrarysWordsAndFlagsInTheTools) {

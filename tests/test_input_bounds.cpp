@@ -186,8 +186,8 @@ TEST_F(InputBounds, BoxWhoseVolumeOverflowsIsRefused) {
 TEST_F(InputBounds, TransportPathsDoNotDependOnTheGradient) {
   const std::string net = network();
   const std::string a = made("grad1.h5", tool("transport") + net + " --radii 0,0.2 --paths 0");
-  const std::string b = made("gradsub.h5", tool("transport") + net + " --radii 0,0.2 --paths 0 --gradient 4.9e-324");
-  const std::string c = made("gradbig.h5", tool("transport") + net + " --radii 0,0.2 --paths 0 --gradient 1e300");
+  const std::string b = made("gradsub.h5", tool("transport") + net + " --radii 0,0.2 --paths 0 --pressure-gradient 4.9e-324");
+  const std::string c = made("gradbig.h5", tool("transport") + net + " --radii 0,0.2 --paths 0 --pressure-gradient 1e300");
   const H5Reader ra(a), rb(b), rc(c);
   for (const char* d : {"/mean/percolation", "/mean/d_true", "/paths/d_short"}) {
     EXPECT_EQ(ra.read_doubles(d), rb.read_doubles(d)) << d;

@@ -27,7 +27,8 @@ int main(int argc, char** argv) {
       "With --paths N (default 60, as thesis Fig. 3.16) the file also holds N paths of the smallest\n"
       "radius as polylines (/path_lines), from start pores spread evenly over the network (farthest-point\n"
       "sampling from the pore nearest the centroid), and OUT.xmf beside it shows them in ParaView.\n"
-      "SI units (m, Pa)."),
+      "SI units (m, Pa). --pressure-gradient was --gradient, which is refused: seep's --gradient is the\n"
+      "dimensionless hydraulic gradient I."),
                c.name()};
   std::string input, seep_file, radii_text = "0,0.05,0.1,0.15,0.2,0.25,0.3,0.35,0.4,0.45,0.5,0.55,0.6,0.65,0.7,0.75,0.8,0.85,0.9,0.95";
   std::string rule_text = "accessible", nodes_text = "power";
@@ -36,8 +37,11 @@ int main(int argc, char** argv) {
   app.add_option("input", input, "porenet file")->required()->check(cli::existing_file());
   auto* th = app.add_option("--theta", theta, "flow direction of the linear pressure map, deg (0: +x, 90: +z)")
                  ->capture_default_str();
-  auto* gr = app.add_option("--gradient", gradient, "pressure gradient of the linear map, Pa/m (paths do not depend on it)")
+  auto* gr = app.add_option("--pressure-gradient", gradient,
+                            "pressure gradient of the linear map, Pa/m (paths do not depend on it)")
                  ->check(cli::positive())->capture_default_str();
+  cli::add_renamed(app, "--gradient", "--pressure-gradient",
+                   "Pa/m; seep's --gradient is the dimensionless hydraulic gradient I");
   auto* pr = app.add_option("--pressure", seep_file,
                             "seep output: pore pressures /flow/pore_pressure at /flow/pore_center; each pore takes "
                             "the nearest seep pore to its power centre")

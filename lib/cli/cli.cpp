@@ -177,6 +177,15 @@ void add_common(CLI::App& app, Common& c, bool seeded) {
   }
 }
 
+void add_renamed(CLI::App& app, const std::string& old_flag, const std::string& new_flag, const std::string& why) {
+  const std::string message = "renamed " + new_flag + " (" + why + ")";
+  app.add_option(old_flag, [old_flag, message](const CLI::results_t&) -> bool {
+       throw CLI::ValidationError(old_flag, message);
+     })
+      ->expected(0, 1)
+      ->group("");
+}
+
 int thread_count() { return omp_get_max_threads(); }
 
 Provenance Common::provenance(std::vector<std::string> inputs, std::optional<int64_t> seed) const {

@@ -129,6 +129,12 @@ struct Common {
 // DynamicRun).
 void add_common(CLI::App& app, Common& c, bool seeded = false);
 
+// A flag that was renamed: `old_flag`, given with or without a value, is
+// refused (exit 2) with "error: OLD: renamed NEW ...", `why` appended, and
+// never taken to mean something else. Hidden from --help: the tool's
+// description says what the old spelling became.
+void add_renamed(CLI::App& app, const std::string& old_flag, const std::string& new_flag, const std::string& why);
+
 // Runs a tool body: parses with CLI11 (help/version exit 0), refuses a
 // non-finite number given to any flag, an empty value given to a numeric
 // flag, an integer that is not plain decimal or does not fit in 64 bits, and
