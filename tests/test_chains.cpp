@@ -60,7 +60,7 @@ std::vector<Vec3> path(Vec3 start, const std::vector<Vec3>& steps) {
   return x;
 }
 
-Vec3 tilted(double deg) { return {std::sin(deg * kPi / 180), 0, std::cos(deg * kPi / 180)}; }
+Vec3 tilted(double deg) { return {std::sin(deg_to_rad(deg)), 0, std::cos(deg_to_rad(deg))}; }
 
 Snapshot analyze(const State& s, double theta = 45, int64_t lmin = 3, double ratio = 1) {
   SnapshotOptions o;
@@ -496,7 +496,7 @@ TEST(ChainsSeries, SyntheticSequenceReportsCausesAndTimes) {
   EXPECT_NEAR(se.lifespan_pdf[9], 1.0 / 0.1, 1e-12);
   // Bending: C's top group turns by 75 deg between states 2 and 3; the mean
   // over the 7 groups of state 2 is (75 deg / 7) / 0.2 s.
-  EXPECT_NEAR(se.mean_bending_rate[3], 75 * kPi / 180 / 7 / 0.2, 1e-9);
+  EXPECT_NEAR(se.mean_bending_rate[3], deg_to_rad(75) / 7 / 0.2, 1e-9);
   EXPECT_NEAR(se.mean_bending_rate[1], 0.0, 1e-12);
   // Kinetic energy per particle: one particle of mass rho 4/3 pi r^3 at 0.1 m/s among 35.
   const double m = 3000 * 4.0 / 3.0 * kPi * kR * kR * kR;

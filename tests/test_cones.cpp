@@ -24,7 +24,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-double rad(double deg) { return deg * kPi / 180.0; }
+double rad(double deg) { return deg_to_rad(deg); }
 
 // Circular distance in degrees.
 double sep(double a, double b) {
@@ -63,7 +63,7 @@ void expect_edges(const ConeSearchResult& r, const std::vector<std::pair<double,
   }
 }
 
-double cone_half(double c, double a) { return std::acos(c) * 180 / kPi * a; }
+double cone_half(double c, double a) { return rad_to_deg(std::acos(c)) * a; }
 
 }  // namespace
 

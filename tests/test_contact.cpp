@@ -61,7 +61,7 @@ struct SlidingPair : testing::Test {
 TEST_F(SlidingPair, ElasticLoadingThenCoulombCapThenElasticUnloading) {
   s.particles.velocity[1] = {0, vt, 0};
   Engine e(s);
-  const double tan_phi = std::tan(s.material.friction_deg * kPi / 180);
+  const double tan_phi = std::tan(deg_to_rad(s.material.friction_deg));
   // Elastic branch: F_t = k_t u with u = alpha v_t t, alpha = 2R / (2R - delta)
   // of eq. 2.25 (exact for a straight path up to the second-order tilt of n,
   // relative 1e-6 here).

@@ -21,8 +21,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-double rad(double deg) { return deg * kPi / 180.0; }
-double deg(double r) { return r * 180.0 / kPi; }
+double rad(double deg) { return deg_to_rad(deg); }
+double deg(double r) { return rad_to_deg(r); }
 
 // Table 4.1 (eta = 0.45).
 const ElasticParams kTableElastic{25.2e6, 32.5e6, 0.31};

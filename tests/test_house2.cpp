@@ -9,6 +9,7 @@
 #include <functional>
 #include <string>
 
+#include "core/constants.hpp"
 #include "core/error.hpp"
 #include "dem/sample_prep.hpp"
 #include "flow/seep.hpp"
@@ -98,6 +99,31 @@ TEST_F(House2, SpecViolationsInTheLibrarysWordsAndFlagsInTheTools) {
   expect_usage_error(gen + " --count 100 --mean-radius 1e150", "--mean-radius: gives spheres of radius");
   expect_usage_error(labtest::bin("seep") + " " + path("s.h5") + " --gradient -1 --direction x -o " + path("f.h5"),
                      "--gradient: -1 is not >= 0");
+}
+
+// The angle helpers give the bits of the inline expressions they replaced
+// (files written before hold those), on the angles the tools and pipelines
+// use: probe directions every 5 deg, the envelope's 0.5 deg scan, friction
+// and chain angles. A round trip is exact for most of them and within one
+// ulp for all: not an identity (rad_to_deg(deg_to_rad(15)) != 15).
+TEST(AngleHelpers, BitsOfTheFormerExpressionsAndRoundTripWithinAnUlp) {
+  int exact = 0, total = 0;
+  for (int k = -720; k <= 1440; ++k) {
+    const double d = 0.5 * k;
+    EXPECT_EQ(deg_to_rad(d), d * kPi / 180.0) << d;
+    EXPECT_EQ(rad_to_deg(deg_to_rad(d)), deg_to_rad(d) * (180.0 / kPi)) << d;
+    const double back = rad_to_deg(deg_to_rad(d));
+    EXPECT_LE(std::abs(back - d), std::ldexp(std::abs(d), -52)) << d;
+    exact += back == d;
+    ++total;
+  }
+  EXPECT_GT(exact, total / 2);
+  EXPECT_NE(rad_to_deg(deg_to_rad(15.0)), 15.0);  // why it is not claimed exact
+  // pi / 6, pi / 4, pi / 2 as the compiler rounds them.
+  EXPECT_EQ(deg_to_rad(30), 0x1.0c152382d7365p-1);
+  EXPECT_EQ(deg_to_rad(45), 0x1.921fb54442d18p-1);
+  EXPECT_EQ(deg_to_rad(90), 0x1.921fb54442d18p+0);
+  EXPECT_EQ(rad_to_deg(kPi), 180.0);
 }
 
 }  // namespace

@@ -54,7 +54,7 @@ TEST_F(Probe, StableDirectionFollowsTheRampAndReachesEquilibrium) {
   EXPECT_GT(h.attr_double("/", "w2"), 0.0);
   EXPECT_LT(h.attr_double("/", "funb"), 1e-4);
   // Final stresses within the 1 % of |ds| the hold phase requires.
-  const Tensor3 ds = attr_tensor(h, "dsigma"), target = probe_increment(30 * kPi / 180, S);
+  const Tensor3 ds = attr_tensor(h, "dsigma"), target = probe_increment(deg_to_rad(30), S);
   for (int k : {0, 4, 8}) EXPECT_NEAR(ds[k], target[k], 0.01 * S) << k;
   // At the end of the ramp the measured increment follows the imposed one within 2 % of |ds|.
   const auto t = h.read_doubles("/history/probe_time");

@@ -191,7 +191,7 @@ TEST(Transport, ZeroRadiusReachesTheBoundary) {
     EXPECT_GT(mm.d_short, 5 * n.r_mean);
     EXPECT_GE(mm.tortuosity, 1.0);
     // paths run downstream: x_end . e >= x_start . e
-    const double t = th * kPi / 180;
+    const double t = deg_to_rad(th);
     const Vec3 e{std::cos(t), 0, std::sin(t)};
     for (size_t i = 0; i < n.pore_count(); ++i) EXPECT_GE(dot(n.position[p.end[i]] - n.position[i], e), 0.0);
   }

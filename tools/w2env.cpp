@@ -132,8 +132,8 @@ int main(int argc, char** argv) {
     for (const auto& k : e.cones) std::printf(" [%.1f, %.1f]", k.start_deg, k.end_deg);
     if (a.model)
       std::printf("; E_h %.4g Pa, E_v %.4g Pa, nu %.3f, phi %.1f deg, dphi %.1f deg, eps_p %.3g", a.model->elastic.E_h,
-                  a.model->elastic.E_v, a.model->elastic.nu, a.model->plastic.phi * 180 / kPi,
-                  a.model->plastic.dphi * 180 / kPi, a.model->plastic.eps_p);
+                  a.model->elastic.E_v, a.model->elastic.nu, rad_to_deg(a.model->plastic.phi),
+                  rad_to_deg(a.model->plastic.dphi), a.model->plastic.eps_p);
     if (a.model && a.model->reference) std::printf(" (refit; eps_p %.3g with the reference's phi, dphi)", a.model->fixed_flow.eps_p);
     if (!next_file.empty())
       std::printf("; cone search: %zu next directions%s", rec.next.size(), rec.next.empty() ? " (done)" : "");

@@ -454,7 +454,7 @@ void Engine::compute_forces(double shear_dt) {
   const Material& m = s_.material;
   const ContactLaw law{P.position.data(), P.velocity.data(), P.angular_velocity.data(), P.radius.data(),
                        shear_.x.data(), shear_.y.data(), shear_.z.data(), touching_.data(), m.young, m.stiffness_ratio,
-                       std::tan(m.friction_deg * kPi / 180.0), shear_dt};
+                       std::tan(deg_to_rad(m.friction_deg)), shear_dt};
   const double* r = P.radius.data();
   const int32_t* first = pairs_.first.data();
   const int32_t* pj = pairs_.j.data();

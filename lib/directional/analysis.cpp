@@ -69,7 +69,7 @@ DirectionalAnalysis analyze_directions(const std::vector<ProbeResult>& probes, c
       if (std::abs(wrap_degrees(e.theta_deg) - p.theta_deg) < 1e-9) el = rendulic(e.dstrain);
     m.elastic_strain.push_back(el);
     m.plastic_strain.push_back({a.strain_rendulic[k].h - el.h, a.strain_rendulic[k].v - el.v});
-    theta.push_back(p.theta_deg * kPi / 180.0);
+    theta.push_back(deg_to_rad(p.theta_deg));
   }
   if (opt.reference) {
     const PlasticParams& ref = opt.reference->plastic;
@@ -84,7 +84,7 @@ DirectionalAnalysis analyze_directions(const std::vector<ProbeResult>& probes, c
   m.half_plane = plastic_half_plane(m.plastic);
   const double S = a.magnitude;
   for (int k = 0; k < 720; ++k) {
-    const double t = 0.5 * k, r = t * kPi / 180.0;
+    const double t = 0.5 * k, r = deg_to_rad(t);
     m.theta_deg.push_back(t);
     m.w2.push_back(model_w2(m.elastic, m.plastic, r, S));
     m.w2_normalized.push_back(model_w2_normalized(m.elastic, m.plastic, r, S));
@@ -101,8 +101,8 @@ DirectionalAnalysis analyze_directions(const std::vector<ProbeResult>& probes, c
     p.eps_p *= f;
     std::vector<double> w2;
     for (double t : m.theta_deg) {
-      w2.push_back(model_w2(m.elastic, p, t * kPi / 180.0, S));
-      scan.w2_normalized.push_back(model_w2_normalized(m.elastic, p, t * kPi / 180.0, S));
+      w2.push_back(model_w2(m.elastic, p, deg_to_rad(t), S));
+      scan.w2_normalized.push_back(model_w2_normalized(m.elastic, p, deg_to_rad(t), S));
     }
     for (const Cone& c : negative_ranges(m.theta_deg, w2)) scan.cone_width_deg += c.width();
     scan.cone_possible = cone_possible(w2_coefficients(m.elastic, p, S));

@@ -72,7 +72,7 @@ std::string tick_label(double v) {
 std::string polar_panel(const DirectionalAnalysis& a) {
   const double cx = 275, cy = 270, R = 185, rmax = 2.1;
   auto at = [&](double theta_deg, double r) {
-    const double t = theta_deg * kPi / 180, s = std::max(r, 0.0) / rmax * R;
+    const double t = deg_to_rad(theta_deg), s = std::max(r, 0.0) / rmax * R;
     return Point{cx + s * std::cos(t), cy - s * std::sin(t)};
   };
   std::string out = "<g id=\"w2-normalized\">\n";

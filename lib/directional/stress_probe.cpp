@@ -52,7 +52,7 @@ ProbeReference reference(const ProbeProgress& progress, const ProbeSpec& spec) {
   for (int ax = 0; ax < 3; ++ax) f.initial[4 * ax] = stress[ax];
   f.length = progress.probe_initial_length.get();
   f.start_time = progress.probe_start_time.get();
-  f.increment = probe_increment(spec.theta_deg * kPi / 180.0, spec.magnitude);
+  f.increment = probe_increment(deg_to_rad(spec.theta_deg), spec.magnitude);
   return f;
 }
 

@@ -56,7 +56,7 @@ int32_t group_causes(const AnalyzedState& f, const Key& ids, double theta_max_de
   if (kab < 0 || kcb < 0) mask |= kContactLoss;
   const auto& cand = f.snap->chains.candidate;
   if (!cand[a] || !cand[b] || !cand[c]) mask |= kUnloading;
-  const double cos_max = std::cos(theta_max_deg * kPi / 180.0) - 1e-12;
+  const double cos_max = std::cos(deg_to_rad(theta_max_deg)) - 1e-12;
   const auto& X = f.s->particles.position;
   const auto& ps = f.snap->stress;
   int side_a = -1, side_c = -1;

@@ -63,7 +63,7 @@ ChainSegments chain_segments(const ChainResult& c) {
 ChainLinks chain_links(const State& s, const Adjacency& adj, const ParticleStress& ps,
                        const std::vector<uint8_t>& cand, double theta_max_deg) {
   // A hair of slack so that theta_max = 45 deg accepts an exact 45 deg contact.
-  const double cos_max = std::cos(theta_max_deg * kPi / 180.0) - 1e-12;
+  const double cos_max = std::cos(deg_to_rad(theta_max_deg)) - 1e-12;
   const auto& X = s.particles.position;
   ChainLinks L;
   L.side_here.assign(adj.neighbour.size(), -1);

@@ -149,7 +149,7 @@ namespace lab {
 // 1 on the Coulomb cap. 0 when tan(phi) or F_n is 0 (no friction can be
 // mobilized).
 inline double sliding_index(const Vec3& normal_force, const Vec3& shear_force, double friction_deg) {
-  const double cap = norm(normal_force) * std::tan(friction_deg * kPi / 180.0);
+  const double cap = norm(normal_force) * std::tan(deg_to_rad(friction_deg));
   return cap > 0 ? norm(shear_force) / cap : 0.0;
 }
 

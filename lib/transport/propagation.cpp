@@ -92,7 +92,7 @@ PressureMap linear_pressure(const Network& n, double theta_deg, double gradient)
   else if (deg == 90) e = {0, 0, 1};
   else if (deg == 180) e = {-1, 0, 0};
   else if (deg == 270) e = {0, 0, -1};
-  else e = {std::cos(deg * kPi / 180.0), 0.0, std::sin(deg * kPi / 180.0)};
+  else e = {std::cos(deg_to_rad(deg)), 0.0, std::sin(deg_to_rad(deg))};
   PressureMap p;
   p.pore.resize(n.pore_count());
   p.exit.resize(n.exit_count());
