@@ -4,6 +4,7 @@
 
 #include "cli/cli.hpp"
 #include "core/error.hpp"
+#include "core/memory.hpp"
 #include "dem/measures.hpp"
 #include "dem/sample_prep.hpp"
 #include "io/state_file.hpp"
@@ -21,8 +22,7 @@ int main(int argc, char** argv) {
                c.name()};
   SampleSpec spec;
   std::string psd;
-  app.add_option("--count", spec.count, "number of spheres")->check(cli::at_least(2))
-      ->check(cli::size(kMinBytesPerSphere, "sphere"))->capture_default_str();
+  app.add_option("--count", spec.count, "number of spheres")->check(cli::at_least(2))->capture_default_str();
   app.add_option("--radius-ratio", spec.radius_ratio, "r_max / r_min, uniform by number")
       ->check(cli::range(1.0, 1000.0))->capture_default_str();
   app.add_option("--psd", psd, "mass-passing PSD table: lines 'radius_m passing_fraction' (replaces --radius-ratio)")
@@ -44,6 +44,11 @@ int main(int argc, char** argv) {
 
   return cli::run_tool(app, c, argc, argv, [&]() {
     spec.seed = *c.seed;
+    // After parsing, as the integer check of run_tool names a count beyond
+    // 64 bits first (a cli::size validator would run before it).
+    const std::string memory = memory_shortfall("--count: " + std::to_string(spec.count), double(spec.count),
+                                                kMinBytesPerSphere, "sphere");
+    if (!memory.empty()) throw UsageError(memory);
     if (!psd.empty()) spec.psd = read_psd_table(psd);
     if (const RadiusProblem p = unrepresentable_radius(spec))
       throw UsageError(std::string(p.parameter == "mean_radius" ? "--mean-radius" : psd.empty() ? "--min-radius" : "--psd") +
