@@ -44,15 +44,16 @@ int main(int argc, char** argv) {
 
   return cli::run_tool(app, c, argc, argv, [&]() {
     spec.seed = *c.seed;
-    // After parsing, as the integer check of run_tool names a count beyond
-    // 64 bits first (a cli::size validator would run before it).
+    // Here, not by a cli::size validator: validators run before run_tool's
+    // integer check, which names a count beyond 64 bits as such.
     const std::string memory = memory_shortfall("--count: " + std::to_string(spec.count), double(spec.count),
                                                 kMinBytesPerSphere, "sphere");
     if (!memory.empty()) throw UsageError(memory);
     if (!psd.empty()) spec.psd = read_psd_table(psd);
-    if (const RadiusProblem p = unrepresentable_radius(spec))
-      throw UsageError(std::string(p.parameter == "mean_radius" ? "--mean-radius" : psd.empty() ? "--min-radius" : "--psd") +
-                       ": " + p.what);
+    if (const RadiusProblem p = unrepresentable_radius(spec)) {
+      const char* flag = p.parameter == "mean_radius" ? "--mean-radius" : p.parameter == "psd" ? "--psd" : "--min-radius";
+      throw UsageError(flag + (": " + p.what));
+    }
     const cli::DynamicRun run(c, psd.empty() ? std::vector<std::string>{} : std::vector<std::string>{psd},
                               static_cast<int64_t>(spec.seed));
     State s;
