@@ -59,6 +59,10 @@ double stable_timestep(const Material& m, const std::vector<double>& radius) {
   return m.timestep_safety * rmin * std::sqrt(m.density / m.young);  // eq. 2.26
 }
 
+double run_timestep(const State& s) {
+  return s.timestep > 0.0 ? s.timestep : stable_timestep(s.material, s.particles.radius);
+}
+
 Engine::Engine(State& state) : s_(state) { reset(); }
 
 void Engine::set_mass(size_t p, double mass, double r) {
@@ -81,7 +85,7 @@ void Engine::reset() {
     set_mass(p, mass, r);
     rmin = p == 0 ? r : std::min(rmin, r);
   }
-  if (s_.timestep <= 0.0) s_.timestep = stable_timestep(m, s_.particles.radius);
+  s_.timestep = run_timestep(s_);
   dt_ = s_.timestep;
   skin_ = min_skin_ = kSkinMin * rmin;
   near_skin_ = kNearSkin * skin_;
@@ -515,7 +519,7 @@ void Engine::compute_forces(double shear_dt) {
   const Material& m = s_.material;
   const ContactLaw law{P.position.data(), P.velocity.data(), P.angular_velocity.data(), P.radius.data(),
                        shear_.x.data(), shear_.y.data(), shear_.z.data(), touching_.data(), m.young, m.stiffness_ratio,
-                       std::tan(m.friction_deg * kPi / 180.0), shear_dt};
+                       std::tan(deg_to_rad(m.friction_deg)), shear_dt};
   const double* r = P.radius.data();
   const int32_t* first = pairs_.first.data();
   const int32_t* pj = pairs_.j.data();
