@@ -253,12 +253,18 @@ bool prepare_sample(State& s, const SampleSpec& spec, const RunOptions& options)
     if (runner.budget_exhausted()) break;
     // Radii follow the stress target in every phase (friction reduction
     // densifies the packing at constant stress, sec. 3.1.1).
-    engine.scale_radii(growth_factor(mean_wall_stress(s), spec.stress, spec.stress_tolerance, coordination));
-    const double rmin = *std::min_element(s.particles.radius.begin(), s.particles.radius.end());
-    if (rmin > 1.1 * dt_radius) {  // keep dt at its critical fraction as the spheres grow
-      dt_radius = rmin;
-      progress.timestep_radius = rmin;
-      engine.set_timestep(stable_timestep(s.material, s.particles.radius));
+    // Radii left alone (inside the stress tolerance: the packing at rest)
+    // cost nothing: scaling by 1 and the search for r_min would change no
+    // bit, and cost 17 % of a step at rest (lib/README.md, "Equilibrium is slow").
+    const double growth = growth_factor(mean_wall_stress(s), spec.stress, spec.stress_tolerance, coordination);
+    if (growth != 1.0) {
+      engine.scale_radii(growth);
+      const double rmin = *std::min_element(s.particles.radius.begin(), s.particles.radius.end());
+      if (rmin > 1.1 * dt_radius) {  // keep dt at its critical fraction as the spheres grow
+        dt_radius = rmin;
+        progress.timestep_radius = rmin;
+        engine.set_timestep(stable_timestep(s.material, s.particles.radius));
+      }
     }
     runner.step();
     if (!runner.check_due()) {
