@@ -40,7 +40,7 @@ std::string library_message(const std::function<void()>& call) {
   return "";
 }
 
-class House2 : public labtest::ScratchSuite<House2> {
+class FlagWording : public labtest::ScratchSuite<FlagWording> {
  protected:
   static void SetUpTestSuite() {
     make_dir("house2");
@@ -54,7 +54,7 @@ class House2 : public labtest::ScratchSuite<House2> {
 // transport's pressure gradient (Pa/m) is --pressure-gradient; --gradient,
 // seep's dimensionless I, is refused there, with or without a value, by a
 // line naming the new flag, and nothing is written.
-TEST_F(House2, TransportRefusesTheOldGradientSpelling) {
+TEST_F(FlagWording, TransportRefusesTheOldGradientSpelling) {
   const std::string transport = labtest::bin("transport") + " " + path("net.h5") + " --radii 0,0.2 --paths 0 --quiet";
   for (const char* old : {" --gradient 2", " --gradient=2", " --gradient"}) {
     expect_usage_error(transport + old + " -o " + path("old.h5"), "--gradient: renamed --pressure-gradient (Pa/m");
@@ -72,7 +72,7 @@ TEST_F(House2, TransportRefusesTheOldGradientSpelling) {
 
 // A spec the library refuses is named in the library's terms (no flag); the
 // tools refuse the same values first, as usage errors naming their flags.
-TEST_F(House2, SpecViolationsInTheLibrarysWordsAndFlagsInTheTools) {
+TEST_F(FlagWording, SpecViolationsInTheLibrarysWordsAndFlagsInTheTools) {
   SampleSpec one;
   one.count = 1;
   const std::string count = library_message([&] { make_cloud(one); });
