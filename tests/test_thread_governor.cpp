@@ -47,7 +47,8 @@ TEST(ThreadGovernor, KeepsAllThreadsWhenTheyAreFaster) {
 // Another process shares a core: a two-thread step waits at its barriers
 // (5x one thread's). The governor moves to one thread after its first trial
 // and ends within 2 % of a one-thread run: its later trials at two threads
-// stop after one step (a 20 ms window each would cost about 3 %).
+// stop after a quarter of a window (a whole 20 ms window each would cost
+// about 3 %).
 TEST(ThreadGovernor, FallsBackToOneThreadUnderContention) {
   ThreadGovernor g;
   const double t1 = 200e-6;

@@ -26,9 +26,12 @@ void ThreadGovernor::record_step(double seconds) {
   if (ladder_.size() < 2) return;
   window_seconds_ += seconds;
   ++window_steps_;
-  // A trial already far slower than the choice ends at once: on a loaded
-  // machine a step at more threads can take many times the window.
-  const bool losing = current_ != home_ && window_seconds_ > kLosing * home_step_ * double(window_steps_);
+  // A trial already far slower than the choice after a quarter of a window
+  // ends there: on a loaded machine a step at more threads can take many
+  // times the window. (Not after one step: a pair-list rebuild costs
+  // several steps, and would end a trial that is winning.)
+  const bool losing = current_ != home_ && window_seconds_ >= 0.25 * kWindowSeconds &&
+                      window_seconds_ > kLosing * home_step_ * double(window_steps_);
   if (!losing && (window_steps_ < kMinWindowSteps || window_seconds_ < kWindowSeconds)) return;
   const double per_step = window_seconds_ / static_cast<double>(window_steps_);
   window_seconds_ = 0;

@@ -43,7 +43,8 @@ class ThreadGovernor {
   // machine's load changed) calls a trial at once.
   static constexpr double kWinMargin = 0.95;
   static constexpr double kDrift = 1.25;
-  // A trial whose steps so far take kLosing times the choice's ends early.
+  // A trial whose steps so far take kLosing times the choice's ends after a
+  // quarter of a window.
   static constexpr double kLosing = 1.5;
 
   int chosen() const { return ladder_.empty() ? 1 : ladder_[home_]; }
