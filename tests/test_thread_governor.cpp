@@ -60,8 +60,9 @@ TEST(ThreadGovernor, FallsBackToOneThreadUnderContention) {
 }
 
 // The load comes and goes: the choice follows it within a few windows (the
-// step time of the choice moving by a quarter calls a trial at once; the
-// periodic trials alone could take 64 windows, 1.3 s).
+// best of the choice's last three windows moving by a quarter calls a trial
+// at once: about 0.11 s of two-thread steps here; the periodic trials alone
+// could take 64 windows, several seconds at 5x).
 TEST(ThreadGovernor, FollowsAChangeOfLoad) {
   ThreadGovernor g;
   const double t1 = 200e-6;
@@ -80,7 +81,7 @@ TEST(ThreadGovernor, FollowsAChangeOfLoad) {
     if (t == 2) at_two += changing(t, k);
   }
   EXPECT_EQ(same.chosen(), 1);
-  EXPECT_LT(at_two, 0.1);
+  EXPECT_LT(at_two, 0.2);
   // and back when the other process ends
   for (int64_t k = 0; k < half; ++k) {
     const int t = same.begin_step(2);
@@ -110,6 +111,26 @@ TEST(ThreadGovernor, ALuckyTrialIsRevertedAtOnce) {
   EXPECT_GE(g.changes(), 3);  // to one thread, to two on the lucky window, back
   EXPECT_EQ(o.chosen, 1);
   EXPECT_LT(o.seconds, 1.15 * steps * t1);
+}
+
+// A noisy quiet machine: two threads take 0.83 of one thread's step, but one
+// window in four runs at 1.1 (the host's hiccups, rebuild-heavy windows).
+// Judged by its last window alone, the choice would lose to a trial at one
+// thread after each slow window; judged by the best of its last three it
+// stays at two (measured on this project's VM: in its slow windows the
+// governor kept 1.08 where fixed two threads gave 1.20).
+TEST(ThreadGovernor, ASlowWindowDoesNotMakeATrialWin) {
+  ThreadGovernor g;
+  const double t1 = 200e-6;
+  auto noisy = [&](int t, int64_t k) {
+    if (t == 1) return t1;
+    return (k / 120) % 4 == 3 ? 1.1 * t1 : 0.83 * t1;
+  };
+  const int64_t steps = 200000;
+  const Outcome o = drive(g, 2, steps, noisy);
+  EXPECT_EQ(o.chosen, 2);
+  const double all_at_two = steps * t1 * (0.75 * 0.83 + 0.25 * 1.1);
+  EXPECT_LT(o.seconds, 1.02 * all_at_two);
 }
 
 // The ladder of a larger cap: 8, 4, 2, 1. With 4 fastest the governor

@@ -45,6 +45,7 @@ void ThreadGovernor::close_window(double per_step) {
     if (per_step < kWinMargin * home_step_) {
       home_ = current_;
       home_step_ = per_step;
+      recent_count_ = 0;
       ++changes_;
       interval_ = kMinInterval;
     } else {
@@ -55,19 +56,27 @@ void ThreadGovernor::close_window(double per_step) {
     since_trial_ = 0;
     return;
   }
-  home_step_ = per_step;
+  // The choice's step time: the best of its last few windows since the
+  // last change (one slow window, a rebuild or a hiccup, does not make a
+  // trial win).
+  if (recent_count_ < kHomeWindows) ++recent_count_;
+  for (int k = recent_count_ - 1; k > 0; --k) recent_[k] = recent_[k - 1];
+  recent_[0] = per_step;
+  home_step_ = *std::min_element(recent_, recent_ + recent_count_);
   if (reference_ == 0) reference_ = per_step;
   // Index 0 is the most threads: "up" is towards it.
   const size_t last = ladder_.size() - 1;
   // The load changed: slower steps call a trial at fewer threads, faster
   // ones a trial at more (where the ladder has them).
-  const bool slower = per_step > kDrift * reference_, faster = kDrift * per_step < reference_;
+  // (Judged on the best of the last windows too: one slow window is noise.)
+  const bool slower = home_step_ > kDrift * reference_, faster = kDrift * home_step_ < reference_;
   if ((slower && home_ < last) || (faster && home_ > 0)) {
-    reference_ = per_step;
+    reference_ = home_step_ = per_step;
+    recent_count_ = 1;
     since_trial_ = interval_ = kMinInterval;
     trial_up_ = faster;
   } else if (slower || faster) {
-    reference_ = per_step;
+    reference_ = home_step_;
   }
   if (++since_trial_ < interval_) return;
   current_ = home_ == 0 ? 1 : home_ == last ? last - 1 : trial_up_ ? home_ - 1 : home_ + 1;

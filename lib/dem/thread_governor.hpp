@@ -46,6 +46,8 @@ class ThreadGovernor {
   // A trial whose steps so far take kLosing times the choice's ends after a
   // quarter of a window.
   static constexpr double kLosing = 1.5;
+  // The choice's step time is the best of its last kHomeWindows windows.
+  static constexpr int kHomeWindows = 3;
 
   int chosen() const { return ladder_.empty() ? 1 : ladder_[home_]; }
   int64_t trials() const { return trials_; }
@@ -60,6 +62,8 @@ class ThreadGovernor {
   size_t home_ = 0, current_ = 0;    // ladder indices: the choice, this window's count
   bool trial_up_ = false;            // direction of the next trial on the ladder
   double home_step_ = 0, reference_ = 0;  // s per step: last window at home, reference for drift
+  double recent_[kHomeWindows] = {};  // the choice's last windows, newest first
+  int recent_count_ = 0;
   int interval_ = 1, since_trial_ = 0;
   clock::time_point start_;
   double window_seconds_ = 0;
